@@ -1,0 +1,7 @@
+//! `cactus deform` (being written).
+
+use super::{Args, CliError};
+
+pub fn run(_args: Args) -> Result<(), CliError> {
+    Err(CliError::new("not implemented yet"))
+}
