@@ -94,12 +94,16 @@ impl Aabb {
         let mut t0 = 0.0f32;
         let mut t1 = t_max;
         for k in 0..3 {
-            let a = (self.min[k] - origin[k]) * inv_dir[k];
-            let b = (self.max[k] - origin[k]) * inv_dir[k];
-            // `min`/`max` drop a NaN (0 * inf, origin on a slab plane of a
-            // flat box), which keeps the ray inside for that axis.
-            t0 = t0.max(a.min(b));
-            t1 = t1.min(a.max(b));
+            let (near, far) = if inv_dir[k] >= 0.0 {
+                (self.min[k], self.max[k])
+            } else {
+                (self.max[k], self.min[k])
+            };
+            // A zero direction component gives 0 * inf = NaN when the origin
+            // lies on the slab plane; `max`/`min` drop the NaN, so that axis
+            // does not constrain the ray (it runs inside the slab plane).
+            t0 = t0.max((near - origin[k]) * inv_dir[k]);
+            t1 = t1.min((far - origin[k]) * inv_dir[k]);
         }
         // Widen the exit by a few ulps so rounding never makes a box miss a
         // ray that its triangle test would hit (Ize 2013, "Robust BVH ray traversal").
