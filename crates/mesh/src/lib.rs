@@ -3,12 +3,33 @@
 //! Contract used by the solver, the CLI and the editor (keep it stable):
 //! - [`TriMesh`]: `positions` (n × 3, f64, model units) and `triangles` (m × 3 vertex
 //!   indices into `positions`, counter-clockwise = outward).
-//! - `load_bytes(name, bytes) -> Result<Loaded, MeshError>` and `load_path(path)`: detect
-//!   the format from content (extension as a hint), parse, validate and repair.
-//!   Repairs never renumber vertices.
-//! - `write(positions, triangles, format) -> Vec<u8>` for OBJ, OFF and PLY.
-//! - `demo::all()`: Cactus's own demo models, each with a default selection.
+//! - [`load_bytes`]`(name, bytes) -> Result<Loaded, MeshError>` and [`load_path`]:
+//!   detect the format from content (extension as a hint), parse, validate and repair.
+//!   Repairs never renumber vertices; unreferenced vertices stay (see
+//!   [`referenced_mask`]).
+//! - [`write`]`(format, positions, triangles) -> Result<Vec<u8>, MeshError>` for OBJ,
+//!   OFF and PLY (binary little-endian).
+//! - [`demo`]: Cactus's own demo models, each with a default selection.
+//!
+//! Runs on wasm32 too: no threads, no file mapping; everything works from bytes.
 
+pub mod demo;
+mod error;
+mod format;
+mod gz;
+pub mod limits;
+mod load;
+mod parse;
+mod report;
 mod trimesh;
+mod validate;
+mod write;
 
+pub use error::{Location, MeshError};
+pub use format::{Format, detect};
+pub use gz::gunzip;
+pub use load::{Loaded, load_bytes, load_path};
+pub use report::{Repairs, Report};
 pub use trimesh::TriMesh;
+pub use validate::{ZERO_AREA_REL, is_degenerate, referenced_mask, validate_and_repair};
+pub use write::write;
