@@ -1,0 +1,337 @@
+//! The orbit camera: every camera transform in one place.
+//!
+//! Spaces:
+//! - *world*: the mesh's model space (y up by convention of the demo models).
+//! - *view*: camera at the origin looking down −z, +y up, right-handed.
+//! - *clip*: wgpu clip space; after the perspective divide, *NDC* with x, y ∈ [−1, 1]
+//!   (y up) and depth z ∈ [0, 1].
+//! - *viewport pixels*: x right, y down, origin at the viewport's top-left corner.
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+
+/// A ray in world space. `dir` is unit length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Start point, world space.
+    pub origin: Vec3,
+    /// Unit direction, world space.
+    pub dir: Vec3,
+}
+
+impl Ray {
+    /// The point at parameter `t` (world units along `dir`).
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// A camera orbiting a pivot point, with yaw about world +y and pitch above the horizon.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrbitCamera {
+    /// The point the camera orbits and looks at, world space.
+    pub pivot_world: Vec3,
+    /// Distance from the eye to the pivot, world units (> 0).
+    pub distance: f32,
+    /// Rotation about world +y, radians.
+    pub yaw: f32,
+    /// Elevation above the horizontal plane, radians, kept within ±89°.
+    pub pitch: f32,
+    /// Vertical field of view, radians.
+    pub fov_y: f32,
+    /// Radius of the scene's bounding sphere, world units: sets near and far planes.
+    pub scene_radius: f32,
+}
+
+const MAX_PITCH: f32 = 89.0 * std::f32::consts::PI / 180.0;
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            pivot_world: Vec3::ZERO,
+            distance: 3.0,
+            yaw: 0.6,
+            pitch: 0.35,
+            fov_y: 45f32.to_radians(),
+            scene_radius: 1.0,
+        }
+    }
+}
+
+impl OrbitCamera {
+    /// Unit vector from the pivot towards the eye, world space.
+    pub fn back_world(&self) -> Vec3 {
+        let (sy, cy) = self.yaw.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        Vec3::new(cp * sy, sp, cp * cy)
+    }
+
+    /// The eye position, world space.
+    pub fn eye_world(&self) -> Vec3 {
+        self.pivot_world + self.back_world() * self.distance
+    }
+
+    /// The camera's rigid pose: maps view-space points to world space.
+    ///
+    /// Columns: right, up and back (= −forward) axes, and the eye position.
+    pub fn world_from_view(&self) -> Mat4 {
+        let back = self.back_world();
+        let right = Vec3::Y.cross(back).normalize_or(Vec3::X);
+        let up = back.cross(right);
+        Mat4::from_cols(
+            right.extend(0.0),
+            up.extend(0.0),
+            back.extend(0.0),
+            self.eye_world().extend(1.0),
+        )
+    }
+
+    /// Maps world-space points to view space (inverse of [`Self::world_from_view`]).
+    pub fn view_from_world(&self) -> Mat4 {
+        self.world_from_view().inverse()
+    }
+
+    /// Near and far plane distances, view-space units, from the distance and scene radius.
+    pub fn near_far(&self) -> (f32, f32) {
+        let r = self.scene_radius.max(1e-6);
+        let far = self.distance + r * 50.0;
+        let near = (self.distance - r * 2.0).max(self.distance * 1e-3).max(far * 1e-5);
+        (near, far)
+    }
+
+    /// Right-handed perspective projection with depth in [0, 1], for `aspect` = width/height.
+    pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
+        let (near, far) = self.near_far();
+        let f = 1.0 / (0.5 * self.fov_y).tan();
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        Mat4::from_cols(
+            Vec4::new(f / aspect, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, f, 0.0, 0.0),
+            Vec4::new(0.0, 0.0, far / (near - far), -1.0),
+            Vec4::new(0.0, 0.0, near * far / (near - far), 0.0),
+        )
+    }
+
+    /// World space to clip space.
+    pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
+        self.clip_from_view(aspect) * self.view_from_world()
+    }
+
+    /// Projects a world point to NDC (x, y in [−1, 1], z depth in [0, 1]).
+    /// `None` when the point is behind the eye.
+    pub fn ndc_from_world(&self, point_world: Vec3, aspect: f32) -> Option<Vec3> {
+        let clip = self.clip_from_world(aspect) * point_world.extend(1.0);
+        (clip.w > 1e-12).then(|| clip.truncate() / clip.w)
+    }
+
+    /// The ray from the eye through NDC point `ndc` (x, y in [−1, 1], y up), world space.
+    pub fn ray_from_ndc(&self, ndc: Vec2, aspect: f32) -> Ray {
+        let half_h = (0.5 * self.fov_y).tan();
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        let dir_view = Vec3::new(ndc.x * half_h * aspect, ndc.y * half_h, -1.0).normalize();
+        let world_from_view = self.world_from_view();
+        Ray {
+            origin: self.eye_world(),
+            dir: world_from_view.transform_vector3(dir_view).normalize(),
+        }
+    }
+
+    /// Rotates about the pivot by `d_yaw` and `d_pitch` radians.
+    pub fn orbit(&mut self, d_yaw: f32, d_pitch: f32) {
+        self.yaw = (self.yaw + d_yaw).rem_euclid(std::f32::consts::TAU);
+        self.pitch = (self.pitch + d_pitch).clamp(-MAX_PITCH, MAX_PITCH);
+    }
+
+    /// World units per NDC unit (vertically) in the plane through the pivot.
+    fn world_per_ndc_at_pivot(&self) -> f32 {
+        self.distance * (0.5 * self.fov_y).tan()
+    }
+
+    /// Moves the pivot (and the eye with it) in the view plane so that the point under
+    /// the cursor follows a cursor move of `delta_ndc` (NDC units, y up).
+    pub fn pan(&mut self, delta_ndc: Vec2, aspect: f32) {
+        let s = self.world_per_ndc_at_pivot();
+        let world_from_view = self.world_from_view();
+        let right = world_from_view.x_axis.truncate();
+        let up = world_from_view.y_axis.truncate();
+        self.pivot_world -= right * (delta_ndc.x * s * aspect) + up * (delta_ndc.y * s);
+    }
+
+    /// Scales the distance by `factor` (< 1 zooms in), keeping the point under the cursor
+    /// at NDC `cursor_ndc` (on the plane through the pivot) fixed on screen.
+    pub fn zoom_toward(&mut self, factor: f32, cursor_ndc: Vec2, aspect: f32) {
+        if !factor.is_finite() || factor <= 0.0 {
+            return;
+        }
+        let r = self.scene_radius.max(1e-6);
+        let new_distance = (self.distance * factor).clamp(r * 1e-3, r * 1e3);
+        let factor = new_distance / self.distance;
+        let s = self.world_per_ndc_at_pivot();
+        let world_from_view = self.world_from_view();
+        let right = world_from_view.x_axis.truncate();
+        let up = world_from_view.y_axis.truncate();
+        let under_cursor = self.pivot_world + right * (cursor_ndc.x * s * aspect) + up * (cursor_ndc.y * s);
+        self.pivot_world += (under_cursor - self.pivot_world) * (1.0 - factor);
+        self.distance = new_distance;
+    }
+
+    /// Sets a new pivot without moving the eye (the view direction changes to look at it).
+    pub fn set_pivot_keep_eye(&mut self, pivot_world: Vec3) {
+        let eye = self.eye_world();
+        let back = eye - pivot_world;
+        let dist = back.length();
+        if !(dist.is_finite() && dist > 1e-9) {
+            return;
+        }
+        let b = back / dist;
+        self.pivot_world = pivot_world;
+        self.distance = dist;
+        self.pitch = b.y.clamp(-1.0, 1.0).asin().clamp(-MAX_PITCH, MAX_PITCH);
+        self.yaw = b.x.atan2(b.z);
+    }
+
+    /// Frames the axis-aligned box `[min, max]` (world space): the pivot goes to its centre
+    /// and the distance makes its bounding sphere fit the vertical field of view.
+    pub fn frame_bounds(&mut self, min: Vec3, max: Vec3) {
+        if !(min.is_finite() && max.is_finite()) {
+            return;
+        }
+        let radius = ((max - min).length() * 0.5).max(1e-6);
+        self.pivot_world = (min + max) * 0.5;
+        self.scene_radius = radius;
+        self.distance = radius / (0.5 * self.fov_y).sin() * 1.05;
+    }
+}
+
+/// Converts viewport pixels (x right, y down, origin top-left) to NDC (y up).
+pub fn ndc_from_viewport_px(px: Vec2, viewport_size_px: Vec2) -> Vec2 {
+    Vec2::new(
+        px.x / viewport_size_px.x.max(1.0) * 2.0 - 1.0,
+        1.0 - px.y / viewport_size_px.y.max(1.0) * 2.0,
+    )
+}
+
+/// Converts NDC (y up) to viewport pixels (x right, y down, origin top-left).
+pub fn viewport_px_from_ndc(ndc: Vec2, viewport_size_px: Vec2) -> Vec2 {
+    Vec2::new(
+        (ndc.x + 1.0) * 0.5 * viewport_size_px.x,
+        (1.0 - ndc.y) * 0.5 * viewport_size_px.y,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn approx(a: Vec3, b: Vec3, tol: f32) -> bool {
+        (a - b).length() <= tol
+    }
+
+    #[test]
+    fn world_from_view_inverts_view_from_world() {
+        let cam = OrbitCamera {
+            pivot_world: Vec3::new(1.0, 2.0, -3.0),
+            distance: 4.0,
+            yaw: 1.1,
+            pitch: -0.4,
+            ..Default::default()
+        };
+        let p = Vec3::new(0.3, -0.7, 2.0);
+        let round = cam
+            .world_from_view()
+            .transform_point3(cam.view_from_world().transform_point3(p));
+        assert!(approx(round, p, 1e-5));
+        // The eye maps to the view origin, the pivot to (0, 0, -distance).
+        let pivot_view = cam.view_from_world().transform_point3(cam.pivot_world);
+        assert!(approx(pivot_view, Vec3::new(0.0, 0.0, -4.0), 1e-5));
+    }
+
+    #[test]
+    fn pivot_projects_to_screen_centre_and_ray_hits_it() {
+        let cam = OrbitCamera::default();
+        let ndc = cam.ndc_from_world(cam.pivot_world, 1.5).unwrap();
+        assert!(ndc.truncate().length() < 1e-5);
+        assert!(ndc.z > 0.0 && ndc.z < 1.0);
+        let ray = cam.ray_from_ndc(Vec2::ZERO, 1.5);
+        assert!(approx(ray.at(cam.distance), cam.pivot_world, 1e-4));
+    }
+
+    #[test]
+    fn ray_from_ndc_passes_through_projected_point() {
+        let cam = OrbitCamera {
+            yaw: 2.0,
+            pitch: 0.8,
+            ..Default::default()
+        };
+        let p = Vec3::new(0.4, -0.2, 0.1);
+        let ndc = cam.ndc_from_world(p, 0.7).unwrap();
+        let ray = cam.ray_from_ndc(ndc.truncate(), 0.7);
+        let t = (p - ray.origin).dot(ray.dir);
+        assert!(approx(ray.at(t), p, 1e-4));
+    }
+
+    #[test]
+    fn zoom_keeps_point_under_cursor() {
+        let mut cam = OrbitCamera::default();
+        let cursor = Vec2::new(0.5, -0.3);
+        let aspect = 1.3;
+        // The point under the cursor in the pivot plane.
+        let before = cam.ray_from_ndc(cursor, aspect);
+        let plane_n = cam.back_world();
+        let t = (cam.pivot_world - before.origin).dot(plane_n) / before.dir.dot(plane_n);
+        let target = before.at(t);
+        cam.zoom_toward(0.5, cursor, aspect);
+        let ndc = cam.ndc_from_world(target, aspect).unwrap();
+        assert!((ndc.truncate() - cursor).length() < 1e-4, "{ndc:?}");
+        assert!((cam.distance - 1.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn pan_moves_pivot_point_with_cursor() {
+        let mut cam = OrbitCamera::default();
+        let aspect = 1.0;
+        let world_point = cam.pivot_world;
+        cam.pan(Vec2::new(0.2, 0.1), aspect);
+        let ndc = cam.ndc_from_world(world_point, aspect).unwrap();
+        assert!((ndc.truncate() - Vec2::new(0.2, 0.1)).length() < 1e-4, "{ndc:?}");
+    }
+
+    #[test]
+    fn frame_bounds_fits_box() {
+        let mut cam = OrbitCamera::default();
+        let (lo, hi) = (Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 4.0, 1.0));
+        cam.frame_bounds(lo, hi);
+        assert!(approx(cam.pivot_world, Vec3::new(0.0, 2.0, 0.0), 1e-6));
+        for corner in [lo, hi, Vec3::new(lo.x, hi.y, hi.z)] {
+            let ndc = cam.ndc_from_world(corner, 1.0).unwrap();
+            assert!(ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0, "{corner} -> {ndc}");
+            assert!(ndc.z > 0.0 && ndc.z < 1.0);
+        }
+    }
+
+    #[test]
+    fn set_pivot_keeps_eye() {
+        let mut cam = OrbitCamera::default();
+        let eye = cam.eye_world();
+        cam.set_pivot_keep_eye(Vec3::new(0.5, 0.2, -0.1));
+        assert!(approx(cam.eye_world(), eye, 1e-4));
+        let ndc = cam.ndc_from_world(Vec3::new(0.5, 0.2, -0.1), 1.0).unwrap();
+        assert!(ndc.truncate().length() < 1e-4);
+    }
+
+    #[test]
+    fn pixel_ndc_round_trip() {
+        let size = Vec2::new(640.0, 480.0);
+        let px = Vec2::new(100.0, 300.0);
+        let back = viewport_px_from_ndc(ndc_from_viewport_px(px, size), size);
+        assert!((back - px).length() < 1e-4);
+        assert_eq!(ndc_from_viewport_px(Vec2::ZERO, size), Vec2::new(-1.0, 1.0));
+    }
+}

@@ -1,0 +1,66 @@
+// Background: a vertical gradient, and a ground grid on the plane y = ground height.
+
+struct Frame {
+    clip_from_world: mat4x4<f32>,
+    world_from_clip: mat4x4<f32>,
+    eye_world: vec4<f32>,
+    light_dir_world: vec4<f32>,
+    ground: vec4<f32>,
+    wire_color: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+
+struct BgOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) ndc: vec2<f32>,
+};
+
+@vertex
+fn vs_background(@builtin(vertex_index) i: u32) -> BgOut {
+    // One triangle covering the viewport.
+    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(i & 2u) * 2.0 - 1.0;
+    var out: BgOut;
+    out.clip = vec4<f32>(x, y, 0.0, 1.0);
+    out.ndc = vec2<f32>(x, y);
+    return out;
+}
+
+fn grid_line(coord: vec2<f32>) -> f32 {
+    let w = fwidth(coord);
+    let g = abs(fract(coord - 0.5) - 0.5) / max(w, vec2<f32>(1e-6));
+    return 1.0 - min(min(g.x, g.y), 1.0);
+}
+
+@fragment
+fn fs_background(f: BgOut) -> @location(0) vec4<f32> {
+    let top = vec3<f32>(0.36, 0.40, 0.47);
+    let bottom = vec3<f32>(0.12, 0.13, 0.15);
+    let s = clamp(f.ndc.y * 0.5 + 0.5, 0.0, 1.0);
+    var color = mix(bottom, top, s);
+
+    let near_h = frame.world_from_clip * vec4<f32>(f.ndc, 0.0, 1.0);
+    let far_h = frame.world_from_clip * vec4<f32>(f.ndc, 1.0, 1.0);
+    let near_p = near_h.xyz / near_h.w;
+    let far_p = far_h.xyz / far_h.w;
+    let dir = normalize(far_p - near_p);
+    let eye = frame.eye_world.xyz;
+    let spacing = max(frame.ground.y, 1e-6);
+    // Always evaluate derivatives in uniform control flow.
+    var t = -1.0;
+    if (abs(dir.y) > 1e-6) {
+        t = (frame.ground.x - eye.y) / dir.y;
+    }
+    let hit = eye + dir * max(t, 0.0);
+    let coord = hit.xz / spacing;
+    let minor = grid_line(coord);
+    let major = grid_line(coord / 10.0);
+    if (frame.ground.z > 0.5 && t > 0.0) {
+        let fade = clamp(1.0 - t / (frame.ground.w * 0.35), 0.0, 1.0);
+        let floor_color = vec3<f32>(0.20, 0.21, 0.24);
+        color = mix(color, floor_color, 0.5 * fade);
+        color = mix(color, vec3<f32>(0.55, 0.58, 0.62), max(minor * 0.35, major * 0.7) * fade);
+    }
+    return vec4<f32>(color, 1.0);
+}
