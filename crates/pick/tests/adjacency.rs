@@ -34,7 +34,10 @@ fn bunny_adjacency_is_symmetric_and_counts_edges() {
         let row = adj.neighbors(v);
         assert!(row.windows(2).all(|w| w[0] < w[1]), "sorted, no duplicates");
         for &w in row {
-            assert!(adj.neighbors(w).binary_search(&v).is_ok(), "{v}-{w} not symmetric");
+            assert!(
+                adj.neighbors(w).binary_search(&v).is_ok(),
+                "{v}-{w} not symmetric"
+            );
         }
     }
     for t in &tris {

@@ -16,7 +16,10 @@ fn assert_same(hit: Option<Hit>, reference: Option<(u32, f32)>, ray: &Ray) {
             );
             if h.triangle != tri {
                 // Only acceptable as a tie on a shared edge or vertex.
-                assert!((h.t - t).abs() <= 1e-6 * t.abs().max(1e-3), "different triangle, different t");
+                assert!(
+                    (h.t - t).abs() <= 1e-6 * t.abs().max(1e-3),
+                    "different triangle, different t"
+                );
             }
         }
         (a, b) => panic!("hit/miss disagree: bvh {a:?} vs brute force {b:?} (ray {ray:?})"),
@@ -27,10 +30,19 @@ fn check_hit_fields(h: &Hit, pos: &[[f32; 3]], tris: &[[u32; 3]], ray: &Ray) {
     assert_eq!(h.vertices, tris[h.triangle as usize]);
     let wsum: f32 = h.barycentric.iter().sum();
     assert!((wsum - 1.0).abs() < 1e-5, "barycentric sum {wsum}");
-    assert!(h.barycentric.iter().all(|&w| (-1e-6..=1.0 + 1e-6).contains(&w)));
+    assert!(
+        h.barycentric
+            .iter()
+            .all(|&w| (-1e-6..=1.0 + 1e-6).contains(&w))
+    );
     let on_ray = ray.at(h.t);
     let scale = dist(ray.origin, on_ray).max(1e-3);
-    assert!(dist(on_ray, h.point) <= 1e-4 * scale, "point {:?} not on ray {:?}", h.point, on_ray);
+    assert!(
+        dist(on_ray, h.point) <= 1e-4 * scale,
+        "point {:?} not on ray {:?}",
+        h.point,
+        on_ray
+    );
     assert!(h.vertices.contains(&h.nearest_vertex));
     let dn = dist(pos[h.nearest_vertex as usize], h.point);
     for &v in &h.vertices {
@@ -69,7 +81,10 @@ fn raycast_within_and_any_hit_respect_t_max() {
         let hit = bvh.raycast_within(&pos, &ray, t_max).expect("ok");
         let reference = brute_force(&pos, &tris, &ray, t_max);
         assert_same(hit, reference, &ray);
-        assert_eq!(bvh.any_hit(&pos, &ray, t_max).expect("ok"), reference.is_some());
+        assert_eq!(
+            bvh.any_hit(&pos, &ray, t_max).expect("ok"),
+            reference.is_some()
+        );
     }
 }
 
@@ -80,7 +95,10 @@ fn back_faces_count_from_inside_a_closed_sphere() {
     let mut rng = Rng(3);
     for _ in 0..200 {
         let ray = Ray::new([0.0; 3], rng.unit());
-        let h = bvh.raycast(&pos, &ray).expect("ok").expect("every ray from the centre hits");
+        let h = bvh
+            .raycast(&pos, &ray)
+            .expect("ok")
+            .expect("every ray from the centre hits");
         // Inscribed polygon: the hit lies between the inner flat-face distance and the radius.
         assert!(h.t <= 1.0 + 1e-5 && h.t > 0.98, "t = {}", h.t);
     }
@@ -139,9 +157,16 @@ fn needs_rebuild_after_scrambling_but_not_after_rigid_motion() {
     assert!(!bvh.needs_rebuild());
     assert!((bvh.quality_ratio() - 1.0).abs() < 1e-6);
     // A rigid translation keeps the tree exactly as good.
-    let moved: Vec<[f32; 3]> = rest_pos.iter().map(|p| [p[0] + 3.0, p[1] - 1.0, p[2]]).collect();
+    let moved: Vec<[f32; 3]> = rest_pos
+        .iter()
+        .map(|p| [p[0] + 3.0, p[1] - 1.0, p[2]])
+        .collect();
     bvh.refit(&moved).expect("ok");
-    assert!((bvh.quality_ratio() - 1.0).abs() < 1e-3, "ratio {}", bvh.quality_ratio());
+    assert!(
+        (bvh.quality_ratio() - 1.0).abs() < 1e-3,
+        "ratio {}",
+        bvh.quality_ratio()
+    );
     assert!(!bvh.needs_rebuild());
     // Swapping vertices far apart makes leaf boxes huge.
     let mut rng = Rng(9);
@@ -183,8 +208,14 @@ fn queries_reject_wrong_position_count() {
     let mut bvh = Bvh::build(&pos, &tris).expect("valid mesh");
     let short = &pos[..pos.len() - 1];
     let ray = Ray::new([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]);
-    assert!(matches!(bvh.raycast(short, &ray), Err(PickError::PositionCountMismatch { .. })));
-    assert!(matches!(bvh.refit(short), Err(PickError::PositionCountMismatch { .. })));
+    assert!(matches!(
+        bvh.raycast(short, &ray),
+        Err(PickError::PositionCountMismatch { .. })
+    ));
+    assert!(matches!(
+        bvh.refit(short),
+        Err(PickError::PositionCountMismatch { .. })
+    ));
     // The failed refit left the tree usable.
     assert!(bvh.raycast(&pos, &ray).expect("ok").is_some());
 }
@@ -193,19 +224,39 @@ fn queries_reject_wrong_position_count() {
 fn empty_and_degenerate_inputs_hit_nothing() {
     let bvh = Bvh::build(&[], &[]).expect("empty mesh is fine");
     assert_eq!(bvh.node_count(), 0);
-    assert!(bvh.raycast(&[], &Ray::new([0.0; 3], [1.0, 0.0, 0.0])).expect("ok").is_none());
+    assert!(
+        bvh.raycast(&[], &Ray::new([0.0; 3], [1.0, 0.0, 0.0]))
+            .expect("ok")
+            .is_none()
+    );
 
     // All triangles collapsed to one point, plus a NaN vertex.
-    let pos = vec![[1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [f32::NAN, 0.0, 0.0]];
-    let tris = vec![[0, 1, 2]; 10].into_iter().chain([[0, 1, 3]]).collect::<Vec<_>>();
+    let pos = vec![
+        [1.0, 1.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [f32::NAN, 0.0, 0.0],
+    ];
+    let tris = vec![[0, 1, 2]; 10]
+        .into_iter()
+        .chain([[0, 1, 3]])
+        .collect::<Vec<_>>();
     let bvh = Bvh::build(&pos, &tris).expect("degenerate triangles are accepted");
     let ray = Ray::new([1.0, 1.0, 5.0], [0.0, 0.0, -1.0]);
     assert!(bvh.raycast(&pos, &ray).expect("ok").is_none());
     // Zero and non-finite directions.
     let (pos, tris) = uv_sphere(1.0, 8, 8);
     let bvh = Bvh::build(&pos, &tris).expect("valid mesh");
-    assert!(bvh.raycast(&pos, &Ray::new([0.0, 0.0, 5.0], [0.0; 3])).expect("ok").is_none());
-    assert!(bvh.raycast(&pos, &Ray::new([0.0, 0.0, 5.0], [f32::NAN, 0.0, -1.0])).expect("ok").is_none());
+    assert!(
+        bvh.raycast(&pos, &Ray::new([0.0, 0.0, 5.0], [0.0; 3]))
+            .expect("ok")
+            .is_none()
+    );
+    assert!(
+        bvh.raycast(&pos, &Ray::new([0.0, 0.0, 5.0], [f32::NAN, 0.0, -1.0]))
+            .expect("ok")
+            .is_none()
+    );
 }
 
 #[test]
@@ -215,7 +266,11 @@ fn coplanar_grid_of_many_identical_centroids_still_builds_small_leaves() {
     let tris = vec![[0u32, 1, 2]; 1000];
     let bvh = Bvh::build(&pos, &tris).expect("valid");
     // At most 4 per leaf: at least 250 leaves, so at least 499 nodes.
-    assert!(bvh.node_count() >= 2 * (1000 / Bvh::MAX_LEAF_TRIANGLES) - 1, "{} nodes", bvh.node_count());
+    assert!(
+        bvh.node_count() >= 2 * (1000 / Bvh::MAX_LEAF_TRIANGLES) - 1,
+        "{} nodes",
+        bvh.node_count()
+    );
     let h = bvh
         .raycast(&pos, &Ray::new([0.25, 0.25, 1.0], [0.0, 0.0, -1.0]))
         .expect("ok")

@@ -4,7 +4,7 @@ use super::Bvh;
 use crate::PickError;
 use crate::hit::Hit;
 use crate::ray::Ray;
-use crate::triangle::{TriangleHit, intersect_triangle};
+use crate::triangle::{PreparedRay, TriangleHit};
 
 impl Bvh {
     /// The first surface point hit by `ray`, using the current `positions`
@@ -67,6 +67,7 @@ impl Bvh {
         if !finite || d == [0.0; 3] || t_max.is_nan() || t_max <= 0.0 || self.nodes.is_empty() {
             return None;
         }
+        let prepared = PreparedRay::new(o, d)?;
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         let mut best_t = t_max;
         let mut best: Option<(usize, TriangleHit)> = None;
@@ -84,9 +85,7 @@ impl Bvh {
                 let leaf = &self.tri_verts[first..first + n.count as usize];
                 for (k, &[a, b, c]) in leaf.iter().enumerate() {
                     let slot = first + k;
-                    let hit = intersect_triangle(
-                        o,
-                        d,
+                    let hit = prepared.intersect(
                         positions[a as usize],
                         positions[b as usize],
                         positions[c as usize],

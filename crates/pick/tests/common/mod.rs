@@ -6,7 +6,10 @@ use cactus_pick::{Ray, intersect_triangle};
 
 /// Path of a file in the shared test meshes.
 pub fn mesh_path(rel: &str) -> String {
-    format!("{}/../../../shared/meshes/{rel}", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/../../../shared/meshes/{rel}",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 /// Minimal OFF reader (triangles only, no comments inside the data).
@@ -58,7 +61,11 @@ impl Rng {
     /// Uniform direction on the unit sphere.
     pub fn unit(&mut self) -> [f32; 3] {
         loop {
-            let v = [self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)];
+            let v = [
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            ];
             let l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
             if l2 > 1e-4 && l2 <= 1.0 {
                 let l = l2.sqrt();
@@ -115,7 +122,12 @@ pub fn random_rays(rng: &mut Rng, pos: &[[f32; 3]], tris: &[[u32; 3]], n: usize)
 }
 
 /// Nearest hit by testing every triangle: (triangle index, t).
-pub fn brute_force(pos: &[[f32; 3]], tris: &[[u32; 3]], ray: &Ray, t_max: f32) -> Option<(u32, f32)> {
+pub fn brute_force(
+    pos: &[[f32; 3]],
+    tris: &[[u32; 3]],
+    ray: &Ray,
+    t_max: f32,
+) -> Option<(u32, f32)> {
     let mut best: Option<(u32, f32)> = None;
     let mut best_t = t_max;
     for (i, t) in tris.iter().enumerate() {
@@ -153,7 +165,12 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<
     }
     for r in 1..rings - 1 {
         for s in 0..segments {
-            let (a, b, c, d) = (ring(r, s), ring(r, s + 1), ring(r + 1, s), ring(r + 1, s + 1));
+            let (a, b, c, d) = (
+                ring(r, s),
+                ring(r, s + 1),
+                ring(r + 1, s),
+                ring(r + 1, s + 1),
+            );
             tris.push([a, c, d]);
             tris.push([a, d, b]);
         }
