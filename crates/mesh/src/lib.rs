@@ -28,7 +28,7 @@ mod write;
 pub use error::{Location, MeshError};
 pub use format::{Format, detect};
 pub use gz::gunzip;
-pub use load::{Loaded, load_bytes, load_path};
+pub use load::{Loaded, load_bytes, load_bytes_as, load_path};
 pub use report::{Repairs, Report};
 pub use trimesh::TriMesh;
 pub use validate::{ZERO_AREA_REL, is_degenerate, referenced_mask, validate_and_repair};

@@ -58,6 +58,31 @@ pub fn load_bytes(name: &str, bytes: &[u8]) -> Result<Loaded, MeshError> {
             });
         }
     };
+    let mut loaded = load_bytes_as(format, data)?;
+    loaded.gzipped = gzipped;
+    if let Some(h) = hinted
+        && h != format
+    {
+        loaded.report.warnings.insert(
+            0,
+            format!(
+                "the file name says {} but the content is {}; read as {}",
+                h.name().to_uppercase(),
+                format.name().to_uppercase(),
+                format.name().to_uppercase()
+            ),
+        );
+    }
+    Ok(loaded)
+}
+
+/// Parses uncompressed `bytes` as `format` (no detection), then validates and
+/// repairs like [`load_bytes`]. For "open as" and for fuzzing one parser.
+pub fn load_bytes_as(format: Format, bytes: &[u8]) -> Result<Loaded, MeshError> {
+    let data = bytes;
+    if data.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(MeshError::Empty);
+    }
     let parsed = match format {
         Format::Obj => parse::obj::parse(data)?,
         Format::Off => parse::off::parse(data)?,
@@ -81,25 +106,14 @@ pub fn load_bytes(name: &str, bytes: &[u8]) -> Result<Loaded, MeshError> {
     report.polygons_triangulated = parsed.polygons_triangulated as usize;
     report.vertices_welded = parsed.vertices_welded as usize;
     report.repairs.short_faces_dropped = parsed.short_faces_dropped as usize;
-    let mut warnings = Vec::new();
-    if let Some(h) = hinted
-        && h != format
-    {
-        warnings.push(format!(
-            "the file name says {} but the content is {}; read as {}",
-            h.name().to_uppercase(),
-            format.name().to_uppercase(),
-            format.name().to_uppercase()
-        ));
-    }
-    warnings.extend(parsed.warnings);
+    let mut warnings = parsed.warnings;
     warnings.append(&mut report.warnings);
     report.warnings = warnings;
     Ok(Loaded {
         mesh,
         report,
         format,
-        gzipped,
+        gzipped: false,
     })
 }
 

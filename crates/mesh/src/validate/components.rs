@@ -18,41 +18,46 @@ pub fn referenced_mask(mesh: &TriMesh) -> Vec<bool> {
     mask
 }
 
-/// Number of connected components of the referenced vertices, connected through
-/// triangles. Unreferenced vertices do not count.
-pub(crate) fn count_components(n: usize, triangles: &[[u32; 3]], referenced: &[bool]) -> usize {
-    let mut uf = UnionFind::new(n);
-    for t in triangles {
-        uf.union(t[0], t[1]);
-        uf.union(t[1], t[2]);
-    }
-    (0..n)
-        .filter(|&v| referenced[v] && uf.find(v as u32) == v as u32)
-        .count()
+/// Component counts.
+pub(crate) struct Components {
+    /// Connected components of the referenced vertices, through triangles.
+    pub count: usize,
+    /// Components with negative signed volume (only counted when `closed`).
+    pub inward: usize,
 }
 
-/// Signed volume of each triangle-connected component (by component of its first
-/// vertex), summed over faces: `Σ a · (b × c) / 6`.
-pub(crate) fn negative_volume_components(
+/// Counts connected components of the referenced vertices (unreferenced vertices do
+/// not count) and, for a closed mesh, those with negative signed volume
+/// `Σ a · (b × c) / 6`.
+pub(crate) fn components(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
-) -> usize {
+    referenced: &[bool],
+    closed: bool,
+) -> Components {
     let n = positions.len();
     let mut uf = UnionFind::new(n);
     for t in triangles {
         uf.union(t[0], t[1]);
         uf.union(t[1], t[2]);
     }
-    let mut vol = vec![0.0f64; n];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        let cross = [
-            b[1] * c[2] - b[2] * c[1],
-            b[2] * c[0] - b[0] * c[2],
-            b[0] * c[1] - b[1] * c[0],
-        ];
-        let r = uf.find(t[0]) as usize;
-        vol[r] += (a[0] * cross[0] + a[1] * cross[1] + a[2] * cross[2]) / 6.0;
+    let count = (0..n)
+        .filter(|&v| referenced[v] && uf.find(v as u32) == v as u32)
+        .count();
+    let mut inward = 0;
+    if closed {
+        let mut vol = vec![0.0f64; n];
+        for t in triangles {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            let cross = [
+                b[1] * c[2] - b[2] * c[1],
+                b[2] * c[0] - b[0] * c[2],
+                b[0] * c[1] - b[1] * c[0],
+            ];
+            let r = uf.find(t[0]) as usize;
+            vol[r] += (a[0] * cross[0] + a[1] * cross[1] + a[2] * cross[2]) / 6.0;
+        }
+        inward = vol.iter().filter(|&&v| v < 0.0).count();
     }
-    vol.iter().filter(|&&v| v < 0.0).count()
+    Components { count, inward }
 }

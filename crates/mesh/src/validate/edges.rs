@@ -1,7 +1,8 @@
 //! The undirected edges of a triangle list and how faces meet along them.
 //!
 //! Half-edge `h = 3 t + k` runs from `triangles[t][k]` to `triangles[t][(k + 1) % 3]`.
-//! Built in linear time by bucketing half-edges by their smaller endpoint.
+//! Built in linear time: half-edges are bucketed by their smaller endpoint (counting
+//! sort), each bucket (a vertex's few edges) is sorted by the larger endpoint.
 
 use super::union_find::UnionFind;
 
@@ -21,75 +22,62 @@ pub(crate) struct Edges {
     pub nonmanifold_edges: usize,
     /// Manifold edges whose two faces traverse them in the same direction.
     pub inconsistent_edges: usize,
+    /// Whether two triangles share all three vertices (found along a shared edge).
+    pub has_duplicates: bool,
     /// Number of connected boundary curves (components of the boundary-edge graph).
     pub boundary_loops: usize,
-    /// Vertices whose incident faces do not form one connected fan.
+    /// Vertices whose incident faces do not form one fan connected through
+    /// two-face edges around the vertex.
     pub nonmanifold_vertices: usize,
 }
 
 /// Analyses the edges of `triangles` over `n` vertices.
 pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
     let h_count = triangles.len() * 3;
-    let ends = |h: usize| {
-        let t = triangles[h / 3];
-        let k = h % 3;
-        (t[k], t[(k + 1) % 3])
-    };
-    let lo_of = |h: usize| {
-        let (a, b) = ends(h);
-        a.min(b)
-    };
-    let hi_of = |h: usize| {
-        let (a, b) = ends(h);
-        a.max(b)
-    };
     let mut start = vec![0u32; n + 1];
-    for h in 0..h_count {
-        start[lo_of(h) as usize + 1] += 1;
+    for t in triangles {
+        for k in 0..3 {
+            let lo = t[k].min(t[(k + 1) % 3]);
+            start[lo as usize + 1] += 1;
+        }
     }
     for i in 0..n {
         start[i + 1] += start[i];
     }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; h_count];
-    for h in 0..h_count {
-        let v = lo_of(h) as usize;
-        order[fill[v] as usize] = h as u32;
-        fill[v] += 1;
+    // Packed (hi << 32 | h), bucketed by lo.
+    let mut packed = vec![0u64; h_count];
+    {
+        let mut fill = start.clone();
+        for (ti, t) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let (lo, hi) = (a.min(b), a.max(b));
+                let slot = &mut fill[lo as usize];
+                packed[*slot as usize] = ((hi as u64) << 32) | (3 * ti + k) as u64;
+                *slot += 1;
+            }
+        }
     }
-    drop(fill);
+    let from = |h: u32| triangles[h as usize / 3][h as usize % 3];
+    let third = |h: u32| triangles[h as usize / 3][(h as usize + 2) % 3];
+    let mut has_duplicates = false;
     let mut twin = vec![NO_TWIN; h_count];
-    let mut corners = UnionFind::new(h_count);
     let mut boundary_uf = UnionFind::new(n);
     let mut on_boundary = vec![false; n];
     let (mut edge_count, mut boundary_edges, mut nonmanifold_edges, mut inconsistent_edges) =
         (0, 0, 0, 0);
-    // Corner (3 t + k) of vertex `v` in the face of half-edge `h`.
-    let corner_of = |h: usize, v: u32| {
-        let t = h / 3;
-        let tri = triangles[t];
-        let k = if tri[0] == v {
-            0
-        } else if tri[1] == v {
-            1
-        } else {
-            2
-        };
-        (3 * t + k) as u32
-    };
     for v in 0..n {
-        let bucket = &mut order[start[v] as usize..start[v + 1] as usize];
-        bucket.sort_unstable_by_key(|&h| hi_of(h as usize));
+        let bucket = &mut packed[start[v] as usize..start[v + 1] as usize];
+        insertion_sort(bucket);
         let mut i = 0;
         while i < bucket.len() {
-            let hi = hi_of(bucket[i] as usize);
+            let hi = (bucket[i] >> 32) as u32;
             let mut j = i + 1;
-            while j < bucket.len() && hi_of(bucket[j] as usize) == hi {
+            while j < bucket.len() && (bucket[j] >> 32) as u32 == hi {
                 j += 1;
             }
-            let group = &bucket[i..j];
             edge_count += 1;
-            match group.len() {
+            match j - i {
                 1 => {
                     boundary_edges += 1;
                     boundary_uf.union(v as u32, hi);
@@ -97,23 +85,33 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
                     on_boundary[hi as usize] = true;
                 }
                 2 => {
-                    let (h1, h2) = (group[0], group[1]);
+                    let h1 = bucket[i] as u32;
+                    let h2 = bucket[i + 1] as u32;
                     twin[h1 as usize] = h2;
                     twin[h2 as usize] = h1;
-                    if ends(h1 as usize).0 == ends(h2 as usize).0 {
+                    if from(h1) == from(h2) {
                         inconsistent_edges += 1;
                     }
+                    if third(h1) == third(h2) {
+                        has_duplicates = true;
+                    }
                 }
-                _ => nonmanifold_edges += 1,
-            }
-            let (h0, lo) = (group[0] as usize, v as u32);
-            for &h in &group[1..] {
-                corners.union(corner_of(h0, lo), corner_of(h as usize, lo));
-                corners.union(corner_of(h0, hi), corner_of(h as usize, hi));
+                _ => {
+                    nonmanifold_edges += 1;
+                    let group = &bucket[i..j];
+                    for (a, &ga) in group.iter().enumerate() {
+                        for &gb in &group[a + 1..] {
+                            if third(ga as u32) == third(gb as u32) {
+                                has_duplicates = true;
+                            }
+                        }
+                    }
+                }
             }
             i = j;
         }
     }
+    drop(packed);
     let mut boundary_roots = vec![false; n];
     let mut boundary_loops = 0;
     for v in 0..n {
@@ -125,26 +123,75 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
             }
         }
     }
-    let mut fan_root = vec![NO_TWIN; n];
-    let mut nonmanifold = vec![false; n];
-    for (t, tri) in triangles.iter().enumerate() {
-        for (k, &v) in tri.iter().enumerate() {
-            let r = corners.find((3 * t + k) as u32);
-            let slot = &mut fan_root[v as usize];
-            if *slot == NO_TWIN {
-                *slot = r;
-            } else if *slot != r {
-                nonmanifold[v as usize] = true;
-            }
-        }
-    }
+    let nonmanifold_vertices = count_nonmanifold_vertices(n, triangles, &twin);
     Edges {
         twin,
         edge_count,
         boundary_edges,
         nonmanifold_edges,
         inconsistent_edges,
+        has_duplicates,
         boundary_loops,
-        nonmanifold_vertices: nonmanifold.iter().filter(|&&b| b).count(),
+        nonmanifold_vertices,
+    }
+}
+
+/// Counts vertices with more than one fan: walks around each vertex from corner to
+/// corner through two-face edges (either orientation) and counts the walks a vertex
+/// needs to cover all its corners.
+fn count_nonmanifold_vertices(n: usize, triangles: &[[u32; 3]], twin: &[u32]) -> usize {
+    let m = triangles.len();
+    let mut visited = vec![false; 3 * m];
+    let mut fans = vec![0u8; n];
+    for c0 in 0..3 * m {
+        if visited[c0] {
+            continue;
+        }
+        let v = triangles[c0 / 3][c0 % 3];
+        visited[c0] = true;
+        // The two half-edges of the corner's face that touch v: the outgoing one
+        // (3t + k) and the incoming one (3t + (k + 2) % 3). Walk across each.
+        for side in 0..2 {
+            let (t, k) = (c0 / 3, c0 % 3);
+            let mut h = if side == 0 { 3 * t + k } else { 3 * t + (k + 2) % 3 };
+            loop {
+                let g = twin[h];
+                if g == NO_TWIN {
+                    break;
+                }
+                let u = g as usize / 3;
+                let Some(ku) = triangles[u].iter().position(|&x| x == v) else {
+                    break;
+                };
+                let cu = 3 * u + ku;
+                if visited[cu] {
+                    break;
+                }
+                visited[cu] = true;
+                // Leave u through its other half-edge at v.
+                let out_u = 3 * u + ku;
+                let in_u = 3 * u + (ku + 2) % 3;
+                h = if out_u == g as usize { in_u } else { out_u };
+            }
+        }
+        fans[v as usize] = fans[v as usize].saturating_add(1);
+    }
+    fans.iter().filter(|&&f| f > 1).count()
+}
+
+/// Sorts a short slice (a vertex's edges, typically under 10).
+fn insertion_sort(a: &mut [u64]) {
+    if a.len() > 32 {
+        a.sort_unstable();
+        return;
+    }
+    for i in 1..a.len() {
+        let x = a[i];
+        let mut j = i;
+        while j > 0 && a[j - 1] > x {
+            a[j] = a[j - 1];
+            j -= 1;
+        }
+        a[j] = x;
     }
 }

@@ -49,7 +49,14 @@ pub fn validate_and_repair(mesh: &mut TriMesh) -> Result<Report, MeshError> {
     }
     let faces_in = mesh.triangles.len();
     let degenerate = degenerate::drop_degenerate(&mesh.positions, &mut mesh.triangles);
-    let duplicate = duplicate::drop_duplicates(n, &mut mesh.triangles);
+    // Duplicates share their edges, so the edge pass finds them; only then is the
+    // (linear) duplicate pass run and the edges rebuilt.
+    let mut e = edges::build(n, &mesh.triangles);
+    let mut duplicate = 0;
+    if e.has_duplicates {
+        duplicate = duplicate::drop_duplicates(n, &mut mesh.triangles);
+        e = edges::build(n, &mesh.triangles);
+    }
     if mesh.triangles.is_empty() {
         return Err(MeshError::NoTriangles {
             detail: if faces_in == 0 {
@@ -59,12 +66,21 @@ pub fn validate_and_repair(mesh: &mut TriMesh) -> Result<Report, MeshError> {
             },
         });
     }
-    let e = edges::build(n, &mesh.triangles);
     let inconsistent_edges = e.inconsistent_edges;
-    let o = orient::orient(&mut mesh.triangles, &e.twin);
+    // With every manifold edge consistent, every patch is oriented and orientable.
+    let o = if inconsistent_edges > 0 {
+        orient::orient(&mut mesh.triangles, &e.twin)
+    } else {
+        orient::Orientation {
+            flipped: 0,
+            non_orientable: 0,
+        }
+    };
+    drop(e.twin);
     let referenced = referenced_mask(mesh);
     let unreferenced = referenced.iter().filter(|&&r| !r).count();
-    let components = components::count_components(n, &mesh.triangles, &referenced);
+    let closed = e.boundary_edges == 0 && e.nonmanifold_edges == 0;
+    let comps = components::components(&mesh.positions, &mesh.triangles, &referenced, closed);
     let mut warnings = Vec::new();
     if unreferenced > 0 {
         warnings.push(format!(
@@ -83,13 +99,11 @@ pub fn validate_and_repair(mesh: &mut TriMesh) -> Result<Report, MeshError> {
             o.non_orientable
         ));
     }
-    if e.boundary_edges == 0 && e.nonmanifold_edges == 0 {
-        let inward = components::negative_volume_components(&mesh.positions, &mesh.triangles);
-        if inward > 0 {
-            warnings.push(format!(
-                "{inward} closed components enclose negative volume (faces point inward)"
-            ));
-        }
+    if comps.inward > 0 {
+        warnings.push(format!(
+            "{} closed components enclose negative volume (faces point inward)",
+            comps.inward
+        ));
     }
     let euler = n as i64 - unreferenced as i64 - e.edge_count as i64 + mesh.triangles.len() as i64;
     Ok(Report {
@@ -99,7 +113,7 @@ pub fn validate_and_repair(mesh: &mut TriMesh) -> Result<Report, MeshError> {
         edges: e.edge_count,
         boundary_edges: e.boundary_edges,
         boundary_loops: e.boundary_loops,
-        components,
+        components: comps.count,
         euler_characteristic: euler,
         nonmanifold_edges: e.nonmanifold_edges,
         nonmanifold_vertices: e.nonmanifold_vertices,
