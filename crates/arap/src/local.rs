@@ -1,0 +1,288 @@
+//! The local step: per-vertex covariances, best-fit rotations (batched SVD) and the
+//! energy of the current shape with those rotations.
+//!
+//! Work is split into fixed chunks of [`CHUNK`] vertices (or triangles). With the
+//! `parallel` feature the chunks run on rayon's pool; every chunk writes its own slice
+//! and its own partial energy, and partials are summed in chunk order, so the results are
+//! bitwise the same for any thread count.
+
+use crate::svd3::{self, Block, LANES};
+use crate::topology::Csr;
+
+/// Vertices (or triangles) per work chunk.
+pub const CHUNK: usize = 2048;
+
+/// Number of chunks for `len` items.
+pub fn chunk_count(len: usize) -> usize {
+    len.div_ceil(CHUNK)
+}
+
+/// Runs `f(chunk_index, out_chunk) -> partial` over fixed chunks of `out`, storing the
+/// partials in `partials` (length `chunk_count(out.len())`).
+pub fn for_chunks<T: Send, F>(out: &mut [T], partials: &mut [f64], f: F)
+where
+    F: Fn(usize, &mut [T]) -> f64 + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(CHUNK)
+            .zip(partials.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (chunk, p))| *p = f(c, chunk));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        for (c, (chunk, p)) in out.chunks_mut(CHUNK).zip(partials.iter_mut()).enumerate() {
+            *p = f(c, chunk);
+        }
+    }
+}
+
+/// Rest-shape data of the spokes local step.
+#[derive(Clone, Debug, Default)]
+pub struct SpokesRest {
+    /// `Σ_j w_ij ‖p_i − p_j‖²` per vertex, length n.
+    pub rest_sq: Vec<f64>,
+}
+
+impl SpokesRest {
+    /// Precomputes the rest terms.
+    pub fn new(rest_pos: &[[f64; 3]], adj: &Csr, w: &[f64]) -> Self {
+        let rest_sq = (0..rest_pos.len())
+            .map(|i| {
+                let pi = rest_pos[i];
+                adj.range(i)
+                    .map(|k| {
+                        let pj = rest_pos[adj.items[k] as usize];
+                        let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
+                        w[k] * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+                    })
+                    .sum()
+            })
+            .collect();
+        Self { rest_sq }
+    }
+}
+
+/// Fits rotations for a block of up to `LANES` matrices given as closures and stores
+/// them; returns `Σ (q − 2 tr(Rᵀ M))` over the block.
+#[inline(always)]
+fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]]) -> f64 {
+    let mut r: Block = [[0.0; LANES]; 9];
+    svd3::rotations_block(m, &mut r);
+    let mut energy = 0.0;
+    for lane in 0..count {
+        let mut tr = 0.0;
+        let out = &mut rot[lane];
+        for k in 0..9 {
+            out[k] = r[k][lane];
+            tr += r[k][lane] * m[k][lane];
+        }
+        energy += q[lane] - 2.0 * tr;
+    }
+    energy
+}
+
+/// Spokes local step: for every vertex i, `M_i = Σ_j w_ij e'_ij e_ijᵀ`
+/// (`e = rest_i − rest_j`, `e' = cur_i − cur_j`), `rot[i] = best rotation of M_i`
+/// (row-major), and returns the energy `Σ_i Σ_j w_ij ‖e'_ij − R_i e_ij‖²`.
+pub fn spokes(
+    rest_pos: &[[f64; 3]],
+    cur_pos: &[[f64; 3]],
+    adj: &Csr,
+    w: &[f64],
+    rest: &SpokesRest,
+    rot: &mut [[f64; 9]],
+    partials: &mut [f64],
+) -> f64 {
+    for_chunks(rot, partials, |c, rot_chunk| {
+        let base = c * CHUNK;
+        let mut m: Block = [[0.0; LANES]; 9];
+        let mut q = [0.0; LANES];
+        let mut energy = 0.0;
+        for (b, rot_block) in rot_chunk.chunks_mut(LANES).enumerate() {
+            let start = base + b * LANES;
+            let count = rot_block.len();
+            for lane in 0..LANES {
+                let mut acc = [0.0; 9];
+                let mut cur_sq = 0.0;
+                if lane < count {
+                    let i = start + lane;
+                    let pi = rest_pos[i];
+                    let ci = cur_pos[i];
+                    for k in adj.range(i) {
+                        let j = adj.items[k] as usize;
+                        let wk = w[k];
+                        let pj = rest_pos[j];
+                        let cj = cur_pos[j];
+                        let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
+                        let f = [
+                            wk * (ci[0] - cj[0]),
+                            wk * (ci[1] - cj[1]),
+                            wk * (ci[2] - cj[2]),
+                        ];
+                        for r in 0..3 {
+                            for s in 0..3 {
+                                acc[r * 3 + s] += f[r] * e[s];
+                            }
+                        }
+                        cur_sq += f[0] * (ci[0] - cj[0])
+                            + f[1] * (ci[1] - cj[1])
+                            + f[2] * (ci[2] - cj[2]);
+                    }
+                    q[lane] = cur_sq + rest.rest_sq[i];
+                } else {
+                    q[lane] = 0.0;
+                }
+                for k in 0..9 {
+                    m[k][lane] = acc[k];
+                }
+            }
+            energy += finish_block(&m, &q, count, rot_block);
+        }
+        energy
+    });
+    partials.iter().sum()
+}
+
+/// Rest-shape data of the spokes-and-rims local step.
+#[derive(Clone, Debug, Default)]
+pub struct RimsRest {
+    /// `Σ_k h_t,k ‖e_k‖²` per triangle, length m.
+    pub rest_sq: Vec<f64>,
+}
+
+impl RimsRest {
+    /// Precomputes the rest terms from the per-triangle weights `h` (m × 3).
+    pub fn new(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]], h: &[[f64; 3]]) -> Self {
+        let rest_sq = triangles
+            .iter()
+            .zip(h)
+            .map(|(tri, ht)| {
+                (0..3)
+                    .map(|k| {
+                        let a = rest_pos[tri[(k + 1) % 3] as usize];
+                        let b = rest_pos[tri[(k + 2) % 3] as usize];
+                        let e = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+                        ht[k] * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+                    })
+                    .sum()
+            })
+            .collect();
+        Self { rest_sq }
+    }
+}
+
+/// Scratch of the spokes-and-rims local step: per-triangle covariance and squared terms.
+#[derive(Clone, Debug, Default)]
+pub struct RimsScratch {
+    /// `M_t = Σ_k h_t,k e'_k e_kᵀ` (row-major), plus `q_t = Σ_k h_t,k (‖e'_k‖² + ‖e_k‖²)`
+    /// in entry 9; length m.
+    pub tri: Vec<[f64; 10]>,
+    /// Per-chunk partials over triangles.
+    pub partials: Vec<f64>,
+}
+
+/// Spokes-and-rims local step: `M_i = Σ_{t∋i} M_t`, `rot[i]` its best rotation, and
+/// returns the energy `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`.
+#[allow(clippy::too_many_arguments)]
+pub fn spokes_and_rims(
+    rest_pos: &[[f64; 3]],
+    cur_pos: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    h: &[[f64; 3]],
+    vt: &Csr,
+    rest: &RimsRest,
+    scratch: &mut RimsScratch,
+    rot: &mut [[f64; 9]],
+    partials: &mut [f64],
+) -> f64 {
+    let tri_out = &mut scratch.tri;
+    for_chunks(tri_out, &mut scratch.partials, |c, out| {
+        let base = c * CHUNK;
+        for (o, slot) in out.iter_mut().enumerate() {
+            let t = base + o;
+            let tri = triangles[t];
+            let mut acc = [0.0; 10];
+            for k in 0..3 {
+                let a = tri[(k + 1) % 3] as usize;
+                let b = tri[(k + 2) % 3] as usize;
+                let hk = h[t][k];
+                let e = [
+                    rest_pos[a][0] - rest_pos[b][0],
+                    rest_pos[a][1] - rest_pos[b][1],
+                    rest_pos[a][2] - rest_pos[b][2],
+                ];
+                let d = [
+                    cur_pos[a][0] - cur_pos[b][0],
+                    cur_pos[a][1] - cur_pos[b][1],
+                    cur_pos[a][2] - cur_pos[b][2],
+                ];
+                let f = [hk * d[0], hk * d[1], hk * d[2]];
+                for r in 0..3 {
+                    for s in 0..3 {
+                        acc[r * 3 + s] += f[r] * e[s];
+                    }
+                }
+                acc[9] += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+            }
+            acc[9] += rest.rest_sq[t];
+            *slot = acc;
+        }
+        0.0
+    });
+    let tri_data = &scratch.tri;
+    for_chunks(rot, partials, |c, rot_chunk| {
+        let base = c * CHUNK;
+        let mut m: Block = [[0.0; LANES]; 9];
+        let mut q = [0.0; LANES];
+        let mut energy = 0.0;
+        for (b, rot_block) in rot_chunk.chunks_mut(LANES).enumerate() {
+            let start = base + b * LANES;
+            let count = rot_block.len();
+            for lane in 0..LANES {
+                let mut acc = [0.0; 10];
+                if lane < count {
+                    for &t in vt.row(start + lane) {
+                        let d = &tri_data[t as usize];
+                        for k in 0..10 {
+                            acc[k] += d[k];
+                        }
+                    }
+                }
+                for k in 0..9 {
+                    m[k][lane] = acc[k];
+                }
+                q[lane] = acc[9];
+            }
+            energy += finish_block(&m, &q, count, rot_block);
+        }
+        energy
+    });
+    partials.iter().sum()
+}
+
+/// Relative RMS edge-length error `√(mean(((l − l')/l)²))` over the undirected edges with
+/// non-zero rest length. `inv_rest_len[e]` is `1/l` (0 for zero-length edges) and `count`
+/// the number of edges with non-zero length.
+pub fn rms_edge_error(
+    cur_pos: &[[f64; 3]],
+    edges: &[[u32; 2]],
+    inv_rest_len: &[f64],
+    count: usize,
+) -> f64 {
+    if count == 0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for (e, &inv) in edges.iter().zip(inv_rest_len) {
+        let a = cur_pos[e[0] as usize];
+        let b = cur_pos[e[1] as usize];
+        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let r = 1.0 - l * inv;
+        sum += if inv > 0.0 { r * r } else { 0.0 };
+    }
+    (sum / count as f64).sqrt()
+}

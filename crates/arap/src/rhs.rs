@@ -1,0 +1,81 @@
+//! The global step's right-hand side from the fitted rotations.
+//!
+//! Spokes: `b_i = Σ_j (w_ij/2)(R_i + R_j)(p_i − p_j)`.
+//! Spokes-and-rims: `b_a = Σ_{t∋a} Σ_{b∈t} (h_t,ab/3)(R_t1 + R_t2 + R_t3)(p_a − p_b)`.
+//! Both pair with the same Laplacian `L_ij = −w_ij` built from the same weights.
+
+#[inline(always)]
+fn mat_vec(r: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
+    [
+        r[0] * v[0] + r[1] * v[1] + r[2] * v[2],
+        r[3] * v[0] + r[4] * v[1] + r[5] * v[2],
+        r[6] * v[0] + r[7] * v[1] + r[8] * v[2],
+    ]
+}
+
+/// Rest data of the spokes right-hand side.
+#[derive(Clone, Debug, Default)]
+pub struct SpokesRhs {
+    /// Undirected edges `(i, j)`, `i < j`.
+    pub edges: Vec<[u32; 2]>,
+    /// `(w_ij / 2)(p_i − p_j)` per edge.
+    pub half_w_edge: Vec<[f64; 3]>,
+    /// `½ Σ_j w_ij (p_i − p_j)` per vertex.
+    pub half_lap: Vec<[f64; 3]>,
+}
+
+impl SpokesRhs {
+    /// `b = Σ …` for every vertex (length n) from `rot` (row-major per vertex).
+    pub fn assemble(&self, rot: &[[f64; 9]], b: &mut [[f64; 3]]) {
+        for ((bi, r), c) in b.iter_mut().zip(rot).zip(&self.half_lap) {
+            *bi = mat_vec(r, c);
+        }
+        for (e, f) in self.edges.iter().zip(&self.half_w_edge) {
+            let i = e[0] as usize;
+            let j = e[1] as usize;
+            let vi = mat_vec(&rot[j], f);
+            let vj = mat_vec(&rot[i], f);
+            for k in 0..3 {
+                b[i][k] += vi[k];
+                b[j][k] -= vj[k];
+            }
+        }
+    }
+}
+
+/// Rest data of the spokes-and-rims right-hand side.
+#[derive(Clone, Debug, Default)]
+pub struct RimsRhs {
+    /// `(h_t,k / 3)(p_a − p_b)` for the edge (a, b) opposite corner k, per triangle.
+    pub third_h_edge: Vec<[[f64; 3]; 3]>,
+}
+
+impl RimsRhs {
+    /// `b = Σ …` for every vertex (length n) from `rot`.
+    pub fn assemble(&self, triangles: &[[u32; 3]], rot: &[[f64; 9]], b: &mut [[f64; 3]]) {
+        b.iter_mut().for_each(|x| *x = [0.0; 3]);
+        for (tri, g) in triangles.iter().zip(&self.third_h_edge) {
+            let (r0, r1, r2) = (
+                &rot[tri[0] as usize],
+                &rot[tri[1] as usize],
+                &rot[tri[2] as usize],
+            );
+            let mut rs = [0.0; 9];
+            for k in 0..9 {
+                rs[k] = r0[k] + r1[k] + r2[k];
+            }
+            for k in 0..3 {
+                let a = tri[(k + 1) % 3] as usize;
+                let bb = tri[(k + 2) % 3] as usize;
+                if a == bb {
+                    continue;
+                }
+                let v = mat_vec(&rs, &g[k]);
+                for d in 0..3 {
+                    b[a][d] += v[d];
+                    b[bb][d] -= v[d];
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! SCENE.json: the constraints and solver settings of one deformation, as saved and loaded
+//! by the editor and read by `cactus deform`.
+//!
+//! ```json
+//! {
+//!   "static": [0, 1, 2],
+//!   "handles": [
+//!     {"vertices": [10, 11, 12], "translation": [0.0, 0.5, 0.0],
+//!      "rotation": {"axis": [0, 0, 1], "degrees": 30}, "pivot": [0, 1, 0]}
+//!   ],
+//!   "solver": {"energy": "spokes", "weights": "cotan-clamped", "init": "rest",
+//!              "max_iterations": 100, "tolerance": 1e-6}
+//! }
+//! ```
+//! Defaults: `static` and `handles` empty; a handle's `translation` is zero, `rotation`
+//! the identity, `pivot` the centroid of its rest positions; `solver` fields as in
+//! [`SolverOptions::default`] (spokes, cotan-clamped, rest, 100, 1e-6). A rotation is
+//! `{"axis": [x, y, z], "degrees": d}` or `{"quaternion": [w, x, y, z]}` on input; it is
+//! always written as axis + degrees. Unknown fields are errors (they are usually typos).
+
+use serde::{Deserialize, Serialize};
+
+use crate::constraints::{ConstraintSet, Handle};
+use crate::error::ArapError;
+use crate::options::{EnergyKind, Init, SolverOptions, WeightKind};
+use crate::transform::RigidTransform;
+
+/// A handle rotation as written in SCENE.json.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotation {
+    /// Rotation axis (any non-zero length), with `degrees`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// Rotation angle in degrees about `axis`, right-hand rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degrees: Option<f64>,
+    /// Alternative input form: unit quaternion `[w, x, y, z]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+}
+
+/// One handle of a scene.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneHandle {
+    /// Vertex indices of the group.
+    pub vertices: Vec<u32>,
+    /// Translation in model units; default zero.
+    #[serde(default)]
+    pub translation: [f64; 3],
+    /// Rotation about the pivot; default identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<Rotation>,
+    /// Rotation centre in rest space; default the centroid of the rest positions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot: Option<[f64; 3]>,
+}
+
+/// Solver settings of a scene; every field is optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSolver {
+    /// `"spokes"` (default) or `"spokes-and-rims"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyKind>,
+    /// `"cotan"`, `"cotan-clamped"` (default) or `"uniform"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<WeightKind>,
+    /// `"rest"` (default) or `"laplacian"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init: Option<Init>,
+    /// Iteration cap; default 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<usize>,
+    /// Relative energy tolerance; default 1e-6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+}
+
+/// A whole SCENE.json document.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Static anchors (held at rest).
+    #[serde(rename = "static", default)]
+    pub static_vertices: Vec<u32>,
+    /// Handles, in order.
+    #[serde(default)]
+    pub handles: Vec<SceneHandle>,
+    /// Solver settings.
+    #[serde(default)]
+    pub solver: SceneSolver,
+}
+
+impl Rotation {
+    /// The rotation matrix (row-major). `handle` is only used for the error.
+    pub fn matrix(&self, handle: usize) -> Result<[[f64; 3]; 3], ArapError> {
+        let bad = |detail: &str| ArapError::NotARotation {
+            handle,
+            detail: detail.to_string(),
+        };
+        match (self.axis, self.degrees, self.quaternion) {
+            (Some(axis), Some(deg), None) => {
+                if !(axis.iter().all(|x| x.is_finite()) && deg.is_finite()) {
+                    return Err(ArapError::NonFiniteTarget { handle });
+                }
+                RigidTransform::rotation_from_axis_degrees(axis, deg)
+                    .ok_or_else(|| bad("the axis has zero length"))
+            }
+            (None, None, Some(q)) => {
+                if !q.iter().all(|x| x.is_finite()) {
+                    return Err(ArapError::NonFiniteTarget { handle });
+                }
+                RigidTransform::rotation_from_quaternion(q)
+                    .ok_or_else(|| bad("the quaternion is zero"))
+            }
+            _ => Err(bad(
+                "give either \"axis\" and \"degrees\", or \"quaternion\" [w, x, y, z]",
+            )),
+        }
+    }
+
+    /// Axis + degrees form of a rotation matrix.
+    pub fn from_matrix(m: &[[f64; 3]; 3]) -> Self {
+        let (axis, degrees) = RigidTransform::axis_degrees(m);
+        Self {
+            axis: Some(axis),
+            degrees: Some(degrees),
+            quaternion: None,
+        }
+    }
+}
+
+impl Scene {
+    /// Parses SCENE.json. Syntax and type errors carry serde_json's 1-based line and column.
+    pub fn from_json(text: &str) -> Result<Self, ArapError> {
+        serde_json::from_str(text).map_err(|e| ArapError::Scene {
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Pretty-printed JSON (rotations as axis + degrees).
+    pub fn to_json_pretty(&self) -> String {
+        let mut s = self.clone();
+        for h in &mut s.handles {
+            if let Some(r) = &h.rotation
+                && r.quaternion.is_some()
+                && let Ok(m) = r.matrix(0)
+            {
+                h.rotation = Some(Rotation::from_matrix(&m));
+            }
+        }
+        // Serialising plain data cannot fail; fall back to an empty object just in case.
+        serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// The constraint set of the scene.
+    pub fn constraints(&self) -> Result<ConstraintSet, ArapError> {
+        let mut handles = Vec::with_capacity(self.handles.len());
+        for (i, h) in self.handles.iter().enumerate() {
+            let rotation = match &h.rotation {
+                Some(r) => r.matrix(i)?,
+                None => RigidTransform::IDENTITY.rotation,
+            };
+            handles.push(Handle {
+                vertices: h.vertices.clone(),
+                transform: RigidTransform {
+                    rotation,
+                    translation: h.translation,
+                    pivot: h.pivot,
+                },
+            });
+        }
+        Ok(ConstraintSet {
+            static_vertices: self.static_vertices.clone(),
+            handles,
+        })
+    }
+
+    /// Solver options with the scene's overrides applied to the defaults.
+    pub fn solver_options(&self) -> SolverOptions {
+        let d = SolverOptions::default();
+        let s = &self.solver;
+        SolverOptions {
+            energy: s.energy.unwrap_or(d.energy),
+            weights: s.weights.unwrap_or(d.weights),
+            init: s.init.unwrap_or(d.init),
+            max_iterations: s.max_iterations.unwrap_or(d.max_iterations),
+            tolerance: s.tolerance.unwrap_or(d.tolerance),
+        }
+    }
+
+    /// A scene from a constraint set and options (every solver field written out).
+    pub fn from_parts(constraints: &ConstraintSet, options: &SolverOptions) -> Self {
+        Self {
+            static_vertices: constraints.static_vertices.clone(),
+            handles: constraints
+                .handles
+                .iter()
+                .map(|h| SceneHandle {
+                    vertices: h.vertices.clone(),
+                    translation: h.transform.translation,
+                    rotation: Some(Rotation::from_matrix(&h.transform.rotation)),
+                    pivot: h.transform.pivot,
+                })
+                .collect(),
+            solver: SceneSolver {
+                energy: Some(options.energy),
+                weights: Some(options.weights),
+                init: Some(options.init),
+                max_iterations: Some(options.max_iterations),
+                tolerance: Some(options.tolerance),
+            },
+        }
+    }
+}

@@ -1,0 +1,635 @@
+//! The ARAP solver: setup (weights, matrix, factorization) once per constrained vertex
+//! set, then cheap local/global iterations whose handle targets can move between steps.
+
+use faer::Mat;
+
+use crate::constraints::{ConstraintSet, VertexRole};
+use crate::error::ArapError;
+use crate::factor::Factor;
+use crate::local::{self, RimsRest, RimsScratch, SpokesRest};
+use crate::options::{EnergyKind, Init, SolverOptions};
+use crate::rhs::{RimsRhs, SpokesRhs};
+use crate::topology::{self, Csr};
+use crate::transform::RigidTransform;
+use crate::weights;
+
+/// Statistics of one local/global iteration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IterationStats {
+    /// Energy of the input shape (constraints at their targets) with fitted rotations.
+    pub energy_before: f64,
+    /// Energy of the output shape with rotations fitted to it (units: model units², with the
+    /// constant factor stated in [`EnergyKind`]).
+    pub energy: f64,
+    /// Relative RMS edge-length error of the output shape, `√(mean(((l − l')/l)²))`.
+    pub rms_edge_error: f64,
+    /// Wall time of the iteration in milliseconds (0 where no clock is available, see
+    /// [`ArapSolver::set_clock`]).
+    pub ms: f64,
+}
+
+/// Result of [`ArapSolver::solve`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    /// Iterations run.
+    pub iterations: usize,
+    /// Energy per iterate: entry 0 is the initial shape, then one entry per iteration
+    /// (length `iterations + 1`).
+    pub energy: Vec<f64>,
+    /// Wall time of each iteration in ms (length `iterations`).
+    pub iteration_ms: Vec<f64>,
+    /// RMS edge-length error after each iteration (length `iterations`).
+    pub rms_edge_error: Vec<f64>,
+    /// Whether `|E_k − E_{k−1}| ≤ tolerance · E_k` was reached.
+    pub converged: bool,
+}
+
+/// A mesh component with no constrained vertex. Its vertices are held rigidly at their
+/// rest positions (treated as fixed), so the rest of the mesh can still be solved.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnconstrainedComponent {
+    /// The component's vertices, in increasing order.
+    pub vertices: Vec<u32>,
+}
+
+/// Handle data resolved at setup.
+#[derive(Clone, Debug)]
+struct HandleData {
+    vertices: Vec<u32>,
+    centroid: [f64; 3],
+    transform: RigidTransform,
+}
+
+enum EnergyData {
+    Spokes {
+        rest: SpokesRest,
+        rhs: SpokesRhs,
+    },
+    Rims {
+        h: Vec<[f64; 3]>,
+        vt: Csr,
+        rest: RimsRest,
+        rhs: RimsRhs,
+        scratch: RimsScratch,
+    },
+}
+
+fn default_clock() -> Option<fn() -> f64> {
+    #[cfg(not(all(target_arch = "wasm32", target_os = "unknown")))]
+    {
+        fn now() -> f64 {
+            use std::sync::OnceLock;
+            use std::time::Instant;
+            static START: OnceLock<Instant> = OnceLock::new();
+            START.get_or_init(Instant::now).elapsed().as_secs_f64() * 1e3
+        }
+        Some(now)
+    }
+    #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
+    {
+        None
+    }
+}
+
+/// A prefactorized ARAP problem. Owns all its data (`Send + 'static`).
+///
+/// Typical use: `new` once per set of constrained vertices, then per frame
+/// `set_handle_transforms` followed by one or more `step`s on the same `cur_pos`
+/// (warm start). `solve` runs `step` until convergence.
+pub struct ArapSolver {
+    options: SolverOptions,
+    rest_pos: Vec<[f64; 3]>,
+    triangles: Vec<[u32; 3]>,
+    roles: Vec<VertexRole>,
+    free_vertices: Vec<u32>,
+    constrained: Vec<u32>,
+    targets: Vec<[f64; 3]>,
+    handles: Vec<HandleData>,
+    unconstrained: Vec<UnconstrainedComponent>,
+    adj: Csr,
+    w: Vec<f64>,
+    coupling: Csr,
+    coupling_w: Vec<f64>,
+    edges: Vec<[u32; 2]>,
+    inv_rest_len: Vec<f64>,
+    nonzero_edges: usize,
+    energy: EnergyData,
+    factor: Factor,
+    rot: Vec<[f64; 9]>,
+    partials: Vec<f64>,
+    b: Vec<[f64; 3]>,
+    rhs: Mat<f64>,
+    last_out: Vec<[f64; 3]>,
+    last_energy: f64,
+    rot_valid: bool,
+    setup_ms: f64,
+    factor_ms: f64,
+    clock: Option<fn() -> f64>,
+}
+
+impl std::fmt::Debug for ArapSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArapSolver")
+            .field("vertices", &self.rest_pos.len())
+            .field("free_vertices", &self.free_vertices.len())
+            .field("factor_nnz", &self.factor.nnz())
+            .finish()
+    }
+}
+
+impl ArapSolver {
+    /// Sets up the problem: validates the input, builds the weights, the matrix over the
+    /// free vertices and its sparse Cholesky factorization.
+    ///
+    /// `rest_pos`: n × 3 rest positions (model units). `triangles`: m × 3 vertex indices.
+    /// Vertices no triangle references stay at rest. A mesh component without any
+    /// constrained vertex is held rigidly at rest and listed in
+    /// [`ArapSolver::unconstrained_components`].
+    pub fn new(
+        rest_pos: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        constraints: &ConstraintSet,
+        options: &SolverOptions,
+    ) -> Result<Self, ArapError> {
+        let clock = default_clock();
+        let t0 = clock.map(|c| c());
+        let n = rest_pos.len();
+        if let Some(v) = rest_pos.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(ArapError::NonFiniteRestPosition { vertex: v });
+        }
+        topology::check_triangles(triangles, n)?;
+        let mut roles = constraints.roles(n)?;
+
+        let (labels, ncomp) = topology::components(n, triangles);
+        let mut comp_constrained = vec![false; ncomp];
+        for (v, r) in roles.iter().enumerate() {
+            if !r.is_free() && labels[v] != u32::MAX {
+                comp_constrained[labels[v] as usize] = true;
+            }
+        }
+        let mut unconstrained: Vec<UnconstrainedComponent> = Vec::new();
+        let mut comp_slot = vec![usize::MAX; ncomp];
+        for v in 0..n {
+            let l = labels[v];
+            if l == u32::MAX {
+                if roles[v].is_free() {
+                    roles[v] = VertexRole::Unreferenced;
+                }
+                continue;
+            }
+            if !comp_constrained[l as usize] {
+                roles[v] = VertexRole::UnconstrainedComponent;
+                if comp_slot[l as usize] == usize::MAX {
+                    comp_slot[l as usize] = unconstrained.len();
+                    unconstrained.push(UnconstrainedComponent {
+                        vertices: Vec::new(),
+                    });
+                }
+                unconstrained[comp_slot[l as usize]].vertices.push(v as u32);
+            }
+        }
+
+        let mut free_vertices = Vec::new();
+        let mut free_index = vec![u32::MAX; n];
+        let mut constrained = Vec::new();
+        for (v, r) in roles.iter().enumerate() {
+            if r.is_free() {
+                free_index[v] = free_vertices.len() as u32;
+                free_vertices.push(v as u32);
+            } else {
+                constrained.push(v as u32);
+            }
+        }
+
+        let handles: Vec<HandleData> = constraints
+            .handles
+            .iter()
+            .map(|h| {
+                let mut vs = h.vertices.clone();
+                vs.sort_unstable();
+                vs.dedup();
+                let mut c = [0.0; 3];
+                for &v in &vs {
+                    for k in 0..3 {
+                        c[k] += rest_pos[v as usize][k];
+                    }
+                }
+                let inv = 1.0 / vs.len().max(1) as f64;
+                HandleData {
+                    vertices: vs,
+                    centroid: [c[0] * inv, c[1] * inv, c[2] * inv],
+                    transform: h.transform,
+                }
+            })
+            .collect();
+
+        let vt = topology::vertex_triangles(n, triangles);
+        let adj = topology::adjacency(n, triangles, &vt);
+        let wts = weights::build(rest_pos, triangles, &adj, options.energy, options.weights);
+        let w = wts.adjacency;
+
+        // Coupling of free rows to constrained neighbours: rhs_f += Σ w_fc x_c.
+        let mut coupling = Csr {
+            offsets: vec![0],
+            items: Vec::new(),
+        };
+        let mut coupling_w = Vec::new();
+        for &v in &free_vertices {
+            for k in adj.range(v as usize) {
+                let j = adj.items[k];
+                if !roles[j as usize].is_free() {
+                    coupling.items.push(j);
+                    coupling_w.push(w[k]);
+                }
+            }
+            coupling.offsets.push(coupling.items.len());
+        }
+
+        let mut edges = Vec::with_capacity(adj.items.len() / 2);
+        let mut inv_rest_len = Vec::with_capacity(adj.items.len() / 2);
+        let mut half_w_edge = Vec::new();
+        let mut half_lap = vec![[0.0; 3]; n];
+        let spokes = options.energy == EnergyKind::Spokes;
+        for i in 0..n {
+            for k in adj.range(i) {
+                let j = adj.items[k] as usize;
+                let e = weights::sub(rest_pos[i], rest_pos[j]);
+                if spokes {
+                    for d in 0..3 {
+                        half_lap[i][d] += 0.5 * w[k] * e[d];
+                    }
+                }
+                if j > i {
+                    edges.push([i as u32, j as u32]);
+                    let l = weights::dot(e, e).sqrt();
+                    inv_rest_len.push(if l > 0.0 { 1.0 / l } else { 0.0 });
+                    if spokes {
+                        half_w_edge.push([0.5 * w[k] * e[0], 0.5 * w[k] * e[1], 0.5 * w[k] * e[2]]);
+                    }
+                }
+            }
+        }
+        let nonzero_edges = inv_rest_len.iter().filter(|&&x| x > 0.0).count();
+
+        let energy = if spokes {
+            EnergyData::Spokes {
+                rest: SpokesRest::new(rest_pos, &adj, &w),
+                rhs: SpokesRhs {
+                    edges: edges.clone(),
+                    half_w_edge,
+                    half_lap,
+                },
+            }
+        } else {
+            let h = wts.triangle;
+            let third_h_edge = triangles
+                .iter()
+                .zip(&h)
+                .map(|(tri, ht)| {
+                    let mut g = [[0.0; 3]; 3];
+                    for k in 0..3 {
+                        let e = weights::sub(
+                            rest_pos[tri[(k + 1) % 3] as usize],
+                            rest_pos[tri[(k + 2) % 3] as usize],
+                        );
+                        let s = ht[k] / 3.0;
+                        g[k] = [s * e[0], s * e[1], s * e[2]];
+                    }
+                    g
+                })
+                .collect();
+            let rest = RimsRest::new(rest_pos, triangles, &h);
+            EnergyData::Rims {
+                scratch: RimsScratch {
+                    tri: vec![[0.0; 10]; triangles.len()],
+                    partials: vec![0.0; local::chunk_count(triangles.len())],
+                },
+                h,
+                vt,
+                rest,
+                rhs: RimsRhs { third_h_edge },
+            }
+        };
+
+        let t1 = clock.map(|c| c());
+        let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
+        let t2 = clock.map(|c| c());
+        let nf = free_vertices.len();
+
+        let mut solver = Self {
+            options: *options,
+            rest_pos: rest_pos.to_vec(),
+            triangles: triangles.to_vec(),
+            roles,
+            free_vertices,
+            targets: vec![[0.0; 3]; constrained.len()],
+            constrained,
+            handles,
+            unconstrained,
+            adj,
+            w,
+            coupling,
+            coupling_w,
+            edges,
+            inv_rest_len,
+            nonzero_edges,
+            energy,
+            factor,
+            rot: vec![[0.0; 9]; n],
+            partials: vec![0.0; local::chunk_count(n)],
+            b: vec![[0.0; 3]; n],
+            rhs: Mat::zeros(nf, 3),
+            last_out: Vec::new(),
+            last_energy: 0.0,
+            rot_valid: false,
+            setup_ms: match (t0, t1) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            },
+            factor_ms: match (t1, t2) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            },
+            clock,
+        };
+        let transforms: Vec<RigidTransform> = solver.handles.iter().map(|h| h.transform).collect();
+        solver.set_handle_transforms(&transforms)?;
+        Ok(solver)
+    }
+
+    /// Replaces the clock used for timings (milliseconds, any origin). On
+    /// wasm32-unknown-unknown there is none by default; pass e.g. `performance.now`.
+    pub fn set_clock(&mut self, clock: fn() -> f64) {
+        self.clock = Some(clock);
+    }
+
+    fn now(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    /// The options the solver was built with.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Number of vertices n.
+    pub fn vertex_count(&self) -> usize {
+        self.rest_pos.len()
+    }
+
+    /// Rest positions, n × 3.
+    pub fn rest_positions(&self) -> &[[f64; 3]] {
+        &self.rest_pos
+    }
+
+    /// Role of every vertex, length n.
+    pub fn roles(&self) -> &[VertexRole] {
+        &self.roles
+    }
+
+    /// Number of unknowns of the global solve.
+    pub fn free_vertex_count(&self) -> usize {
+        self.free_vertices.len()
+    }
+
+    /// Stored entries of the Cholesky factor.
+    pub fn factor_nnz(&self) -> usize {
+        self.factor.nnz()
+    }
+
+    /// Milliseconds spent on validation, weights and matrix assembly in `new`.
+    pub fn setup_ms(&self) -> f64 {
+        self.setup_ms
+    }
+
+    /// Milliseconds spent on the symbolic + numeric factorization in `new`.
+    pub fn factor_ms(&self) -> f64 {
+        self.factor_ms
+    }
+
+    /// Components without a constrained vertex (held rigidly at rest). Empty normally.
+    pub fn unconstrained_components(&self) -> &[UnconstrainedComponent] {
+        &self.unconstrained
+    }
+
+    /// Number of handles.
+    pub fn handle_count(&self) -> usize {
+        self.handles.len()
+    }
+
+    /// Matrix weights `w_ij`, aligned with the neighbour lists (for inspection and tests):
+    /// returns `(offsets (n+1), neighbours, weights)`.
+    pub fn weights(&self) -> (&[usize], &[u32], &[f64]) {
+        (&self.adj.offsets, &self.adj.items, &self.w)
+    }
+
+    /// Target position of every constrained vertex: `(vertex, target)` pairs.
+    pub fn targets(&self) -> impl Iterator<Item = (u32, [f64; 3])> + '_ {
+        self.constrained.iter().copied().zip(self.targets.iter().copied())
+    }
+
+    /// Sets one rigid transform per handle (in the order of the constraint set). Only the
+    /// right-hand side changes; nothing is refactorized.
+    pub fn set_handle_transforms(&mut self, transforms: &[RigidTransform]) -> Result<(), ArapError> {
+        if transforms.len() != self.handles.len() {
+            return Err(ArapError::HandleCountMismatch {
+                expected: self.handles.len(),
+                got: transforms.len(),
+            });
+        }
+        for (h, t) in transforms.iter().enumerate() {
+            t.check().map_err(|detail| {
+                if detail == "non-finite" {
+                    ArapError::NonFiniteTarget { handle: h }
+                } else {
+                    ArapError::NotARotation { handle: h, detail }
+                }
+            })?;
+            let pivot = t.pivot.unwrap_or(self.handles[h].centroid);
+            for &v in &self.handles[h].vertices {
+                let p = t.apply(pivot, self.rest_pos[v as usize]);
+                if !p.iter().all(|x| x.is_finite()) {
+                    return Err(ArapError::NonFiniteTarget { handle: h });
+                }
+            }
+        }
+        for (h, t) in transforms.iter().enumerate() {
+            self.handles[h].transform = *t;
+        }
+        for (slot, &v) in self.constrained.iter().enumerate() {
+            let rest = self.rest_pos[v as usize];
+            self.targets[slot] = match self.roles[v as usize] {
+                VertexRole::Handle(h) => {
+                    let hd = &self.handles[h as usize];
+                    hd.transform
+                        .apply(hd.transform.pivot.unwrap_or(hd.centroid), rest)
+                }
+                _ => rest,
+            };
+        }
+        self.rot_valid = false;
+        Ok(())
+    }
+
+    /// Writes the constrained vertices' targets into `cur_pos`.
+    fn write_targets(&self, cur_pos: &mut [[f64; 3]]) {
+        for (&v, t) in self.constrained.iter().zip(&self.targets) {
+            cur_pos[v as usize] = *t;
+        }
+    }
+
+    fn check_positions(&self, cur_pos: &[[f64; 3]]) -> Result<(), ArapError> {
+        if cur_pos.len() != self.rest_pos.len() {
+            return Err(ArapError::PositionCountMismatch {
+                expected: self.rest_pos.len(),
+                got: cur_pos.len(),
+            });
+        }
+        if let Some(v) = cur_pos.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+            return Err(ArapError::NonFinitePosition { vertex: v });
+        }
+        Ok(())
+    }
+
+    /// Local step on `cur_pos`: fills `self.rot` and returns the energy.
+    fn local(&mut self, cur_pos: &[[f64; 3]]) -> f64 {
+        match &mut self.energy {
+            EnergyData::Spokes { rest, .. } => local::spokes(
+                &self.rest_pos,
+                cur_pos,
+                &self.adj,
+                &self.w,
+                rest,
+                &mut self.rot,
+                &mut self.partials,
+            ),
+            EnergyData::Rims {
+                h,
+                vt,
+                rest,
+                scratch,
+                ..
+            } => local::spokes_and_rims(
+                &self.rest_pos,
+                cur_pos,
+                &self.triangles,
+                h,
+                vt,
+                rest,
+                scratch,
+                &mut self.rot,
+                &mut self.partials,
+            ),
+        }
+    }
+
+    /// Global step with the rotations in `self.rot`: solves for the free vertices and
+    /// writes them into `cur_pos` (whose constrained entries must hold the targets).
+    fn global(&mut self, cur_pos: &mut [[f64; 3]]) {
+        match &self.energy {
+            EnergyData::Spokes { rhs, .. } => rhs.assemble(&self.rot, &mut self.b),
+            EnergyData::Rims { rhs, .. } => rhs.assemble(&self.triangles, &self.rot, &mut self.b),
+        }
+        for (f, &v) in self.free_vertices.iter().enumerate() {
+            let mut acc = self.b[v as usize];
+            for k in self.coupling.range(f) {
+                let c = cur_pos[self.coupling.items[k] as usize];
+                let wk = self.coupling_w[k];
+                for d in 0..3 {
+                    acc[d] += wk * c[d];
+                }
+            }
+            for (d, a) in acc.iter().enumerate() {
+                self.rhs[(f, d)] = *a;
+            }
+        }
+        self.factor.solve_in_place(self.rhs.as_mut());
+        for (f, &v) in self.free_vertices.iter().enumerate() {
+            cur_pos[v as usize] = [self.rhs[(f, 0)], self.rhs[(f, 1)], self.rhs[(f, 2)]];
+        }
+    }
+
+    /// A starting shape: rest positions with constrained vertices at their targets, and
+    /// for [`Init::Laplacian`] one global solve with every rotation set to the identity.
+    /// Returns n × 3 positions.
+    pub fn init_positions(&mut self, init: Init) -> Vec<[f64; 3]> {
+        let mut cur = self.rest_pos.clone();
+        self.write_targets(&mut cur);
+        if init == Init::Laplacian {
+            self.rot
+                .iter_mut()
+                .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+            self.rot_valid = false;
+            self.global(&mut cur);
+        }
+        cur
+    }
+
+    /// Energy of `cur_pos` as it is (no targets written) with rotations fitted to it.
+    pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
+        self.check_positions(cur_pos)?;
+        self.rot_valid = false;
+        Ok(self.local(cur_pos))
+    }
+
+    /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
+    /// place). Constrained vertices are first set to their targets.
+    pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
+        self.check_positions(cur_pos)?;
+        let t0 = self.now();
+        self.write_targets(cur_pos);
+        // Rotations from the previous step's final local pass are reused when the shape
+        // and the targets have not changed since.
+        let energy_before = if self.rot_valid && self.last_out.as_slice() == &*cur_pos {
+            self.last_energy
+        } else {
+            self.local(cur_pos)
+        };
+        self.global(cur_pos);
+        let energy = self.local(cur_pos);
+        let rms = local::rms_edge_error(cur_pos, &self.edges, &self.inv_rest_len, self.nonzero_edges);
+        self.last_out.clear();
+        self.last_out.extend_from_slice(cur_pos);
+        self.last_energy = energy;
+        self.rot_valid = true;
+        Ok(IterationStats {
+            energy_before,
+            energy,
+            rms_edge_error: rms,
+            ms: self.now() - t0,
+        })
+    }
+
+    /// Runs [`ArapSolver::step`] until `max_iterations` or until
+    /// `|E_k − E_{k−1}| ≤ tolerance · E_k`.
+    pub fn solve(
+        &mut self,
+        cur_pos: &mut [[f64; 3]],
+        max_iterations: usize,
+        tolerance: f64,
+    ) -> Result<SolveReport, ArapError> {
+        self.check_positions(cur_pos)?;
+        let mut report = SolveReport::default();
+        if max_iterations == 0 {
+            self.write_targets(cur_pos);
+            report.energy.push(self.energy(cur_pos)?);
+            return Ok(report);
+        }
+        for it in 0..max_iterations {
+            let s = self.step(cur_pos)?;
+            if it == 0 {
+                report.energy.push(s.energy_before);
+            }
+            let prev = report.energy[report.energy.len() - 1];
+            report.energy.push(s.energy);
+            report.iteration_ms.push(s.ms);
+            report.rms_edge_error.push(s.rms_edge_error);
+            report.iterations = it + 1;
+            if (s.energy - prev).abs() <= tolerance * s.energy {
+                report.converged = true;
+                break;
+            }
+        }
+        Ok(report)
+    }
+}

@@ -1,0 +1,143 @@
+//! Mesh connectivity: vertex adjacency (CSR), vertex→triangle incidence, components.
+
+use crate::error::ArapError;
+
+/// Compressed sparse rows over vertices: row `v` is `items[offsets[v]..offsets[v + 1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    /// Row starts, length n + 1.
+    pub offsets: Vec<usize>,
+    /// Row contents, length `offsets[n]`.
+    pub items: Vec<u32>,
+}
+
+impl Csr {
+    /// The entries of row `v`.
+    #[inline]
+    pub fn row(&self, v: usize) -> &[u32] {
+        &self.items[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// Index range of row `v` in `items`.
+    #[inline]
+    pub fn range(&self, v: usize) -> std::ops::Range<usize> {
+        self.offsets[v]..self.offsets[v + 1]
+    }
+}
+
+/// Checks that every triangle index is `< vertex_count`.
+pub fn check_triangles(triangles: &[[u32; 3]], vertex_count: usize) -> Result<(), ArapError> {
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            if v as usize >= vertex_count {
+                return Err(ArapError::IndexOutOfRange {
+                    what: format!("triangle {t}"),
+                    index: u64::from(v),
+                    vertex_count,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Vertex→triangle incidence: row v lists the triangles that contain v (each once, in
+/// increasing order). Indices must be valid (see [`check_triangles`]).
+pub fn vertex_triangles(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
+    let mut counts = vec![0usize; vertex_count + 1];
+    for tri in triangles {
+        for (k, &v) in tri.iter().enumerate() {
+            // A vertex repeated inside one triangle is listed once.
+            if !tri[..k].contains(&v) {
+                counts[v as usize + 1] += 1;
+            }
+        }
+    }
+    for v in 0..vertex_count {
+        counts[v + 1] += counts[v];
+    }
+    let mut fill = counts.clone();
+    let mut items = vec![0u32; counts[vertex_count]];
+    for (t, tri) in triangles.iter().enumerate() {
+        for (k, &v) in tri.iter().enumerate() {
+            if !tri[..k].contains(&v) {
+                items[fill[v as usize]] = t as u32;
+                fill[v as usize] += 1;
+            }
+        }
+    }
+    Csr {
+        offsets: counts,
+        items,
+    }
+}
+
+/// Symmetric vertex adjacency from the triangles' edges: row v lists v's distinct
+/// neighbours in increasing order (no self loops).
+pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]], vt: &Csr) -> Csr {
+    let mut offsets = Vec::with_capacity(vertex_count + 1);
+    offsets.push(0usize);
+    let mut items = Vec::with_capacity(vt.items.len() * 2);
+    let mut row: Vec<u32> = Vec::with_capacity(32);
+    for v in 0..vertex_count {
+        row.clear();
+        for &t in vt.row(v) {
+            for &u in &triangles[t as usize] {
+                if u as usize != v {
+                    row.push(u);
+                }
+            }
+        }
+        row.sort_unstable();
+        row.dedup();
+        items.extend_from_slice(&row);
+        offsets.push(items.len());
+    }
+    Csr { offsets, items }
+}
+
+/// Connected components of the triangle graph: `labels[v]` is the component id of v
+/// (ids are dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
+/// references. Returns `(labels, component_count)`.
+pub fn components(vertex_count: usize, triangles: &[[u32; 3]]) -> (Vec<u32>, usize) {
+    let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[x as usize];
+            parent[x as usize] = parent[p as usize];
+            x = p;
+        }
+        x
+    }
+    let mut referenced = vec![false; vertex_count];
+    for tri in triangles {
+        for &v in tri {
+            referenced[v as usize] = true;
+        }
+        let a = find(&mut parent, tri[0]);
+        for &v in &tri[1..] {
+            let b = find(&mut parent, v);
+            if a != b {
+                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                parent[hi as usize] = lo;
+            }
+        }
+        // Re-find so the root stays the smallest index.
+        let _ = find(&mut parent, tri[0]);
+    }
+    let mut labels = vec![u32::MAX; vertex_count];
+    let mut root_label = vec![u32::MAX; vertex_count];
+    let mut count = 0usize;
+    for v in 0..vertex_count {
+        if !referenced[v] {
+            continue;
+        }
+        let r = find(&mut parent, v as u32) as usize;
+        if root_label[r] == u32::MAX {
+            root_label[r] = count as u32;
+            count += 1;
+        }
+        labels[v] = root_label[r];
+    }
+    (labels, count)
+}
