@@ -85,8 +85,10 @@ impl Parsed {
     }
 }
 
-/// Checks a claimed element count against the limit and against the bytes left
-/// (`min_bytes_each` is the least an element can occupy), before anything is allocated.
+/// Checks a claimed element count against the bytes left (`min_bytes_each` is the
+/// least an element can occupy) and then against the limit, before anything is
+/// allocated. A claim the bytes cannot hold is reported as such even when it is also
+/// past the limit.
 pub(crate) fn check_claim(
     at: Location,
     what: &str,
@@ -95,20 +97,26 @@ pub(crate) fn check_claim(
     min_bytes_each: u64,
     bytes_left: u64,
 ) -> Result<(), MeshError> {
-    if claimed > limit {
-        return Err(MeshError::LimitExceeded {
-            at,
-            what: format!("{what} count"),
-            value: claimed,
-            limit,
-        });
-    }
     if claimed.saturating_mul(min_bytes_each) > bytes_left {
         return Err(MeshError::ClaimTooLarge {
             at,
             what: what.into(),
             claimed,
             bytes_left,
+        });
+    }
+    if claimed > limit {
+        let noun = match what {
+            "vertices" => "vertex count".to_string(),
+            "faces" => "face count".to_string(),
+            "triangles" => "triangle count".to_string(),
+            other => format!("count of {other}"),
+        };
+        return Err(MeshError::LimitExceeded {
+            at,
+            what: noun,
+            value: claimed,
+            limit,
         });
     }
     Ok(())
@@ -132,4 +140,29 @@ pub(crate) fn check_index(index: i64, vertex_count: u64, at: Location) -> Result
     }
     // vertex_count <= MAX_VERTICES < u32::MAX, so this fits.
     Ok(index as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn claim_past_the_bytes_is_reported_before_the_limit() {
+        let e = check_claim(Location::Line(2), "vertices", 1 << 31, MAX_VERTICES, 6, 100);
+        assert!(matches!(e, Err(MeshError::ClaimTooLarge { claimed, bytes_left: 100, .. }) if claimed == 1 << 31));
+    }
+
+    #[test]
+    fn claim_within_the_bytes_but_past_the_limit_names_the_limit() {
+        let e = check_claim(Location::Line(2), "vertices", MAX_VERTICES + 1, MAX_VERTICES, 1, u64::MAX)
+            .unwrap_err();
+        assert!(matches!(e, MeshError::LimitExceeded { limit, .. } if limit == MAX_VERTICES));
+        assert!(e.to_string().contains("vertex count 50000001 exceeds the limit of 50000000"));
+    }
+
+    #[test]
+    fn claim_within_bytes_and_limit_passes() {
+        assert!(check_claim(Location::File, "faces", 10, MAX_TRIANGLES, 8, 80).is_ok());
+        assert!(check_claim(Location::File, "faces", 11, MAX_TRIANGLES, 8, 80).is_err());
+    }
 }

@@ -22,7 +22,6 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
             format!("expected an OFF header (OFF, COFF, NOFF, ...), found `{}`", show(first)),
         ));
     }
-    let header_at = ts.at();
     let mut count = |what: &str| -> Result<i64, MeshError> {
         let tok = ts
             .next_token()?
@@ -38,18 +37,10 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
     let _ne = count("edge")?;
     ts.skip_line();
     let counts_at = ts.at();
-    let _ = header_at;
     // Each vertex needs at least 3 numbers and 3 separators ("0 0 0\n" = 6 bytes);
     // each face at least "3 0 0 0\n" (8 bytes).
     check_claim(counts_at, "vertices", nv, MAX_VERTICES, 6, ts.bytes_left())?;
-    check_claim(
-        counts_at,
-        "faces",
-        nf,
-        MAX_TRIANGLES,
-        8,
-        ts.bytes_left().saturating_sub(nv * 6),
-    )?;
+    check_claim(counts_at, "faces", nf, MAX_TRIANGLES, 8, ts.bytes_left())?;
     let mut out = Parsed {
         positions: Vec::with_capacity(nv as usize),
         triangles: Vec::with_capacity(nf as usize),

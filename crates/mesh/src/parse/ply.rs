@@ -392,6 +392,10 @@ fn read_ascii(
     let mut corners: Vec<u32> = Vec::new();
     for (el, role) in header.elements.iter().zip(roles) {
         let elname = String::from_utf8_lossy(&el.name).into_owned();
+        if el.props.is_empty() {
+            // Records without properties occupy no tokens.
+            continue;
+        }
         for r in 0..el.count {
             let mut xyz = [0.0f64; 3];
             for (pi, prop) in el.props.iter().enumerate() {
