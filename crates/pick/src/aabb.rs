@@ -27,8 +27,8 @@ impl Aabb {
     #[inline]
     pub fn grow(&mut self, p: [f32; 3]) {
         for k in 0..3 {
-            self.min[k] = self.min[k].min(p[k]);
-            self.max[k] = self.max[k].max(p[k]);
+            self.min[k] = min_keep(self.min[k], p[k]);
+            self.max[k] = max_keep(self.max[k], p[k]);
         }
     }
 
@@ -37,14 +37,14 @@ impl Aabb {
     pub fn union(&self, other: &Aabb) -> Aabb {
         Aabb {
             min: [
-                self.min[0].min(other.min[0]),
-                self.min[1].min(other.min[1]),
-                self.min[2].min(other.min[2]),
+                min_keep(self.min[0], other.min[0]),
+                min_keep(self.min[1], other.min[1]),
+                min_keep(self.min[2], other.min[2]),
             ],
             max: [
-                self.max[0].max(other.max[0]),
-                self.max[1].max(other.max[1]),
-                self.max[2].max(other.max[2]),
+                max_keep(self.max[0], other.max[0]),
+                max_keep(self.max[1], other.max[1]),
+                max_keep(self.max[2], other.max[2]),
             ],
         }
     }
@@ -100,13 +100,26 @@ impl Aabb {
                 (self.max[k], self.min[k])
             };
             // A zero direction component gives 0 * inf = NaN when the origin
-            // lies on the slab plane; `max`/`min` drop the NaN, so that axis
+            // lies on the slab plane; `max_keep`/`min_keep` drop the NaN, so that axis
             // does not constrain the ray (it runs inside the slab plane).
-            t0 = t0.max((near - origin[k]) * inv_dir[k]);
-            t1 = t1.min((far - origin[k]) * inv_dir[k]);
+            t0 = max_keep(t0, (near - origin[k]) * inv_dir[k]);
+            t1 = min_keep(t1, (far - origin[k]) * inv_dir[k]);
         }
         // Widen the exit by a few ulps so rounding never makes a box miss a
         // ray that its triangle test would hit (Ize 2013, "Robust BVH ray traversal").
         (t0 <= t1 * (1.0 + 4.0 * f32::EPSILON)).then_some(t0)
     }
+}
+
+/// `min(acc, x)`, keeping `acc` when `x` is NaN (a single `minss`, unlike
+/// `f32::min`, which also handles a NaN `acc`; accumulators here never are).
+#[inline(always)]
+fn min_keep(acc: f32, x: f32) -> f32 {
+    if x < acc { x } else { acc }
+}
+
+/// `max(acc, x)`, keeping `acc` when `x` is NaN.
+#[inline(always)]
+fn max_keep(acc: f32, x: f32) -> f32 {
+    if x > acc { x } else { acc }
 }

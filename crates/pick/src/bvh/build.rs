@@ -4,14 +4,20 @@ use super::{Bvh, Node, triangle_bounds};
 use crate::PickError;
 use crate::aabb::Aabb;
 
-/// Bins per axis for the SAH split search.
+/// Most bins per axis for the SAH split search (small nodes use one bin per
+/// triangle, which keeps their fixed per-node cost low).
 const BINS: usize = 16;
 
-/// A triangle during the build: its bounds, centroid and original index.
+/// Nodes with more triangles than this choose their split from an evenly
+/// strided sample of about this many triangles (the partition itself is
+/// exact). At the top levels this cuts the binning work several-fold for a
+/// negligible change in tree quality.
+const SAMPLE_TARGET: usize = 1024;
+
+/// A triangle during the build: its bounds and original index.
 #[derive(Clone, Copy)]
 struct Item {
     bounds: Aabb,
-    centroid: [f32; 3],
     id: u32,
 }
 
@@ -64,63 +70,81 @@ impl Bvh {
         let mut items: Vec<Item> = triangles
             .iter()
             .enumerate()
-            .map(|(i, &t)| {
-                let bounds = triangle_bounds(positions, t);
-                Item {
-                    bounds,
-                    centroid: bounds.center(),
-                    id: i as u32,
-                }
+            .map(|(i, &t)| Item {
+                bounds: triangle_bounds(positions, t),
+                id: i as u32,
             })
             .collect();
 
         let mut nodes: Vec<Node> =
             Vec::with_capacity(2 * items.len() / Self::MAX_LEAF_TRIANGLES + 1);
         if !items.is_empty() {
+            let (bounds, cbounds) = bounds_of(&items);
             nodes.push(Node {
-                bounds: Aabb::EMPTY,
+                bounds,
                 first: 0,
                 count: 0,
             });
-            // (node index, first item, end item)
-            let mut stack: Vec<(usize, usize, usize)> = vec![(0, 0, items.len())];
-            while let Some((ni, start, end)) = stack.pop() {
-                let part = &mut items[start..end];
-                let mut bounds = Aabb::EMPTY;
-                let mut cbounds = Aabb::EMPTY;
-                for it in part.iter() {
-                    bounds = bounds.union(&it.bounds);
-                    cbounds.grow(it.centroid);
-                }
-                if part.len() <= Self::MAX_LEAF_TRIANGLES {
-                    nodes[ni] = Node {
+            let mut stack = vec![Task {
+                node: 0,
+                start: 0,
+                end: items.len(),
+                bounds,
+                cbounds,
+            }];
+            while let Some(task) = stack.pop() {
+                let Task {
+                    node,
+                    start,
+                    end,
+                    bounds,
+                    cbounds,
+                } = task;
+                if end - start <= Self::MAX_LEAF_TRIANGLES {
+                    nodes[node] = Node {
                         bounds,
                         first: start as u32,
-                        count: part.len() as u32,
+                        count: (end - start) as u32,
                     };
                     continue;
                 }
-                let split = sah_partition(part, &cbounds)
-                    .unwrap_or_else(|| median_partition(part, &cbounds));
-                let mid = start + split;
-                let left = nodes.len();
-                nodes.push(Node {
-                    bounds: Aabb::EMPTY,
-                    first: 0,
-                    count: 0,
-                });
-                nodes.push(Node {
-                    bounds: Aabb::EMPTY,
-                    first: 0,
-                    count: 0,
-                });
-                nodes[ni] = Node {
+                let part = &mut items[start..end];
+                let (mid, left, right) = match sah_partition(part, &cbounds) {
+                    Some(split) => split,
+                    None => {
+                        let mid = median_partition(part, &cbounds);
+                        let (lb, lc) = bounds_of(&part[..mid]);
+                        let (rb, rc) = bounds_of(&part[mid..]);
+                        (mid, (lb, lc), (rb, rc))
+                    }
+                };
+                let first = nodes.len();
+                for b in [left.0, right.0] {
+                    nodes.push(Node {
+                        bounds: b,
+                        first: 0,
+                        count: 0,
+                    });
+                }
+                nodes[node] = Node {
                     bounds,
-                    first: left as u32,
+                    first: first as u32,
                     count: 0,
                 };
-                stack.push((left + 1, mid, end));
-                stack.push((left, start, mid));
+                stack.push(Task {
+                    node: first + 1,
+                    start: start + mid,
+                    end,
+                    bounds: right.0,
+                    cbounds: right.1,
+                });
+                stack.push(Task {
+                    node: first,
+                    start,
+                    end: start + mid,
+                    bounds: left.0,
+                    cbounds: left.1,
+                });
             }
         }
 
@@ -140,37 +164,69 @@ impl Bvh {
     }
 }
 
-/// Bin of a centroid coordinate along one axis.
-#[inline]
-fn bin_of(c: f32, cmin: f32, scale: f32) -> usize {
-    // `as usize` saturates (and maps NaN to 0), so this never goes out of range.
-    (((c - cmin) * scale) as usize).min(BINS - 1)
+/// A pending node: its item range, bounds and centroid bounds.
+struct Task {
+    node: usize,
+    start: usize,
+    end: usize,
+    bounds: Aabb,
+    cbounds: Aabb,
 }
 
+/// Twice the centroid of an item along axis `k` (`min + max`; the factor 2
+/// cancels in the binning, which works on these doubled centroids throughout).
+#[inline]
+fn c2(it: &Item, k: usize) -> f32 {
+    it.bounds.min[k] + it.bounds.max[k]
+}
+
+/// Bounds and doubled-centroid bounds of the items.
+fn bounds_of(items: &[Item]) -> (Aabb, Aabb) {
+    let mut b = Aabb::EMPTY;
+    let mut c = Aabb::EMPTY;
+    for it in items {
+        b = b.union(&it.bounds);
+        c.grow([c2(it, 0), c2(it, 1), c2(it, 2)]);
+    }
+    (b, c)
+}
+
+/// Bin of a doubled centroid coordinate along one axis, in `0..=last`.
+#[inline]
+fn bin_of(c: f32, cmin: f32, scale: f32, last: i32) -> usize {
+    // `as i32` saturates and maps NaN to 0; the clamp keeps it in range.
+    (((c - cmin) * scale) as i32).clamp(0, last) as usize
+}
+
+/// (left count, (left bounds, left centroid bounds), (right bounds, right centroid bounds)).
+type Split = (usize, (Aabb, Aabb), (Aabb, Aabb));
+
 /// Finds the cheapest SAH split over all axes and partitions `part` in place.
-/// Returns the number of items in the left half, or `None` when no axis
+/// Returns the split with the children's bounds, or `None` when no axis
 /// separates the centroids.
-fn sah_partition(part: &mut [Item], cbounds: &Aabb) -> Option<usize> {
+fn sah_partition(part: &mut [Item], cbounds: &Aabb) -> Option<Split> {
     let ext = cbounds.extent();
+    let nb = part.len().min(BINS);
+    let last = nb as i32 - 1;
     let mut scale = [0.0f32; 3];
     let mut usable = [false; 3];
     for k in 0..3 {
         if ext[k] > 0.0 && ext[k].is_finite() {
-            scale[k] = BINS as f32 / ext[k];
+            scale[k] = nb as f32 / ext[k];
             usable[k] = true;
         }
     }
     if !usable.iter().any(|&u| u) {
         return None;
     }
+    // Unusable axes have scale 0: everything lands in bin 0 and they are skipped below.
     let mut bins = [[EMPTY_BIN; BINS]; 3];
-    for it in part.iter() {
+    let step = (part.len() / SAMPLE_TARGET).max(1);
+    for it in part.iter().step_by(step) {
         for k in 0..3 {
-            if usable[k] {
-                let b = &mut bins[k][bin_of(it.centroid[k], cbounds.min[k], scale[k])];
-                b.count += 1;
-                b.bounds = b.bounds.union(&it.bounds);
-            }
+            let b = &mut bins[k][bin_of(c2(it, k), cbounds.min[k], scale[k], last)];
+            b.count += 1;
+            b.bounds = b.bounds.union(&it.bounds);
         }
     }
     // (cost, axis, first bin of the right side)
@@ -182,14 +238,14 @@ fn sah_partition(part: &mut [Item], cbounds: &Aabb) -> Option<usize> {
         let mut right_area = [0.0f32; BINS];
         let mut right_count = [0u32; BINS];
         let mut acc = EMPTY_BIN;
-        for s in (1..BINS).rev() {
+        for s in (1..nb).rev() {
             acc.count += bins[k][s].count;
             acc.bounds = acc.bounds.union(&bins[k][s].bounds);
             right_area[s] = acc.bounds.half_area();
             right_count[s] = acc.count;
         }
         let mut left = EMPTY_BIN;
-        for s in 1..BINS {
+        for s in 1..nb {
             left.count += bins[k][s - 1].count;
             left.bounds = left.bounds.union(&bins[k][s - 1].bounds);
             if left.count == 0 || right_count[s] == 0 {
@@ -197,25 +253,34 @@ fn sah_partition(part: &mut [Item], cbounds: &Aabb) -> Option<usize> {
             }
             let cost =
                 left.bounds.half_area() * left.count as f32 + right_area[s] * right_count[s] as f32;
-            if best.is_none_or(|(c, _, _)| cost < c) {
+            if best.is_none_or(|b| cost < b.0) {
                 best = Some((cost, k, s));
             }
         }
     }
     let (_, axis, split_bin) = best?;
     let (cmin, sc) = (cbounds.min[axis], scale[axis]);
-    // In-place partition: left side gets bins < split_bin.
+    // In-place partition (left side: bins < split_bin), collecting the
+    // children's bounds and centroid bounds on the way.
+    let (mut lb, mut lc) = (Aabb::EMPTY, Aabb::EMPTY);
+    let (mut rb, mut rc) = (Aabb::EMPTY, Aabb::EMPTY);
     let mut i = 0;
     let mut j = part.len();
     while i < j {
-        if bin_of(part[i].centroid[axis], cmin, sc) < split_bin {
+        let it = &part[i];
+        let c = [c2(it, 0), c2(it, 1), c2(it, 2)];
+        if bin_of(c[axis], cmin, sc, last) < split_bin {
+            lb = lb.union(&it.bounds);
+            lc.grow(c);
             i += 1;
         } else {
+            rb = rb.union(&it.bounds);
+            rc.grow(c);
             j -= 1;
             part.swap(i, j);
         }
     }
-    (i > 0 && i < part.len()).then_some(i)
+    (i > 0 && i < part.len()).then_some((i, (lb, lc), (rb, rc)))
 }
 
 /// Splits `part` at its middle by centroid along the longest centroid axis
@@ -230,6 +295,6 @@ fn median_partition(part: &mut [Item], cbounds: &Aabb) -> usize {
         2
     };
     let mid = part.len() / 2;
-    part.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+    part.select_nth_unstable_by(mid, |a, b| c2(a, axis).total_cmp(&c2(b, axis)));
     mid
 }
