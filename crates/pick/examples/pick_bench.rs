@@ -40,16 +40,19 @@ fn run(name: &str, (rest_pos, tris): &Mesh, n_rays: usize) {
     );
     let mut build_ms = Vec::new();
     let mut bvh = None;
-    for _ in 0..3 {
+    let cpu0 = cpu_ms();
+    for _ in 0..RUNS {
         let t = Instant::now();
         let b = Bvh::build(rest_pos, tris).expect("valid mesh");
         build_ms.push(ms(t));
         bvh = Some(b);
     }
+    let build_cpu = cpu_ms().map(|c| (c - cpu0.unwrap_or(0.0)) / RUNS as f64);
     let Some(mut bvh) = bvh else { return };
     println!(
-        "build:      {} ms (3 runs: {}), {} nodes, SAH cost {:.1}",
+        "build:      min {} ms wall, {} ms CPU per build ({RUNS} runs, wall: {}), {} nodes, SAH cost {:.1}",
         fmt(min(&build_ms)),
+        build_cpu.map_or("?".into(), |c| format!("{c:.0}")),
         list(&build_ms),
         bvh.node_count(),
         bvh.sah_cost()
@@ -67,13 +70,13 @@ fn run(name: &str, (rest_pos, tris): &Mesh, n_rays: usize) {
     // Twist about the longest axis by up to 90 degrees: a large smooth deformation.
     let cur_pos = twist(rest_pos);
     let mut refit_ms = Vec::new();
-    for _ in 0..3 {
+    for _ in 0..RUNS {
         let t = Instant::now();
         bvh.refit(&cur_pos).expect("same vertex count");
         refit_ms.push(ms(t));
     }
     println!(
-        "refit:      {} ms (3 runs: {}), quality ratio after twist {:.2}, needs_rebuild = {}",
+        "refit:      min {} ms wall ({RUNS} runs: {}), quality ratio after twist {:.2}, needs_rebuild = {}",
         fmt(min(&refit_ms)),
         list(&refit_ms),
         bvh.quality_ratio(),
@@ -125,15 +128,32 @@ fn pick_stats(bvh: &Bvh, pos: &[[f32; 3]], rays: &[Ray]) -> String {
     let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
     times.sort_by(f64::total_cmp);
     let p99 = times.get(times.len() * 99 / 100).copied().unwrap_or(0.0);
+    let p999 = times.get(times.len() * 999 / 1000).copied().unwrap_or(0.0);
     let max = times.last().copied().unwrap_or(0.0);
     format!(
-        "mean {} ms, p99 {} ms, max {} ms over {} rays ({:.1}% hit)",
+        "mean {} ms, p99 {} ms, p99.9 {} ms, max {} ms over {} rays ({:.1}% hit)",
         fmt(mean),
         fmt(p99),
+        fmt(p999),
         fmt(max),
         rays.len(),
         100.0 * hits as f64 / rays.len().max(1) as f64
     )
+}
+
+/// Timed repetitions of build and refit.
+const RUNS: usize = 5;
+
+/// CPU time (user + system) of this process so far, from `/proc/self/stat`
+/// (Linux; 10 ms resolution, USER_HZ = 100). Unlike wall time it does not
+/// count time spent waiting for a core on a busy machine.
+fn cpu_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) * 10.0)
 }
 
 fn ms(t: Instant) -> f64 {

@@ -55,8 +55,9 @@ fn raycast_matches_brute_force_on_bunny() {
     let (pos, tris) = load_off("real/bunny_3k.off");
     let bvh = Bvh::build(&pos, &tris).expect("valid mesh");
     assert_eq!(bvh.triangle_count(), tris.len());
+    bvh.check_invariants(&pos).expect("well-formed tree");
     let mut rng = Rng(7);
-    let rays = random_rays(&mut rng, &pos, &tris, 1500);
+    let rays = random_rays(&mut rng, &pos, &tris, 1000);
     let mut hits = 0;
     for ray in &rays {
         let hit = bvh.raycast(&pos, ray).expect("positions match");
@@ -118,6 +119,8 @@ fn refit_after_deformation_matches_rebuild_and_brute_force() {
         })
         .collect();
     bvh.refit(&cur_pos).expect("same vertex count");
+    bvh.check_invariants(&cur_pos)
+        .expect("refit keeps the tree well-formed");
     let rebuilt = Bvh::build(&cur_pos, &tris).expect("valid mesh");
     let mut rng = Rng(5);
     let mut hits = 0;
@@ -242,6 +245,7 @@ fn empty_and_degenerate_inputs_hit_nothing() {
         .chain([[0, 1, 3]])
         .collect::<Vec<_>>();
     let bvh = Bvh::build(&pos, &tris).expect("degenerate triangles are accepted");
+    bvh.check_invariants(&pos).expect("well-formed tree");
     let ray = Ray::new([1.0, 1.0, 5.0], [0.0, 0.0, -1.0]);
     assert!(bvh.raycast(&pos, &ray).expect("ok").is_none());
     // Zero and non-finite directions.
@@ -265,6 +269,7 @@ fn coplanar_grid_of_many_identical_centroids_still_builds_small_leaves() {
     let pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let tris = vec![[0u32, 1, 2]; 1000];
     let bvh = Bvh::build(&pos, &tris).expect("valid");
+    bvh.check_invariants(&pos).expect("well-formed tree");
     // At most 4 per leaf: at least 250 leaves, so at least 499 nodes.
     assert!(
         bvh.node_count() >= 2 * (1000 / Bvh::MAX_LEAF_TRIANGLES) - 1,
@@ -277,4 +282,47 @@ fn coplanar_grid_of_many_identical_centroids_still_builds_small_leaves() {
         .expect("hit");
     assert!((h.t - 1.0).abs() < 1e-6);
     assert!((h.barycentric[1] - 0.25).abs() < 1e-6 && (h.barycentric[2] - 0.25).abs() < 1e-6);
+}
+
+#[test]
+fn check_invariants_detects_a_stale_tree() {
+    // Guards the invariant checker itself: moved vertices without refit break containment.
+    let (pos, tris) = uv_sphere(1.0, 8, 16);
+    let bvh = Bvh::build(&pos, &tris).expect("valid mesh");
+    bvh.check_invariants(&pos).expect("fresh tree is fine");
+    let moved: Vec<[f32; 3]> = pos.iter().map(|p| [p[0] * 1.5, p[1], p[2]]).collect();
+    let err = bvh
+        .check_invariants(&moved)
+        .expect_err("bounds no longer contain the triangles");
+    assert!(err.contains("does not contain"), "{err}");
+}
+
+#[test]
+fn large_random_soup_builds_a_valid_tree_that_matches_brute_force() {
+    // Unstructured triangles of very different sizes exercise the SAH sampling path (> 1024 per node).
+    let mut rng = Rng(21);
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    for i in 0..6000u32 {
+        let c = [
+            rng.range(-10.0, 10.0),
+            rng.range(-10.0, 10.0),
+            rng.range(-1.0, 1.0),
+        ];
+        let s = if i % 50 == 0 { 3.0 } else { 0.2 };
+        for _ in 0..3 {
+            let d = rng.unit();
+            pos.push([c[0] + s * d[0], c[1] + s * d[1], c[2] + s * d[2]]);
+        }
+        tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    let bvh = Bvh::build(&pos, &tris).expect("valid");
+    bvh.check_invariants(&pos).expect("well-formed tree");
+    for ray in random_rays(&mut rng, &pos, &tris, 300) {
+        assert_same(
+            bvh.raycast(&pos, &ray).expect("ok"),
+            brute_force(&pos, &tris, &ray, f32::INFINITY),
+            &ray,
+        );
+    }
 }

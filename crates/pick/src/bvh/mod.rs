@@ -14,6 +14,7 @@
 mod build;
 mod refit;
 mod traverse;
+mod verify;
 
 use crate::aabb::Aabb;
 
