@@ -17,6 +17,7 @@ mod error;
 mod factor;
 pub mod local;
 mod options;
+pub mod protocol;
 pub mod rhs;
 mod scene;
 mod solver;

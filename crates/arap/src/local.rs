@@ -66,7 +66,7 @@ impl SpokesRest {
 }
 
 /// Fits rotations for a block of up to `LANES` matrices given as closures and stores
-/// them; returns `Σ (q − 2 tr(Rᵀ M))` over the block.
+/// them; returns `Σ max(0, q − 2 tr(Rᵀ M))` over the block.
 #[inline(always)]
 fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]]) -> f64 {
     let mut r: Block = [[0.0; LANES]; 9];
@@ -79,7 +79,8 @@ fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]])
             out[k] = r[k][lane];
             tr += r[k][lane] * m[k][lane];
         }
-        energy += q[lane] - 2.0 * tr;
+        // A cell's energy is a sum of squares; clamp the rounding of the expansion.
+        energy += (q[lane] - 2.0 * tr).max(0.0);
     }
     energy
 }

@@ -11,9 +11,9 @@
 //! Every step is straight-line code with selects instead of branches, so the batched
 //! kernels vectorise across matrices laid out as struct-of-arrays.
 
-/// Number of cyclic Jacobi sweeps (3 rotations each). Five sweeps reach double precision
+/// Number of cyclic Jacobi sweeps (3 rotations each). Four sweeps reach double precision
 /// on the test matrices (see the tests against nalgebra).
-pub const JACOBI_SWEEPS: usize = 5;
+pub const JACOBI_SWEEPS: usize = 4;
 
 /// Number of matrices processed together by the batched kernels.
 pub const LANES: usize = 32;
