@@ -115,15 +115,27 @@ fn run(name: &str, (rest_pos, tris): &Mesh, n_rays: usize) {
     );
 }
 
-/// "mean / p99 / max" of raycast times plus the hit rate.
+/// "mean / p99 / p99.9 / max" of raycast times plus the hit rate. Each ray
+/// is cast 3 times: the statistics use the first cast; the "warm max"
+/// is the slowest ray when each takes its fastest cast, which removes
+/// spikes from the OS preempting the benchmark on a busy machine.
 fn pick_stats(bvh: &Bvh, pos: &[[f32; 3]], rays: &[Ray]) -> String {
     let mut times = Vec::with_capacity(rays.len());
+    let mut worst_min3 = 0.0f64;
     let mut hits = 0usize;
     for r in rays {
-        let t = Instant::now();
-        let h = bvh.raycast(pos, r).expect("positions match");
-        times.push(ms(t));
-        hits += usize::from(h.is_some());
+        let mut best = f64::INFINITY;
+        for rep in 0..3 {
+            let t = Instant::now();
+            let h = bvh.raycast(pos, r).expect("positions match");
+            let dt = ms(t);
+            if rep == 0 {
+                times.push(dt);
+                hits += usize::from(h.is_some());
+            }
+            best = best.min(dt);
+        }
+        worst_min3 = worst_min3.max(best);
     }
     let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
     times.sort_by(f64::total_cmp);
@@ -131,11 +143,12 @@ fn pick_stats(bvh: &Bvh, pos: &[[f32; 3]], rays: &[Ray]) -> String {
     let p999 = times.get(times.len() * 999 / 1000).copied().unwrap_or(0.0);
     let max = times.last().copied().unwrap_or(0.0);
     format!(
-        "mean {} ms, p99 {} ms, p99.9 {} ms, max {} ms over {} rays ({:.1}% hit)",
+        "mean {} ms, p99 {} ms, p99.9 {} ms, max {} ms, warm max (min of 3 casts) {} ms over {} rays ({:.1}% hit)",
         fmt(mean),
         fmt(p99),
         fmt(p999),
         fmt(max),
+        fmt(worst_min3),
         rays.len(),
         100.0 * hits as f64 / rays.len().max(1) as f64
     )

@@ -16,6 +16,33 @@
 //!
 //! The crate is pure `std` Rust, single-threaded, and builds for
 //! `wasm32-unknown-unknown`.
+//!
+//! ```
+//! use cactus_pick::{Bvh, Ray, VertexAdjacency, brush_region};
+//!
+//! // A unit square in z = 0 as two triangles.
+//! let mut cur_pos = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+//! let triangles = [[0, 1, 2], [0, 2, 3]];
+//! let mut bvh = Bvh::build(&cur_pos, &triangles)?;
+//! let adjacency = VertexAdjacency::new(cur_pos.len(), &triangles)?;
+//!
+//! // Click: ray from above at (0.9, 0.2).
+//! let ray = Ray::new([0.9, 0.2, 5.0], [0.0, 0.0, -1.0]);
+//! let hit = bvh.raycast(&cur_pos, &ray)?.expect("hits the square");
+//! assert_eq!(hit.triangle, 0);
+//! assert_eq!(hit.nearest_vertex, 1);
+//! // Brush of radius 0.5 around the hit: only vertex 1 is that close.
+//! assert_eq!(brush_region(&cur_pos, &adjacency, &hit, 0.5)?, vec![1]);
+//!
+//! // After a solve moves the vertices: refit (cheap), rebuild when degraded.
+//! cur_pos[1][2] = 0.5;
+//! bvh.refit(&cur_pos)?;
+//! if bvh.needs_rebuild() {
+//!     bvh = Bvh::build(&cur_pos, &triangles)?;
+//! }
+//! assert!(bvh.raycast(&cur_pos, &ray)?.is_some());
+//! # Ok::<(), cactus_pick::PickError>(())
+//! ```
 
 mod aabb;
 mod adjacency;
