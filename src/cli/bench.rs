@@ -1,7 +1,164 @@
-//! `cactus bench` (being written).
+//! `cactus bench --mesh FILE [--iterations 20] [--energy spokes|spokes-and-rims]
+//! [--weights cotan|cotan-clamped|uniform] [--json OUT.json]`: times the ARAP solver with
+//! the benchmark protocol of `../shared/meshes/README.md` (bottom 10% of the longest axis
+//! static, top 10% rotated 30° about the next axis and moved 0.15 × extent along the
+//! third; median ms per iteration), next to the libigl and CGAL figures measured there.
+
+use std::path::Path;
+use std::time::Instant;
+
+use cactus_arap::protocol::benchmark_constraints;
+use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions, WeightKind};
 
 use super::{Args, CliError};
 
-pub fn run(_args: Args) -> Result<(), CliError> {
-    Err(CliError::new("not implemented yet"))
+/// Peak resident memory of this process in bytes (`VmHWM` of `/proc/self/status`), when
+/// the platform reports it.
+pub(super) fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Parses an energy name as written in SCENE.json.
+pub(super) fn parse_energy(s: &str) -> Result<EnergyKind, CliError> {
+    serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
+        CliError::new(format!("--energy: `{s}` is not one of spokes, spokes-and-rims"))
+    })
+}
+
+/// Parses a weight name as written in SCENE.json.
+pub(super) fn parse_weights(s: &str) -> Result<WeightKind, CliError> {
+    serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
+        CliError::new(format!(
+            "--weights: `{s}` is not one of cotan, cotan-clamped, uniform"
+        ))
+    })
+}
+
+/// The peers' figures from `../shared/meshes/README.md`:
+/// (file stem, libigl precompute s, libigl ms/iter, CGAL ms/iter).
+const PEERS: [(&str, f64, f64, f64); 6] = [
+    ("cactus_survey_5k", 0.064, 4.6, 3.9),
+    ("dino_14k", 0.15, 11.6, 12.0),
+    ("armadillo_43k", 0.57, 39.0, 65.0),
+    ("igea_134k", 2.3, 148.0, 215.0),
+    ("arm_200k", 3.5, 244.0, 440.0),
+    ("arm_1m", 34.7, 1445.0, 2438.0),
+];
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    match s.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => s[n / 2],
+        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+    }
+}
+
+/// Runs the benchmark.
+pub fn run(args: Args) -> Result<(), CliError> {
+    args.check_known(&["mesh", "iterations", "energy", "weights", "json"])?;
+    let mesh_path = args.req("mesh")?;
+    let iterations: usize = args.parse_or("iterations", 20)?;
+    let energy = args.opt("energy").map(parse_energy).transpose()?.unwrap_or_default();
+    let weights = args.opt("weights").map(parse_weights).transpose()?.unwrap_or_default();
+
+    let t_load = Instant::now();
+    let loaded = cactus_mesh::load_path(Path::new(mesh_path))
+        .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
+    let load_ms = t_load.elapsed().as_secs_f64() * 1e3;
+    let mesh = loaded.mesh;
+    let referenced = cactus_mesh::referenced_mask(&mesh);
+    let constraints = benchmark_constraints(&mesh.positions, Some(&referenced));
+    let options = SolverOptions {
+        energy,
+        weights,
+        ..SolverOptions::default()
+    };
+    let t_setup = Instant::now();
+    let mut solver = ArapSolver::new(&mesh.positions, &mesh.triangles, &constraints, &options)
+        .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
+    let total_setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
+    let mut cur = solver.init_positions(Init::Rest);
+    let mut ms = Vec::with_capacity(iterations);
+    let mut energies = Vec::with_capacity(iterations + 1);
+    for it in 0..iterations {
+        let t = Instant::now();
+        let st = solver
+            .step(&mut cur)
+            .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
+        ms.push(t.elapsed().as_secs_f64() * 1e3);
+        if it == 0 {
+            energies.push(st.energy_before);
+        }
+        energies.push(st.energy);
+    }
+    let med = median(&ms);
+    let peak = peak_memory_bytes();
+    let stem = Path::new(mesh_path)
+        .file_name()
+        .and_then(|s| s.to_str())
+        .map(|s| s.split('.').next().unwrap_or(s).to_string())
+        .unwrap_or_default();
+    let peer = PEERS.iter().find(|p| p.0 == stem);
+
+    println!("mesh             {mesh_path}");
+    println!(
+        "vertices         {}  faces {}  free {}",
+        mesh.positions.len(),
+        mesh.triangles.len(),
+        solver.free_vertex_count()
+    );
+    println!("energy/weights   {energy:?} / {weights:?}");
+    println!("load_ms          {load_ms:.1}");
+    println!("setup_ms         {:.1}", solver.setup_ms());
+    println!("factor_ms        {:.1}", solver.factor_ms());
+    println!("setup+factor_ms  {total_setup_ms:.1}");
+    println!("factor_nnz       {}", solver.factor_nnz());
+    println!("median ms/iter   {med:.2}  ({iterations} iterations)");
+    if let (Some(first), Some(last)) = (energies.first(), energies.last()) {
+        println!("energy           {first:.6e} -> {last:.6e}");
+    }
+    match peak {
+        Some(p) => println!("peak memory      {:.1} MB", p as f64 / 1e6),
+        None => println!("peak memory      unknown"),
+    }
+    if let Some((_, pre, igl, cgal)) = peer {
+        println!(
+            "peers            libigl precompute {pre} s, {igl} ms/iter; CGAL {cgal} ms/iter \
+             (speed-up vs libigl {:.1}x, vs CGAL {:.1}x)",
+            igl / med,
+            cgal / med
+        );
+    }
+    if let Some(out) = args.opt("json") {
+        let json = serde_json::json!({
+            "mesh": mesh_path,
+            "vertices": mesh.positions.len(),
+            "faces": mesh.triangles.len(),
+            "free_vertices": solver.free_vertex_count(),
+            "energy_kind": energy,
+            "weights": weights,
+            "load_ms": load_ms,
+            "setup_ms": solver.setup_ms(),
+            "factor_ms": solver.factor_ms(),
+            "setup_and_factor_ms": total_setup_ms,
+            "factor_nnz": solver.factor_nnz(),
+            "iterations": iterations,
+            "iteration_ms": ms,
+            "median_iteration_ms": med,
+            "energy": energies,
+            "peak_memory_bytes": peak,
+            "libigl_ms_per_iter": peer.map(|p| p.2),
+            "cgal_ms_per_iter": peer.map(|p| p.3),
+            "libigl_precompute_s": peer.map(|p| p.1),
+        });
+        let text = serde_json::to_string_pretty(&json)
+            .map_err(|e| CliError::new(format!("--json: {e}")))?;
+        std::fs::write(out, text).map_err(|e| CliError::new(format!("{out}: {e}")))?;
+    }
+    Ok(())
 }

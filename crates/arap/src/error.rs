@@ -141,7 +141,7 @@ impl fmt::Display for ArapError {
                 message,
             } => {
                 if *line > 0 {
-                    write!(f, "scene line {line} column {column}: {message}")
+                    write!(f, "line {line} column {column}: {message}")
                 } else {
                     write!(f, "scene: {message}")
                 }

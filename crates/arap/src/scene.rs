@@ -135,10 +135,18 @@ impl Rotation {
 impl Scene {
     /// Parses SCENE.json. Syntax and type errors carry serde_json's 1-based line and column.
     pub fn from_json(text: &str) -> Result<Self, ArapError> {
-        serde_json::from_str(text).map_err(|e| ArapError::Scene {
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
+        serde_json::from_str(text).map_err(|e| {
+            let full = e.to_string();
+            // serde_json appends " at line L column C"; the position is kept separately.
+            let message = match full.rfind(" at line ") {
+                Some(i) if e.line() > 0 => full[..i].to_string(),
+                _ => full,
+            };
+            ArapError::Scene {
+                line: e.line(),
+                column: e.column(),
+                message,
+            }
         })
     }
 
