@@ -17,7 +17,11 @@ fn info(path: &str) -> std::process::Output {
 fn prints_the_report_as_json() {
     let path = format!("{MESHES}/real/camelhead_11381_boundary.off");
     let out = info(&path);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     assert_eq!(v["file"], path.as_str());
     assert_eq!(v["format"], "off");
@@ -44,7 +48,11 @@ fn reports_repairs() {
     )
     .expect("write");
     let out = info(&path.to_string_lossy());
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert_eq!(v["format"], "obj");
     assert_eq!(v["repairs"]["faces_flipped"], 1);
@@ -74,7 +82,10 @@ fn giant_claim_fails_fast() {
     let out = info(&path);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("claims 2147483648 vertices but the file holds at most 100 bytes"), "{err}");
+    assert!(
+        err.contains("claims 2147483648 vertices but the file holds at most 100 bytes"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -15,14 +15,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Err(CliError::new("usage: cactus info FILE"));
     };
     let start = Instant::now();
-    let loaded =
-        cactus_mesh::load_path(Path::new(path)).map_err(|e| CliError::new(format!("{path}: {e}")))?;
+    let loaded = cactus_mesh::load_path(Path::new(path))
+        .map_err(|e| CliError::new(format!("{path}: {e}")))?;
     let load_ms = start.elapsed().as_secs_f64() * 1e3;
     let mut json = serde_json::Map::new();
     json.insert("file".into(), path.clone().into());
     json.insert("format".into(), loaded.format.name().into());
     json.insert("gzipped".into(), loaded.gzipped.into());
-    json.insert("load_ms".into(), ((load_ms * 1000.0).round() / 1000.0).into());
+    json.insert(
+        "load_ms".into(),
+        ((load_ms * 1000.0).round() / 1000.0).into(),
+    );
     let report = serde_json::to_value(&loaded.report)
         .map_err(|e| CliError::new(format!("{path}: cannot encode the report: {e}")))?;
     if let serde_json::Value::Object(fields) = report {

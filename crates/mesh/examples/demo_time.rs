@@ -27,8 +27,11 @@ fn main() {
             d.handle_vertices.len()
         );
         if let Some(dir) = out_dir {
-            let bytes =
-                cactus_mesh::write(cactus_mesh::Format::Obj, &d.mesh.positions, &d.mesh.triangles);
+            let bytes = cactus_mesh::write(
+                cactus_mesh::Format::Obj,
+                &d.mesh.positions,
+                &d.mesh.triangles,
+            );
             let path = std::path::Path::new(dir).join(format!("{name}.obj"));
             match bytes.map(|b| std::fs::write(&path, b)) {
                 Ok(Ok(())) => println!("  wrote {}", path.display()),
@@ -50,7 +53,8 @@ fn angle_range(m: &cactus_mesh::TriMesh) -> (f64, f64) {
             let u = [a[0] - p[0], a[1] - p[1], a[2] - p[2]];
             let v = [b[0] - p[0], b[1] - p[1], b[2] - p[2]];
             let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-            let n = (u.iter().map(|c| c * c).sum::<f64>() * v.iter().map(|c| c * c).sum::<f64>()).sqrt();
+            let n = (u.iter().map(|c| c * c).sum::<f64>() * v.iter().map(|c| c * c).sum::<f64>())
+                .sqrt();
             let ang = (dot / n).clamp(-1.0, 1.0).acos().to_degrees();
             lo = lo.min(ang);
             hi = hi.max(ang);

@@ -132,7 +132,10 @@ impl fmt::Display for MeshError {
         match self {
             MeshError::Empty => write!(f, "file is empty"),
             MeshError::UnknownFormat { detail } => {
-                write!(f, "unrecognised mesh format (not OBJ, OFF, PLY or STL): {detail}")
+                write!(
+                    f,
+                    "unrecognised mesh format (not OBJ, OFF, PLY or STL): {detail}"
+                )
             }
             MeshError::Syntax { at, msg } => write!(f, "{at}{msg}"),
             MeshError::Truncated { at, msg } => write!(f, "{at}file is truncated: {msg}"),

@@ -90,17 +90,29 @@ impl Report {
             self.components, self.euler_characteristic
         ));
         if self.polygons_triangulated > 0 {
-            lines.push(format!("{} polygons triangulated", self.polygons_triangulated));
+            lines.push(format!(
+                "{} polygons triangulated",
+                self.polygons_triangulated
+            ));
         }
         if self.vertices_welded > 0 {
-            lines.push(format!("{} coincident corners welded", self.vertices_welded));
+            lines.push(format!(
+                "{} coincident corners welded",
+                self.vertices_welded
+            ));
         }
         let r = &self.repairs;
         for (n, what) in [
             (r.degenerate_faces_dropped, "degenerate triangles dropped"),
             (r.duplicate_faces_dropped, "duplicate triangles dropped"),
-            (r.short_faces_dropped, "faces with fewer than 3 corners skipped"),
-            (r.faces_flipped, "triangles flipped to a consistent orientation"),
+            (
+                r.short_faces_dropped,
+                "faces with fewer than 3 corners skipped",
+            ),
+            (
+                r.faces_flipped,
+                "triangles flipped to a consistent orientation",
+            ),
         ] {
             if n > 0 {
                 lines.push(format!("repaired: {n} {what}"));

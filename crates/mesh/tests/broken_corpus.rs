@@ -29,21 +29,72 @@ use Location::{Byte, Line};
 fn obj_errors() {
     expect(
         "obj_index_out_of_range.obj",
-        |e| matches!(e, MeshError::IndexOutOfRange { at: Line(4), index: 4, vertex_count: 3 }),
+        |e| {
+            matches!(
+                e,
+                MeshError::IndexOutOfRange {
+                    at: Line(4),
+                    index: 4,
+                    vertex_count: 3
+                }
+            )
+        },
         "line 4: face index 4 out of range (file has 3 vertices)",
     );
     expect(
         "obj_negative_index.obj",
-        |e| matches!(e, MeshError::NegativeIndex { at: Line(4), index: -5, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::NegativeIndex {
+                    at: Line(4),
+                    index: -5,
+                    ..
+                }
+            )
+        },
         "points before the first vertex",
     );
     expect(
         "obj_zero_index.obj",
-        |e| matches!(e, MeshError::NegativeIndex { at: Line(4), index: 0, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::NegativeIndex {
+                    at: Line(4),
+                    index: 0,
+                    ..
+                }
+            )
+        },
         "OBJ indices start at 1",
     );
-    expect("obj_nan.obj", |e| matches!(e, MeshError::NonFinite { at: Line(1), vertex: 0 }), "NaN");
-    expect("obj_inf.obj", |e| matches!(e, MeshError::NonFinite { at: Line(2), vertex: 1 }), "infinite");
+    expect(
+        "obj_nan.obj",
+        |e| {
+            matches!(
+                e,
+                MeshError::NonFinite {
+                    at: Line(1),
+                    vertex: 0
+                }
+            )
+        },
+        "NaN",
+    );
+    expect(
+        "obj_inf.obj",
+        |e| {
+            matches!(
+                e,
+                MeshError::NonFinite {
+                    at: Line(2),
+                    vertex: 1
+                }
+            )
+        },
+        "infinite",
+    );
     expect(
         "obj_bad_number.obj",
         |e| matches!(e, MeshError::Syntax { at: Line(2), .. }),
@@ -54,7 +105,11 @@ fn obj_errors() {
         |e| matches!(e, MeshError::Syntax { at: Line(2), .. }),
         "vertex needs 3 coordinates, found 2",
     );
-    expect("obj_no_faces.obj", |e| matches!(e, MeshError::NoTriangles { .. }), "3 vertices and no faces");
+    expect(
+        "obj_no_faces.obj",
+        |e| matches!(e, MeshError::NoTriangles { .. }),
+        "3 vertices and no faces",
+    );
     expect(
         "obj_only_degenerate.obj",
         |e| matches!(e, MeshError::NoTriangles { .. }),
@@ -86,26 +141,69 @@ fn off_errors() {
     );
     expect(
         "off_giant_count.off",
-        |e| matches!(e, MeshError::ClaimTooLarge { at: Line(2), claimed: 2147483648, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::ClaimTooLarge {
+                    at: Line(2),
+                    claimed: 2147483648,
+                    ..
+                }
+            )
+        },
         "header claims 2147483648 vertices but the file holds at most",
     );
     expect(
         "off_index_out_of_range.off",
-        |e| matches!(e, MeshError::IndexOutOfRange { at: Line(6), index: 3, vertex_count: 3 }),
+        |e| {
+            matches!(
+                e,
+                MeshError::IndexOutOfRange {
+                    at: Line(6),
+                    index: 3,
+                    vertex_count: 3
+                }
+            )
+        },
         "line 6: face index 3 out of range (file has 3 vertices)",
     );
     expect(
         "off_negative_index.off",
-        |e| matches!(e, MeshError::NegativeIndex { at: Line(6), index: -1, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::NegativeIndex {
+                    at: Line(6),
+                    index: -1,
+                    ..
+                }
+            )
+        },
         "face index -1 is invalid",
     );
-    expect("off_nan.off", |e| matches!(e, MeshError::NonFinite { at: Line(4), vertex: 1 }), "vertex 1");
+    expect(
+        "off_nan.off",
+        |e| {
+            matches!(
+                e,
+                MeshError::NonFinite {
+                    at: Line(4),
+                    vertex: 1
+                }
+            )
+        },
+        "vertex 1",
+    );
     expect(
         "off_bad_header.off",
         |e| matches!(e, MeshError::Syntax { at: Line(1), .. }),
         "expected an OFF header",
     );
-    expect("off_no_faces.off", |e| matches!(e, MeshError::NoTriangles { .. }), "no faces");
+    expect(
+        "off_no_faces.off",
+        |e| matches!(e, MeshError::NoTriangles { .. }),
+        "no faces",
+    );
 }
 
 #[test]
@@ -117,7 +215,17 @@ fn ply_errors() {
     );
     expect(
         "ply_giant_count.ply",
-        |e| matches!(e, MeshError::ClaimTooLarge { at: Line(3), claimed: 2147483648, bytes_left: 100, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::ClaimTooLarge {
+                    at: Line(3),
+                    claimed: 2147483648,
+                    bytes_left: 100,
+                    ..
+                }
+            )
+        },
         "header claims 2147483648 vertices but the file holds at most 100 bytes",
     );
     expect(
@@ -135,20 +243,50 @@ fn ply_errors() {
         |e| matches!(e, MeshError::Syntax { at: Line(4), .. }),
         "unknown PLY type `float128`",
     );
-    expect("ply_missing_z.ply", |e| matches!(e, MeshError::Syntax { .. }), "no `z` property");
+    expect(
+        "ply_missing_z.ply",
+        |e| matches!(e, MeshError::Syntax { .. }),
+        "no `z` property",
+    );
     expect(
         "ply_index_out_of_range_ascii.ply",
-        |e| matches!(e, MeshError::IndexOutOfRange { at: Line(13), index: 7, vertex_count: 3 }),
+        |e| {
+            matches!(
+                e,
+                MeshError::IndexOutOfRange {
+                    at: Line(13),
+                    index: 7,
+                    vertex_count: 3
+                }
+            )
+        },
         "line 13: face index 7 out of range",
     );
     expect(
         "ply_negative_index_binary.ply",
-        |e| matches!(e, MeshError::NegativeIndex { at: Byte(_), index: -1, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::NegativeIndex {
+                    at: Byte(_),
+                    index: -1,
+                    ..
+                }
+            )
+        },
         "byte offset",
     );
     expect(
         "ply_nan_binary_be.ply",
-        |e| matches!(e, MeshError::NonFinite { at: Byte(_), vertex: 1 }),
+        |e| {
+            matches!(
+                e,
+                MeshError::NonFinite {
+                    at: Byte(_),
+                    vertex: 1
+                }
+            )
+        },
         "vertex 1 has a NaN",
     );
     expect(
@@ -156,14 +294,27 @@ fn ply_errors() {
         |e| matches!(e, MeshError::CountMismatch { at: Line(14), .. }),
         "after all the elements the header declares",
     );
-    expect("ply_no_faces.ply", |e| matches!(e, MeshError::NoTriangles { .. }), "no faces");
+    expect(
+        "ply_no_faces.ply",
+        |e| matches!(e, MeshError::NoTriangles { .. }),
+        "no faces",
+    );
 }
 
 #[test]
 fn stl_errors() {
     expect(
         "stl_truncated_binary.stl",
-        |e| matches!(e, MeshError::ClaimTooLarge { claimed: 2, bytes_left: 50, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::ClaimTooLarge {
+                    claimed: 2,
+                    bytes_left: 50,
+                    ..
+                }
+            )
+        },
         "header claims 2 triangles but the file holds at most 50 bytes",
     );
     expect(
@@ -178,7 +329,15 @@ fn stl_errors() {
     );
     expect(
         "stl_giant_count.stl",
-        |e| matches!(e, MeshError::ClaimTooLarge { claimed: 4294967295, .. }),
+        |e| {
+            matches!(
+                e,
+                MeshError::ClaimTooLarge {
+                    claimed: 4294967295,
+                    ..
+                }
+            )
+        },
         "header claims 4294967295 triangles",
     );
     expect(
@@ -186,7 +345,11 @@ fn stl_errors() {
         |e| matches!(e, MeshError::Truncated { at: Line(3), .. }),
         "has no `endloop`",
     );
-    expect("stl_ascii_nan.stl", |e| matches!(e, MeshError::NonFinite { at: Line(5), .. }), "NaN");
+    expect(
+        "stl_ascii_nan.stl",
+        |e| matches!(e, MeshError::NonFinite { at: Line(5), .. }),
+        "NaN",
+    );
     expect(
         "stl_ascii_bad_keyword.stl",
         |e| matches!(e, MeshError::Syntax { at: Line(4), .. }),
@@ -196,10 +359,26 @@ fn stl_errors() {
 
 #[test]
 fn gzip_and_generic_errors() {
-    expect("gz_corrupt.obj.gz", |e| matches!(e, MeshError::Gzip { .. }), "corrupt gzip data");
-    expect("gz_truncated.obj.gz", |e| matches!(e, MeshError::Gzip { .. }), "corrupt gzip data");
-    expect("empty.obj", |e| matches!(e, MeshError::Empty), "file is empty");
-    expect("whitespace_only.off", |e| matches!(e, MeshError::Empty), "file is empty");
+    expect(
+        "gz_corrupt.obj.gz",
+        |e| matches!(e, MeshError::Gzip { .. }),
+        "corrupt gzip data",
+    );
+    expect(
+        "gz_truncated.obj.gz",
+        |e| matches!(e, MeshError::Gzip { .. }),
+        "corrupt gzip data",
+    );
+    expect(
+        "empty.obj",
+        |e| matches!(e, MeshError::Empty),
+        "file is empty",
+    );
+    expect(
+        "whitespace_only.off",
+        |e| matches!(e, MeshError::Empty),
+        "file is empty",
+    );
     expect(
         "garbage.bin",
         |e| matches!(e, MeshError::UnknownFormat { .. }),
@@ -212,13 +391,23 @@ fn every_corpus_file_is_covered_and_tiny() {
     let covered = include_str!("broken_corpus.rs");
     for entry in std::fs::read_dir(BROKEN).expect("corpus dir") {
         let p = entry.expect("entry").path();
-        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
+        let name = p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
         if name.ends_with(".py") {
             continue;
         }
-        assert!(covered.contains(&format!("\"{name}\"")), "{name} has no assertion");
+        assert!(
+            covered.contains(&format!("\"{name}\"")),
+            "{name} has no assertion"
+        );
         let len = std::fs::metadata(&p).expect("metadata").len();
-        assert!(len < 4096, "{name} is {len} bytes; corpus files must be tiny");
+        assert!(
+            len < 4096,
+            "{name} is {len} bytes; corpus files must be tiny"
+        );
     }
 }
 
@@ -236,10 +425,28 @@ fn face_corner_limit_is_named() {
     let mut s = String::from("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n");
     s.push_str(&n.to_string());
     for i in 0..n {
-        s.push_str(if i % 3 == 0 { " 0" } else if i % 3 == 1 { " 1" } else { " 2" });
+        s.push_str(if i % 3 == 0 {
+            " 0"
+        } else if i % 3 == 1 {
+            " 1"
+        } else {
+            " 2"
+        });
     }
     s.push('\n');
     let e = cactus_mesh::load_bytes("big.off", s.as_bytes()).unwrap_err();
-    assert!(matches!(e, MeshError::LimitExceeded { limit: 1_000_000, .. }), "{e:?}");
-    assert!(e.to_string().contains("exceeds the limit of 1000000"), "{e}");
+    assert!(
+        matches!(
+            e,
+            MeshError::LimitExceeded {
+                limit: 1_000_000,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("exceeds the limit of 1000000"),
+        "{e}"
+    );
 }

@@ -48,7 +48,12 @@ fn demos_are_clean_and_consistently_oriented() {
         assert_eq!(m, d.mesh, "{}: validation changed the mesh", d.name);
         assert_eq!(r.repairs.total(), 0, "{}: {:?}", d.name, r.repairs);
         assert_eq!(r.components, 1, "{}", d.name);
-        assert_eq!((r.nonmanifold_edges, r.nonmanifold_vertices), (0, 0), "{}", d.name);
+        assert_eq!(
+            (r.nonmanifold_edges, r.nonmanifold_vertices),
+            (0, 0),
+            "{}",
+            d.name
+        );
         assert_eq!(r.unreferenced_vertices, 0, "{}", d.name);
         assert_eq!(r.inconsistent_orientation_edges, 0, "{}", d.name);
         // No warnings: in particular closed ones enclose positive volume (outward).
@@ -88,11 +93,17 @@ fn default_selection_is_usable() {
         assert!(d.static_vertices.len() >= 3, "{}: static", d.name);
         assert!(d.handle_vertices.len() >= 3, "{}: handle", d.name);
         for sel in [&d.static_vertices, &d.handle_vertices] {
-            assert!(sel.windows(2).all(|w| w[0] < w[1]), "{}: sorted unique", d.name);
+            assert!(
+                sel.windows(2).all(|w| w[0] < w[1]),
+                "{}: sorted unique",
+                d.name
+            );
             assert!(sel.iter().all(|&v| v < n), "{}: in range", d.name);
         }
         assert!(
-            d.handle_vertices.iter().all(|v| d.static_vertices.binary_search(v).is_err()),
+            d.handle_vertices
+                .iter()
+                .all(|v| d.static_vertices.binary_search(v).is_err()),
             "{}: disjoint",
             d.name
         );
@@ -106,7 +117,11 @@ fn default_selection_is_usable() {
                 dist = dist.min((0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt());
             }
         }
-        assert!(dist > 0.25 * diag, "{}: handle {dist} from anchors, diag {diag}", d.name);
+        assert!(
+            dist > 0.25 * diag,
+            "{}: handle {dist} from anchors, diag {diag}",
+            d.name
+        );
     }
 }
 
@@ -132,15 +147,23 @@ fn cactus_stands_on_its_base_with_two_arms() {
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(max_static_y < lo[1] + 0.05 * (hi[1] - lo[1]));
     // Handle on the right arm (x > 0), left arm exists too (vertices far on -x).
-    assert!(d.handle_vertices.iter().all(|&v| d.mesh.positions[v as usize][0] > 0.0));
+    assert!(
+        d.handle_vertices
+            .iter()
+            .all(|&v| d.mesh.positions[v as usize][0] > 0.0)
+    );
     assert!(d.mesh.positions.iter().any(|p| p[0] < 0.7 * lo[0]));
 }
 
 #[test]
 fn demos_survive_a_file_round_trip() {
     for d in all() {
-        let bytes = cactus_mesh::write(cactus_mesh::Format::Obj, &d.mesh.positions, &d.mesh.triangles)
-            .expect("write");
+        let bytes = cactus_mesh::write(
+            cactus_mesh::Format::Obj,
+            &d.mesh.positions,
+            &d.mesh.triangles,
+        )
+        .expect("write");
         let l = cactus_mesh::load_bytes("demo.obj", &bytes).expect("reload");
         assert_eq!(l.mesh, d.mesh, "{}", d.name);
     }

@@ -8,7 +8,10 @@ fn names_and_extensions() {
         assert_eq!(Format::from_extension(f.name()), Some(f));
         assert_eq!(Format::from_extension(&f.name().to_uppercase()), Some(f));
     }
-    assert_eq!(Format::from_file_name("a/b/Model.PLY.gz"), Some(Format::Ply));
+    assert_eq!(
+        Format::from_file_name("a/b/Model.PLY.gz"),
+        Some(Format::Ply)
+    );
     assert_eq!(Format::from_file_name("noext"), None);
     assert_eq!(Format::from_extension("xyz"), None);
 }

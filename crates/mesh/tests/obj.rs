@@ -45,7 +45,10 @@ fn unreferenced_vertices_keep_their_numbers() {
     assert_eq!(l.mesh.positions.len(), 4);
     assert_eq!(l.mesh.triangles, vec![[1, 2, 3]]);
     assert_eq!(l.report.unreferenced_vertices, 1);
-    assert_eq!(cactus_mesh::referenced_mask(&l.mesh), vec![false, true, true, true]);
+    assert_eq!(
+        cactus_mesh::referenced_mask(&l.mesh),
+        vec![false, true, true, true]
+    );
 }
 
 #[test]
@@ -55,12 +58,18 @@ fn huge_index_is_an_error_not_a_panic() {
     assert!(e.to_string().contains("line 4"), "{e}");
     let src = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n";
     let e = load_bytes("h.obj", src.as_bytes()).unwrap_err();
-    assert!(e.to_string().contains("points before the first vertex"), "{e}");
+    assert!(
+        e.to_string().contains("points before the first vertex"),
+        "{e}"
+    );
 }
 
 #[test]
 fn agrees_with_tobj_on_spot() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/real/spot_3k.obj");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/meshes/real/spot_3k.obj"
+    );
     let ours = cactus_mesh::load_path(std::path::Path::new(path)).expect("spot loads");
     let opts = tobj::LoadOptions {
         triangulate: true,
@@ -72,7 +81,7 @@ fn agrees_with_tobj_on_spot() {
     let mut tri = 0;
     for m in &models {
         let p = &m.mesh.positions;
-        for t in m.mesh.indices.chunks_exact(3) {
+        for t in m.mesh.indices.as_chunks::<3>().0 {
             let ours_t = ours.mesh.triangles[tri];
             for k in 0..3 {
                 let q = ours.mesh.positions[ours_t[k] as usize];

@@ -30,7 +30,13 @@ fn noff_normals_are_ignored() {
 #[test]
 fn negative_count_and_bad_corner_count() {
     let e = load_bytes("x.off", b"OFF\n-3 1 0\n").unwrap_err();
-    assert!(matches!(e, MeshError::Syntax { .. }) && e.to_string().contains("negative vertex count"));
+    assert!(
+        matches!(e, MeshError::Syntax { .. }) && e.to_string().contains("negative vertex count")
+    );
     let e = load_bytes("x.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\nthree 0 1 2\n").unwrap_err();
-    assert!(e.to_string().contains("line 6: expected a face corner count, found `three`"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("line 6: expected a face corner count, found `three`"),
+        "{e}"
+    );
 }

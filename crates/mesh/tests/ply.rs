@@ -18,12 +18,19 @@ fn ascii_with_extra_properties_and_elements() {
     );
     s.push_str("9 0 0 0 1\n9 1 0 0 2\n9 0 1 0 3\n7 3 0 1 2\n0 1\n");
     let l = load_bytes("a.ply", s.as_bytes()).expect("loads");
-    assert_eq!(l.mesh.positions, vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+    assert_eq!(
+        l.mesh.positions,
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    );
     assert_eq!(l.mesh.triangles, vec![[0, 1, 2]]);
 }
 
 fn binary(big: bool) -> Vec<u8> {
-    let fmt = if big { "binary_big_endian" } else { "binary_little_endian" };
+    let fmt = if big {
+        "binary_big_endian"
+    } else {
+        "binary_little_endian"
+    };
     let mut out = header(
         fmt,
         "property short x\nproperty int8 y\nproperty float64 z\nproperty list uchar float junk\n",
@@ -51,7 +58,11 @@ fn binary(big: bool) -> Vec<u8> {
     out.push(5); // flags
     out.push(3);
     for i in [0u32, 1, 2] {
-        out.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+        out.extend(if big {
+            i.to_be_bytes()
+        } else {
+            i.to_le_bytes()
+        });
     }
     out
 }

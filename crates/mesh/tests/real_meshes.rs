@@ -28,7 +28,10 @@ fn stats() -> Vec<Stats> {
         .map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).expect("valid json line");
             let u = |k: &str| v[k].as_u64().unwrap_or_else(|| panic!("{k} in {l}")) as usize;
-            let rel = v["path"].as_str().expect("path").trim_start_matches("meshes/");
+            let rel = v["path"]
+                .as_str()
+                .expect("path")
+                .trim_start_matches("meshes/");
             Stats {
                 path: Path::new(MESHES).join(rel),
                 vertices: u("n_vertices"),
@@ -48,8 +51,7 @@ fn stats() -> Vec<Stats> {
 }
 
 fn check(s: &Stats) {
-    let l = cactus_mesh::load_path(&s.path)
-        .unwrap_or_else(|e| panic!("{}: {e}", s.path.display()));
+    let l = cactus_mesh::load_path(&s.path).unwrap_or_else(|e| panic!("{}: {e}", s.path.display()));
     let r = &l.report;
     let name = s.path.display();
     assert_eq!(l.mesh.positions.len(), s.vertices, "{name}: vertices");
@@ -60,12 +62,32 @@ fn check(s: &Stats) {
     assert_eq!(r.boundary_edges, s.boundary_edges, "{name}: boundary edges");
     assert_eq!(r.boundary_loops, s.boundary_loops, "{name}: boundary loops");
     assert_eq!(r.components, s.components, "{name}: components");
-    assert_eq!(r.nonmanifold_edges, s.nonmanifold_edges, "{name}: non-manifold edges");
-    assert_eq!(r.nonmanifold_vertices, s.nonmanifold_vertices, "{name}: non-manifold vertices");
-    assert_eq!(r.unreferenced_vertices, s.unreferenced, "{name}: unreferenced");
-    assert_eq!(r.inconsistent_orientation_edges, s.inconsistent, "{name}: inconsistent edges");
-    assert_eq!(r.euler_characteristic, s.euler, "{name}: Euler characteristic");
-    assert_eq!(r.repairs.total(), 0, "{name}: clean meshes need no repair: {:?}", r.repairs);
+    assert_eq!(
+        r.nonmanifold_edges, s.nonmanifold_edges,
+        "{name}: non-manifold edges"
+    );
+    assert_eq!(
+        r.nonmanifold_vertices, s.nonmanifold_vertices,
+        "{name}: non-manifold vertices"
+    );
+    assert_eq!(
+        r.unreferenced_vertices, s.unreferenced,
+        "{name}: unreferenced"
+    );
+    assert_eq!(
+        r.inconsistent_orientation_edges, s.inconsistent,
+        "{name}: inconsistent edges"
+    );
+    assert_eq!(
+        r.euler_characteristic, s.euler,
+        "{name}: Euler characteristic"
+    );
+    assert_eq!(
+        r.repairs.total(),
+        0,
+        "{name}: clean meshes need no repair: {:?}",
+        r.repairs
+    );
     let ext = s.path.to_string_lossy().to_string();
     assert_eq!(l.gzipped, ext.ends_with(".gz"), "{name}: gzipped flag");
     let expected_format = cactus_mesh::Format::from_file_name(&ext).expect("known extension");
@@ -97,8 +119,9 @@ fn stats_cover_every_mesh_file() {
 #[test]
 fn knight_selection_matches_its_vertex_count() {
     // decimated-knight-selection.dmat: header "cols rows", then one group id per vertex.
-    let dmat = std::fs::read_to_string(Path::new(MESHES).join("real/decimated-knight-selection.dmat"))
-        .expect("dmat readable");
+    let dmat =
+        std::fs::read_to_string(Path::new(MESHES).join("real/decimated-knight-selection.dmat"))
+            .expect("dmat readable");
     let mut it = dmat.split_whitespace();
     let cols: usize = it.next().and_then(|t| t.parse().ok()).expect("cols");
     let rows: usize = it.next().and_then(|t| t.parse().ok()).expect("rows");

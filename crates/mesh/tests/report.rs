@@ -31,9 +31,26 @@ fn summary_lines_mention_repairs_and_warnings() {
     let l = load_bytes("r.obj", src).expect("loads");
     let lines = l.report.summary_lines();
     assert_eq!(lines[0], "4 vertices, 1 triangles, 3 edges");
-    assert!(lines[1].contains("1 components, 1 boundary loops, manifold"), "{lines:?}");
-    assert!(lines.iter().any(|s| s == "repaired: 1 degenerate triangles dropped"));
-    assert!(lines.iter().any(|s| s.starts_with("warning: 1 vertices are used by no triangle")));
+    assert!(
+        lines[1].contains("1 components, 1 boundary loops, manifold"),
+        "{lines:?}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|s| s == "repaired: 1 degenerate triangles dropped")
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|s| s.starts_with("warning: 1 vertices are used by no triangle"))
+    );
     let clean = load_bytes("c.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("loads");
-    assert!(clean.report.summary_lines().iter().any(|s| s == "no repairs needed"));
+    assert!(
+        clean
+            .report
+            .summary_lines()
+            .iter()
+            .any(|s| s == "no repairs needed")
+    );
 }

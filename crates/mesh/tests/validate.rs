@@ -4,7 +4,12 @@ use cactus_mesh::{MeshError, Report, TriMesh, validate_and_repair};
 
 fn tet() -> TriMesh {
     TriMesh {
-        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
     }
 }
@@ -46,7 +51,10 @@ fn clean_tetrahedron() {
     let (m, r) = run(tet());
     assert_eq!(m, tet());
     assert_eq!((r.vertices, r.faces, r.edges), (4, 4, 6));
-    assert_eq!((r.boundary_loops, r.components, r.euler_characteristic), (0, 1, 2));
+    assert_eq!(
+        (r.boundary_loops, r.components, r.euler_characteristic),
+        (0, 1, 2)
+    );
     assert_eq!(r.repairs.total(), 0);
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }
@@ -55,7 +63,14 @@ fn clean_tetrahedron() {
 fn torus_has_euler_characteristic_zero() {
     let (_, r) = run(torus(12, 8));
     assert_eq!(r.euler_characteristic, 0);
-    assert_eq!((r.boundary_loops, r.nonmanifold_edges, r.nonmanifold_vertices), (0, 0, 0));
+    assert_eq!(
+        (
+            r.boundary_loops,
+            r.nonmanifold_edges,
+            r.nonmanifold_vertices
+        ),
+        (0, 0, 0)
+    );
 }
 
 #[test]
@@ -70,7 +85,11 @@ fn degenerate_faces_are_dropped_in_order() {
     // Vertex 4 is now unused: kept in place and reported.
     assert_eq!(m.positions.len(), 5);
     assert_eq!(r.unreferenced_vertices, 1);
-    assert!(r.warnings.iter().any(|w| w.contains("1 vertices are used by no triangle")));
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("1 vertices are used by no triangle"))
+    );
 }
 
 #[test]
@@ -95,7 +114,10 @@ fn one_flipped_face_is_flipped_back() {
     // The repaired mesh is consistent: a second pass changes nothing.
     let (again, r2) = run(fixed.clone());
     assert_eq!(again, fixed);
-    assert_eq!((r2.repairs.faces_flipped, r2.inconsistent_orientation_edges), (0, 0));
+    assert_eq!(
+        (r2.repairs.faces_flipped, r2.inconsistent_orientation_edges),
+        (0, 0)
+    );
     // Flipped face keeps its vertex set; the rest are untouched.
     let mut s = fixed.triangles[2];
     s.sort();
@@ -110,14 +132,20 @@ fn majority_orientation_wins() {
         t.swap(1, 2);
     }
     let (fixed, r) = run(m);
-    assert_eq!(r.repairs.faces_flipped, 1, "flip the single odd face, not three");
-    assert_eq!(fixed.triangles[1..], {
-        let mut t = tet().triangles;
-        for x in &mut t {
-            x.swap(1, 2);
-        }
-        t
-    }[1..]);
+    assert_eq!(
+        r.repairs.faces_flipped, 1,
+        "flip the single odd face, not three"
+    );
+    assert_eq!(
+        fixed.triangles[1..],
+        {
+            let mut t = tet().triangles;
+            for x in &mut t {
+                x.swap(1, 2);
+            }
+            t
+        }[1..]
+    );
 }
 
 #[test]
@@ -135,7 +163,11 @@ fn moebius_strip_is_non_orientable() {
     let mut triangles = Vec::new();
     for i in 0..n {
         let (a, b) = (2 * i, 2 * i + 1);
-        let (c, d) = if i + 1 < n { (2 * i + 2, 2 * i + 3) } else { (1, 0) }; // half twist
+        let (c, d) = if i + 1 < n {
+            (2 * i + 2, 2 * i + 3)
+        } else {
+            (1, 0)
+        }; // half twist
         triangles.push([a, c, b]);
         triangles.push([b, c, d]);
     }
@@ -152,7 +184,13 @@ fn moebius_strip_is_non_orientable() {
 fn nonmanifold_edge_and_vertex_are_counted() {
     // Three triangles on edge 0-1 (a "book").
     let book = TriMesh {
-        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         triangles: vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
     };
     let (_, r) = run(book);
@@ -188,14 +226,20 @@ fn boundary_loops_and_components() {
         triangles: vec![[0, 1, 2], [3, 4, 5]],
     };
     let (_, r) = run(m);
-    assert_eq!((r.components, r.boundary_loops, r.boundary_edges), (2, 2, 6));
+    assert_eq!(
+        (r.components, r.boundary_loops, r.boundary_edges),
+        (2, 2, 6)
+    );
 }
 
 #[test]
 fn bad_input_is_rejected() {
     let mut m = tet();
     m.triangles.push([0, 1, 9]);
-    assert!(matches!(validate_and_repair(&mut m), Err(MeshError::InvalidInput { .. })));
+    assert!(matches!(
+        validate_and_repair(&mut m),
+        Err(MeshError::InvalidInput { .. })
+    ));
     let mut m = tet();
     m.triangles.clear();
     let e = validate_and_repair(&mut m).unwrap_err();
@@ -209,5 +253,9 @@ fn inward_closed_mesh_is_warned_about() {
         t.swap(1, 2);
     }
     let (_, r) = run(m);
-    assert!(r.warnings.iter().any(|w| w.contains("negative volume")), "{:?}", r.warnings);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("negative volume")),
+        "{:?}",
+        r.warnings
+    );
 }

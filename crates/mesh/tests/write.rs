@@ -74,12 +74,18 @@ fn ply_output_is_binary_little_endian() {
     let m = sample();
     let bytes = write(Format::Ply, &m.positions, &m.triangles).expect("write");
     let head = String::from_utf8_lossy(&bytes[..120]);
-    assert!(head.starts_with("ply\nformat binary_little_endian 1.0\n"), "{head}");
+    assert!(
+        head.starts_with("ply\nformat binary_little_endian 1.0\n"),
+        "{head}"
+    );
 }
 
 #[test]
 fn real_mesh_round_trip_keeps_positions_and_order() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes/real/bunny_3k.off");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/meshes/real/bunny_3k.off"
+    );
     let orig = cactus_mesh::load_path(std::path::Path::new(path)).expect("bunny loads");
     for format in [Format::Obj, Format::Off, Format::Ply] {
         let bytes = write(format, &orig.mesh.positions, &orig.mesh.triangles).expect("write");
@@ -95,7 +101,10 @@ fn writer_rejects_bad_input() {
     let bad_index = vec![[0, 1, 7]];
     let e = write(Format::Obj, &m.positions, &bad_index).unwrap_err();
     assert!(matches!(e, MeshError::InvalidInput { .. }));
-    assert!(e.to_string().contains("triangle 0 refers to a vertex >= 7"), "{e}");
+    assert!(
+        e.to_string().contains("triangle 0 refers to a vertex >= 7"),
+        "{e}"
+    );
     let mut nan = m.positions.clone();
     nan[2][1] = f64::NAN;
     let e = write(Format::Ply, &nan, &m.triangles).unwrap_err();

@@ -22,7 +22,8 @@ fn solid(i: i32, j: i32, k: i32) -> bool {
     let right = depth
         && ((in_range(i, 1, 3) && in_range(j, 5, 7)) || (in_range(i, 3, 5) && in_range(j, 5, 10)));
     let left = depth
-        && ((in_range(i, -3, -1) && in_range(j, 3, 5)) || (in_range(i, -5, -3) && in_range(j, 3, 8)));
+        && ((in_range(i, -3, -1) && in_range(j, 3, 5))
+            || (in_range(i, -5, -3) && in_range(j, 3, 8)));
     base || trunk || right || left
 }
 

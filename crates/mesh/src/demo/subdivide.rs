@@ -67,7 +67,8 @@ pub(crate) fn catmull_clark(m: &QuadMesh) -> QuadMesh {
         }
     }
     for &(a, b) in &edges {
-        let mid = [0, 1, 2].map(|k| 0.5 * (m.positions[a as usize][k] + m.positions[b as usize][k]));
+        let mid =
+            [0, 1, 2].map(|k| 0.5 * (m.positions[a as usize][k] + m.positions[b as usize][k]));
         for v in [a, b] {
             for k in 0..3 {
                 r_sum[v as usize][k] += mid[k];

@@ -24,7 +24,13 @@ pub(crate) fn surface(
         })
     };
     let inside = |i: i32, j: i32, k: i32| {
-        i >= lo[0] && i < hi[0] && j >= lo[1] && j < hi[1] && k >= lo[2] && k < hi[2] && filled(i, j, k)
+        i >= lo[0]
+            && i < hi[0]
+            && j >= lo[1]
+            && j < hi[1]
+            && k >= lo[2]
+            && k < hi[2]
+            && filled(i, j, k)
     };
     for i in lo[0]..hi[0] {
         for j in lo[1]..hi[1] {

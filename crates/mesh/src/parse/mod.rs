@@ -149,15 +149,27 @@ mod tests {
     #[test]
     fn claim_past_the_bytes_is_reported_before_the_limit() {
         let e = check_claim(Location::Line(2), "vertices", 1 << 31, MAX_VERTICES, 6, 100);
-        assert!(matches!(e, Err(MeshError::ClaimTooLarge { claimed, bytes_left: 100, .. }) if claimed == 1 << 31));
+        assert!(
+            matches!(e, Err(MeshError::ClaimTooLarge { claimed, bytes_left: 100, .. }) if claimed == 1 << 31)
+        );
     }
 
     #[test]
     fn claim_within_the_bytes_but_past_the_limit_names_the_limit() {
-        let e = check_claim(Location::Line(2), "vertices", MAX_VERTICES + 1, MAX_VERTICES, 1, u64::MAX)
-            .unwrap_err();
+        let e = check_claim(
+            Location::Line(2),
+            "vertices",
+            MAX_VERTICES + 1,
+            MAX_VERTICES,
+            1,
+            u64::MAX,
+        )
+        .unwrap_err();
         assert!(matches!(e, MeshError::LimitExceeded { limit, .. } if limit == MAX_VERTICES));
-        assert!(e.to_string().contains("vertex count 50000001 exceeds the limit of 50000000"));
+        assert!(
+            e.to_string()
+                .contains("vertex count 50000001 exceeds the limit of 50000000")
+        );
     }
 
     #[test]

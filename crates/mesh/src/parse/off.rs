@@ -19,16 +19,22 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
     if !is_off_keyword(first) {
         return Err(MeshError::syntax(
             ts.at(),
-            format!("expected an OFF header (OFF, COFF, NOFF, ...), found `{}`", show(first)),
+            format!(
+                "expected an OFF header (OFF, COFF, NOFF, ...), found `{}`",
+                show(first)
+            ),
         ));
     }
     let mut count = |what: &str| -> Result<i64, MeshError> {
-        let tok = ts
-            .next_token()?
-            .ok_or_else(|| MeshError::truncated(ts.at(), format!("missing {what} count in the header")))?;
+        let tok = ts.next_token()?.ok_or_else(|| {
+            MeshError::truncated(ts.at(), format!("missing {what} count in the header"))
+        })?;
         let v = parse_i64(tok, ts.at(), &format!("the {what} count"))?;
         if v < 0 {
-            return Err(MeshError::syntax(ts.at(), format!("negative {what} count {v}")));
+            return Err(MeshError::syntax(
+                ts.at(),
+                format!("negative {what} count {v}"),
+            ));
         }
         Ok(v)
     };
@@ -73,7 +79,10 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
         let at = ts.at();
         let k = parse_i64(tok, at, "a face corner count")?;
         if k < 0 {
-            return Err(MeshError::syntax(at, format!("negative face corner count {k}")));
+            return Err(MeshError::syntax(
+                at,
+                format!("negative face corner count {k}"),
+            ));
         }
         corners.clear();
         for _ in 0..k {

@@ -184,7 +184,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
                     .ok_or_else(|| MeshError::syntax(at, "`element` needs a name and a count"))?;
                 let count = parse_i64(count_tok, at, "an element count")?;
                 if count < 0 {
-                    return Err(MeshError::syntax(at, format!("negative element count {count}")));
+                    return Err(MeshError::syntax(
+                        at,
+                        format!("negative element count {count}"),
+                    ));
                 }
                 elements.push(Element {
                     name: name.to_vec(),
@@ -212,7 +215,10 @@ fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
                     let c = Scalar::parse(c).ok_or_else(|| bad_type(c))?;
                     let i = Scalar::parse(i).ok_or_else(|| bad_type(i))?;
                     if c.is_float() {
-                        return Err(MeshError::syntax(at, "a list count type must be an integer"));
+                        return Err(MeshError::syntax(
+                            at,
+                            "a list count type must be an integer",
+                        ));
                     }
                     Kind::List(c, i)
                 } else {
@@ -265,7 +271,9 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
         .elements
         .iter()
         .find(|e| e.name == b"vertex")
-        .ok_or_else(|| MeshError::syntax(Location::File, "the PLY header has no `vertex` element"))?;
+        .ok_or_else(|| {
+            MeshError::syntax(Location::File, "the PLY header has no `vertex` element")
+        })?;
     let nv = vertex_el.count;
     let mut roles = Vec::with_capacity(header.elements.len());
     for el in &header.elements {

@@ -80,7 +80,14 @@ fn parse_binary(bytes: &[u8]) -> Result<Parsed, MeshError> {
     }
     let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
     let bytes_left = bytes.len() as u64 - 84;
-    super::check_claim(Location::Byte(80), "triangles", n, MAX_TRIANGLES, 50, bytes_left)?;
+    super::check_claim(
+        Location::Byte(80),
+        "triangles",
+        n,
+        MAX_TRIANGLES,
+        50,
+        bytes_left,
+    )?;
     if bytes_left != 50 * n {
         return Err(MeshError::CountMismatch {
             at: Location::Byte(84 + 50 * n as usize),
@@ -93,7 +100,7 @@ fn parse_binary(bytes: &[u8]) -> Result<Parsed, MeshError> {
     let mut out = Parsed::default();
     out.triangles.reserve(n as usize);
     let mut welder = Welder::new();
-    for (t, rec) in bytes[84..].chunks_exact(50).enumerate() {
+    for (t, rec) in bytes[84..].as_chunks::<50>().0.iter().enumerate() {
         let mut tri = [0u32; 3];
         for (k, idx) in tri.iter_mut().enumerate() {
             let mut p = [0.0f64; 3];

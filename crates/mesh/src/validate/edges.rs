@@ -114,13 +114,11 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
     drop(packed);
     let mut boundary_roots = vec![false; n];
     let mut boundary_loops = 0;
-    for v in 0..n {
-        if on_boundary[v] {
-            let r = boundary_uf.find(v as u32) as usize;
-            if !boundary_roots[r] {
-                boundary_roots[r] = true;
-                boundary_loops += 1;
-            }
+    for (v, _) in on_boundary.iter().enumerate().filter(|(_, b)| **b) {
+        let r = boundary_uf.find(v as u32) as usize;
+        if !boundary_roots[r] {
+            boundary_roots[r] = true;
+            boundary_loops += 1;
         }
     }
     let nonmanifold_vertices = count_nonmanifold_vertices(n, triangles, &twin);
@@ -153,7 +151,11 @@ fn count_nonmanifold_vertices(n: usize, triangles: &[[u32; 3]], twin: &[u32]) ->
         // (3t + k) and the incoming one (3t + (k + 2) % 3). Walk across each.
         for side in 0..2 {
             let (t, k) = (c0 / 3, c0 % 3);
-            let mut h = if side == 0 { 3 * t + k } else { 3 * t + (k + 2) % 3 };
+            let mut h = if side == 0 {
+                3 * t + k
+            } else {
+                3 * t + (k + 2) % 3
+            };
             loop {
                 let g = twin[h];
                 if g == NO_TWIN {

@@ -13,9 +13,9 @@ mod union_find;
 pub use components::referenced_mask;
 pub use degenerate::{ZERO_AREA_REL, is_degenerate};
 
+use crate::TriMesh;
 use crate::error::MeshError;
 use crate::report::{Repairs, Report};
-use crate::TriMesh;
 
 /// Repairs `mesh` in place and reports on it.
 ///
