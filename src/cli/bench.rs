@@ -21,6 +21,18 @@ pub(super) fn peak_memory_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// CPU time of this process (user + system) in milliseconds, from `/proc/self/stat`
+/// (clock ticks of 10 ms), when the platform reports it.
+fn cpu_time_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name, which is in parentheses and may contain spaces.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) * 10.0)
+}
+
 /// Parses an energy name as written in SCENE.json.
 pub(super) fn parse_energy(s: &str) -> Result<EnergyKind, CliError> {
     serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
@@ -83,6 +95,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
     let total_setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
     let mut cur = solver.init_positions(Init::Rest);
+    let cpu0 = cpu_time_ms();
     let mut ms = Vec::with_capacity(iterations);
     let mut energies = Vec::with_capacity(iterations + 1);
     for it in 0..iterations {
@@ -97,6 +110,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         energies.push(st.energy);
     }
     let med = median(&ms);
+    let cpu_per_iter = match (cpu0, cpu_time_ms()) {
+        (Some(a), Some(b)) if iterations > 0 => Some((b - a) / iterations as f64),
+        _ => None,
+    };
     let peak = peak_memory_bytes();
     let stem = Path::new(mesh_path)
         .file_name()
@@ -119,6 +136,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     println!("setup+factor_ms  {total_setup_ms:.1}");
     println!("factor_nnz       {}", solver.factor_nnz());
     println!("median ms/iter   {med:.2}  ({iterations} iterations)");
+    if let Some(c) = cpu_per_iter {
+        println!("cpu ms/iter      {c:.2}  (mean process CPU time, 10 ms ticks)");
+    }
     if let (Some(first), Some(last)) = (energies.first(), energies.last()) {
         println!("energy           {first:.6e} -> {last:.6e}");
     }
@@ -150,6 +170,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "iterations": iterations,
             "iteration_ms": ms,
             "median_iteration_ms": med,
+            "cpu_ms_per_iteration": cpu_per_iter,
             "energy": energies,
             "peak_memory_bytes": peak,
             "libigl_ms_per_iter": peer.map(|p| p.2),

@@ -17,6 +17,7 @@ mod error;
 mod factor;
 pub mod local;
 mod options;
+mod ordering;
 pub mod protocol;
 pub mod rhs;
 mod scene;

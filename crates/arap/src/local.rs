@@ -39,6 +39,27 @@ where
     }
 }
 
+/// Runs `f(chunk_index, out_chunk)` over fixed chunks of `out` (parallel with the
+/// `parallel` feature).
+pub fn for_chunks_each<T: Send, F>(out: &mut [T], f: F)
+where
+    F: Fn(usize, &mut [T]) + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| f(c, chunk));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        for (c, chunk) in out.chunks_mut(CHUNK).enumerate() {
+            f(c, chunk);
+        }
+    }
+}
+
 /// Rest-shape data of the spokes local step.
 #[derive(Clone, Debug, Default)]
 pub struct SpokesRest {
@@ -112,25 +133,19 @@ pub fn spokes(
                     let i = start + lane;
                     let pi = rest_pos[i];
                     let ci = cur_pos[i];
-                    for k in adj.range(i) {
-                        let j = adj.items[k] as usize;
-                        let wk = w[k];
-                        let pj = rest_pos[j];
-                        let cj = cur_pos[j];
+                    let r = adj.range(i);
+                    for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
+                        let pj = rest_pos[j as usize];
+                        let cj = cur_pos[j as usize];
                         let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
-                        let f = [
-                            wk * (ci[0] - cj[0]),
-                            wk * (ci[1] - cj[1]),
-                            wk * (ci[2] - cj[2]),
-                        ];
+                        let d = [ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]];
+                        let f = [wk * d[0], wk * d[1], wk * d[2]];
                         for r in 0..3 {
                             for s in 0..3 {
                                 acc[r * 3 + s] += f[r] * e[s];
                             }
                         }
-                        cur_sq += f[0] * (ci[0] - cj[0])
-                            + f[1] * (ci[1] - cj[1])
-                            + f[2] * (ci[2] - cj[2]);
+                        cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
                     }
                     q[lane] = cur_sq + rest.rest_sq[i];
                 } else {
@@ -265,25 +280,31 @@ pub fn spokes_and_rims(
 }
 
 /// Relative RMS edge-length error `√(mean(((l − l')/l)²))` over the undirected edges with
-/// non-zero rest length. `inv_rest_len[e]` is `1/l` (0 for zero-length edges) and `count`
-/// the number of edges with non-zero length.
+/// non-zero rest length. `inv_rest_len[e]` is `1/l` (0 for zero-length edges), `count`
+/// the number of edges with non-zero length, `partials` one slot per chunk of edges.
 pub fn rms_edge_error(
     cur_pos: &[[f64; 3]],
     edges: &[[u32; 2]],
     inv_rest_len: &[f64],
     count: usize,
+    partials: &mut [f64],
 ) -> f64 {
     if count == 0 {
         return 0.0;
     }
-    let mut sum = 0.0;
-    for (e, &inv) in edges.iter().zip(inv_rest_len) {
-        let a = cur_pos[e[0] as usize];
-        let b = cur_pos[e[1] as usize];
-        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        let r = 1.0 - l * inv;
-        sum += if inv > 0.0 { r * r } else { 0.0 };
-    }
-    (sum / count as f64).sqrt()
+    let mut dummy: Vec<()> = vec![(); edges.len()];
+    for_chunks(&mut dummy, partials, |c, chunk| {
+        let range = c * CHUNK..c * CHUNK + chunk.len();
+        let mut sum = 0.0;
+        for (e, &inv) in edges[range.clone()].iter().zip(&inv_rest_len[range]) {
+            let a = cur_pos[e[0] as usize];
+            let b = cur_pos[e[1] as usize];
+            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let r = 1.0 - l * inv;
+            sum += if inv > 0.0 { r * r } else { 0.0 };
+        }
+        sum
+    });
+    (partials.iter().sum::<f64>() / count as f64).sqrt()
 }

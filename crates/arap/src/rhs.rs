@@ -4,6 +4,9 @@
 //! Spokes-and-rims: `b_a = Σ_{t∋a} Σ_{b∈t} (h_t,ab/3)(R_t1 + R_t2 + R_t3)(p_a − p_b)`.
 //! Both pair with the same Laplacian `L_ij = −w_ij` built from the same weights.
 
+use crate::local::{CHUNK, for_chunks_each};
+use crate::topology::Csr;
+
 #[inline(always)]
 fn mat_vec(r: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
     [
@@ -16,30 +19,41 @@ fn mat_vec(r: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
 /// Rest data of the spokes right-hand side.
 #[derive(Clone, Debug, Default)]
 pub struct SpokesRhs {
-    /// Undirected edges `(i, j)`, `i < j`.
-    pub edges: Vec<[u32; 2]>,
-    /// `(w_ij / 2)(p_i − p_j)` per edge.
-    pub half_w_edge: Vec<[f64; 3]>,
     /// `½ Σ_j w_ij (p_i − p_j)` per vertex.
     pub half_lap: Vec<[f64; 3]>,
 }
 
 impl SpokesRhs {
-    /// `b = Σ …` for every vertex (length n) from `rot` (row-major per vertex).
-    pub fn assemble(&self, rot: &[[f64; 9]], b: &mut [[f64; 3]]) {
-        for ((bi, r), c) in b.iter_mut().zip(rot).zip(&self.half_lap) {
-            *bi = mat_vec(r, c);
-        }
-        for (e, f) in self.edges.iter().zip(&self.half_w_edge) {
-            let i = e[0] as usize;
-            let j = e[1] as usize;
-            let vi = mat_vec(&rot[j], f);
-            let vj = mat_vec(&rot[i], f);
-            for k in 0..3 {
-                b[i][k] += vi[k];
-                b[j][k] -= vj[k];
+    /// `b_i = ½ R_i c_i + Σ_j R_j (w_ij/2)(p_i − p_j)` for every vertex (length n), from
+    /// `rot` (row-major per vertex), gathering over each vertex's neighbours in fixed
+    /// chunks (parallel with the `parallel` feature, same bits either way).
+    pub fn assemble(
+        &self,
+        rest_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        rot: &[[f64; 9]],
+        b: &mut [[f64; 3]],
+    ) {
+        for_chunks_each(b, |c, chunk| {
+            let base = c * CHUNK;
+            for (o, bi) in chunk.iter_mut().enumerate() {
+                let i = base + o;
+                let pi = rest_pos[i];
+                let mut acc = mat_vec(&rot[i], &self.half_lap[i]);
+                let r = adj.range(i);
+                for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
+                    let pj = rest_pos[j as usize];
+                    let hw = 0.5 * wk;
+                    let e = [hw * (pi[0] - pj[0]), hw * (pi[1] - pj[1]), hw * (pi[2] - pj[2])];
+                    let v = mat_vec(&rot[j as usize], &e);
+                    acc[0] += v[0];
+                    acc[1] += v[1];
+                    acc[2] += v[2];
+                }
+                *bi = acc;
             }
-        }
+        });
     }
 }
 

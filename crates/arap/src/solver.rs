@@ -12,6 +12,7 @@ use crate::rhs::{RimsRhs, SpokesRhs};
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
 use crate::weights;
+use crate::ordering;
 
 /// Statistics of one local/global iteration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,6 +102,9 @@ pub struct ArapSolver {
     rest_pos: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
     roles: Vec<VertexRole>,
+    roles_orig: Vec<VertexRole>,
+    order: Vec<u32>,
+    cur: Vec<[f64; 3]>,
     free_vertices: Vec<u32>,
     constrained: Vec<u32>,
     targets: Vec<[f64; 3]>,
@@ -113,6 +117,7 @@ pub struct ArapSolver {
     edges: Vec<[u32; 2]>,
     inv_rest_len: Vec<f64>,
     nonzero_edges: usize,
+    edge_partials: Vec<f64>,
     energy: EnergyData,
     factor: Factor,
     rot: Vec<[f64; 9]>,
@@ -189,19 +194,7 @@ impl ArapSolver {
             }
         }
 
-        let mut free_vertices = Vec::new();
-        let mut free_index = vec![u32::MAX; n];
-        let mut constrained = Vec::new();
-        for (v, r) in roles.iter().enumerate() {
-            if r.is_free() {
-                free_index[v] = free_vertices.len() as u32;
-                free_vertices.push(v as u32);
-            } else {
-                constrained.push(v as u32);
-            }
-        }
-
-        let handles: Vec<HandleData> = constraints
+        let mut handles: Vec<HandleData> = constraints
             .handles
             .iter()
             .map(|h| {
@@ -222,6 +215,41 @@ impl ArapSolver {
                 }
             })
             .collect();
+
+        // Internal, cache-friendly numbering (see `ordering`); everything below uses it.
+        let order = {
+            let vt0 = topology::vertex_triangles(n, triangles);
+            let adj0 = topology::adjacency(n, triangles, &vt0);
+            ordering::breadth_first(&adj0)
+        };
+        let rank = ordering::inverse(&order);
+        let roles_orig = roles;
+        let rest_int: Vec<[f64; 3]> = order.iter().map(|&o| rest_pos[o as usize]).collect();
+        let rest_pos = &rest_int[..];
+        let mut tri_int: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| [rank[t[0] as usize], rank[t[1] as usize], rank[t[2] as usize]])
+            .collect();
+        tri_int.sort_by_key(|t| t[0].min(t[1]).min(t[2]));
+        let triangles = &tri_int[..];
+        let roles: Vec<VertexRole> = order.iter().map(|&o| roles_orig[o as usize]).collect();
+        for h in &mut handles {
+            h.vertices.iter_mut().for_each(|v| *v = rank[*v as usize]);
+            h.vertices.sort_unstable();
+        }
+
+        let mut free_vertices = Vec::new();
+        let mut free_index = vec![u32::MAX; n];
+        let mut constrained = Vec::new();
+        for (v, r) in roles.iter().enumerate() {
+            if r.is_free() {
+                free_index[v] = free_vertices.len() as u32;
+                free_vertices.push(v as u32);
+            } else {
+                constrained.push(v as u32);
+            }
+        }
+
 
         let vt = topology::vertex_triangles(n, triangles);
         let adj = topology::adjacency(n, triangles, &vt);
@@ -247,7 +275,6 @@ impl ArapSolver {
 
         let mut edges = Vec::with_capacity(adj.items.len() / 2);
         let mut inv_rest_len = Vec::with_capacity(adj.items.len() / 2);
-        let mut half_w_edge = Vec::new();
         let mut half_lap = vec![[0.0; 3]; n];
         let spokes = options.energy == EnergyKind::Spokes;
         for i in 0..n {
@@ -263,22 +290,16 @@ impl ArapSolver {
                     edges.push([i as u32, j as u32]);
                     let l = weights::dot(e, e).sqrt();
                     inv_rest_len.push(if l > 0.0 { 1.0 / l } else { 0.0 });
-                    if spokes {
-                        half_w_edge.push([0.5 * w[k] * e[0], 0.5 * w[k] * e[1], 0.5 * w[k] * e[2]]);
-                    }
                 }
             }
         }
+        let edge_partials = vec![0.0; local::chunk_count(edges.len())];
         let nonzero_edges = inv_rest_len.iter().filter(|&&x| x > 0.0).count();
 
         let energy = if spokes {
             EnergyData::Spokes {
                 rest: SpokesRest::new(rest_pos, &adj, &w),
-                rhs: SpokesRhs {
-                    edges: edges.clone(),
-                    half_w_edge,
-                    half_lap,
-                },
+                rhs: SpokesRhs { half_lap },
             }
         } else {
             let h = wts.triangle;
@@ -321,6 +342,9 @@ impl ArapSolver {
             rest_pos: rest_pos.to_vec(),
             triangles: triangles.to_vec(),
             roles,
+            roles_orig,
+            cur: vec![[0.0; 3]; n],
+            order,
             free_vertices,
             targets: vec![[0.0; 3]; constrained.len()],
             constrained,
@@ -333,6 +357,7 @@ impl ArapSolver {
             edges,
             inv_rest_len,
             nonzero_edges,
+            edge_partials,
             energy,
             factor,
             rot: vec![[0.0; 9]; n],
@@ -382,9 +407,9 @@ impl ArapSolver {
         &self.rest_pos
     }
 
-    /// Role of every vertex, length n.
+    /// Role of every vertex (input numbering), length n.
     pub fn roles(&self) -> &[VertexRole] {
-        &self.roles
+        &self.roles_orig
     }
 
     /// Number of unknowns of the global solve.
@@ -417,15 +442,37 @@ impl ArapSolver {
         self.handles.len()
     }
 
-    /// Matrix weights `w_ij`, aligned with the neighbour lists (for inspection and tests):
-    /// returns `(offsets (n+1), neighbours, weights)`.
-    pub fn weights(&self) -> (&[usize], &[u32], &[f64]) {
-        (&self.adj.offsets, &self.adj.items, &self.w)
+    /// Matrix weights `w_ij` in the input numbering (for inspection and tests):
+    /// `(offsets (n+1), neighbours (sorted per row), weights)`.
+    pub fn weights(&self) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+        let n = self.order.len();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        let mut nbr = Vec::with_capacity(self.adj.items.len());
+        let mut w = Vec::with_capacity(self.adj.items.len());
+        let rank = ordering::inverse(&self.order);
+        let mut row: Vec<(u32, f64)> = Vec::new();
+        for v in 0..n {
+            let i = rank[v] as usize;
+            row.clear();
+            for k in self.adj.range(i) {
+                row.push((self.order[self.adj.items[k] as usize], self.w[k]));
+            }
+            row.sort_by_key(|x| x.0);
+            nbr.extend(row.iter().map(|x| x.0));
+            w.extend(row.iter().map(|x| x.1));
+            offsets.push(nbr.len());
+        }
+        (offsets, nbr, w)
     }
 
-    /// Target position of every constrained vertex: `(vertex, target)` pairs.
+    /// Target position of every constrained vertex: `(vertex, target)` pairs (input
+    /// numbering).
     pub fn targets(&self) -> impl Iterator<Item = (u32, [f64; 3])> + '_ {
-        self.constrained.iter().copied().zip(self.targets.iter().copied())
+        self.constrained
+            .iter()
+            .map(|&v| self.order[v as usize])
+            .zip(self.targets.iter().copied())
     }
 
     /// Sets one rigid transform per handle (in the order of the constraint set). Only the
@@ -471,10 +518,24 @@ impl ArapSolver {
         Ok(())
     }
 
-    /// Writes the constrained vertices' targets into `cur_pos`.
-    fn write_targets(&self, cur_pos: &mut [[f64; 3]]) {
+    /// Writes the constrained vertices' targets into the internal positions.
+    fn write_targets(&mut self) {
         for (&v, t) in self.constrained.iter().zip(&self.targets) {
-            cur_pos[v as usize] = *t;
+            self.cur[v as usize] = *t;
+        }
+    }
+
+    /// Copies `cur_pos` (input numbering) into the internal positions.
+    fn gather(&mut self, cur_pos: &[[f64; 3]]) {
+        for (c, &o) in self.cur.iter_mut().zip(&self.order) {
+            *c = cur_pos[o as usize];
+        }
+    }
+
+    /// Copies the internal positions out to `cur_pos` (input numbering).
+    fn scatter(&self, cur_pos: &mut [[f64; 3]]) {
+        for (c, &o) in self.cur.iter().zip(&self.order) {
+            cur_pos[o as usize] = *c;
         }
     }
 
@@ -491,8 +552,9 @@ impl ArapSolver {
         Ok(())
     }
 
-    /// Local step on `cur_pos`: fills `self.rot` and returns the energy.
-    fn local(&mut self, cur_pos: &[[f64; 3]]) -> f64 {
+    /// Local step on the internal positions: fills `self.rot` and returns the energy.
+    fn local(&mut self) -> f64 {
+        let cur_pos = &self.cur;
         match &mut self.energy {
             EnergyData::Spokes { rest, .. } => local::spokes(
                 &self.rest_pos,
@@ -524,10 +586,14 @@ impl ArapSolver {
     }
 
     /// Global step with the rotations in `self.rot`: solves for the free vertices and
-    /// writes them into `cur_pos` (whose constrained entries must hold the targets).
-    fn global(&mut self, cur_pos: &mut [[f64; 3]]) {
+    /// writes them into the internal positions (whose constrained entries must hold the
+    /// targets).
+    fn global(&mut self) {
+        let cur_pos = &mut self.cur;
         match &self.energy {
-            EnergyData::Spokes { rhs, .. } => rhs.assemble(&self.rot, &mut self.b),
+            EnergyData::Spokes { rhs, .. } => {
+                rhs.assemble(&self.rest_pos, &self.adj, &self.w, &self.rot, &mut self.b)
+            }
             EnergyData::Rims { rhs, .. } => rhs.assemble(&self.triangles, &self.rot, &mut self.b),
         }
         for (f, &v) in self.free_vertices.iter().enumerate() {
@@ -551,25 +617,28 @@ impl ArapSolver {
 
     /// A starting shape: rest positions with constrained vertices at their targets, and
     /// for [`Init::Laplacian`] one global solve with every rotation set to the identity.
-    /// Returns n × 3 positions.
+    /// Returns n × 3 positions (input numbering).
     pub fn init_positions(&mut self, init: Init) -> Vec<[f64; 3]> {
-        let mut cur = self.rest_pos.clone();
-        self.write_targets(&mut cur);
+        self.cur.copy_from_slice(&self.rest_pos);
+        self.write_targets();
         if init == Init::Laplacian {
             self.rot
                 .iter_mut()
                 .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
             self.rot_valid = false;
-            self.global(&mut cur);
+            self.global();
         }
-        cur
+        let mut out = vec![[0.0; 3]; self.cur.len()];
+        self.scatter(&mut out);
+        out
     }
 
     /// Energy of `cur_pos` as it is (no targets written) with rotations fitted to it.
     pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
         self.check_positions(cur_pos)?;
+        self.gather(cur_pos);
         self.rot_valid = false;
-        Ok(self.local(cur_pos))
+        Ok(self.local())
     }
 
     /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
@@ -577,19 +646,27 @@ impl ArapSolver {
     pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
         self.check_positions(cur_pos)?;
         let t0 = self.now();
-        self.write_targets(cur_pos);
+        self.gather(cur_pos);
+        self.write_targets();
         // Rotations from the previous step's final local pass are reused when the shape
         // and the targets have not changed since.
-        let energy_before = if self.rot_valid && self.last_out.as_slice() == &*cur_pos {
+        let energy_before = if self.rot_valid && self.last_out == self.cur {
             self.last_energy
         } else {
-            self.local(cur_pos)
+            self.local()
         };
-        self.global(cur_pos);
-        let energy = self.local(cur_pos);
-        let rms = local::rms_edge_error(cur_pos, &self.edges, &self.inv_rest_len, self.nonzero_edges);
+        self.global();
+        let energy = self.local();
+        let rms = local::rms_edge_error(
+            &self.cur,
+            &self.edges,
+            &self.inv_rest_len,
+            self.nonzero_edges,
+            &mut self.edge_partials,
+        );
+        self.scatter(cur_pos);
         self.last_out.clear();
-        self.last_out.extend_from_slice(cur_pos);
+        self.last_out.extend_from_slice(&self.cur);
         self.last_energy = energy;
         self.rot_valid = true;
         Ok(IterationStats {
@@ -611,8 +688,11 @@ impl ArapSolver {
         self.check_positions(cur_pos)?;
         let mut report = SolveReport::default();
         if max_iterations == 0 {
-            self.write_targets(cur_pos);
-            report.energy.push(self.energy(cur_pos)?);
+            self.gather(cur_pos);
+            self.write_targets();
+            self.scatter(cur_pos);
+            self.rot_valid = false;
+            report.energy.push(self.local());
             return Ok(report);
         }
         for it in 0..max_iterations {

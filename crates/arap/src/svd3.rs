@@ -8,60 +8,199 @@
 //!
 //! `U` and `V` are always proper rotations, so the sign of `det M` ends up on `σ₃` and the
 //! best-fit rotation `R = U Vᵀ` (maximising `tr(Rᵀ M)`) is reflection-corrected for free.
-//! Every step is straight-line code with selects instead of branches, so the batched
-//! kernels vectorise across matrices laid out as struct-of-arrays.
+//!
+//! The algorithm is written once, generic over [`Lane`]: `f64` for one matrix, and
+//! [`Wide`] (8 matrices in struct-of-arrays layout) for the batched kernel, whose every
+//! operation is a fixed-length loop that the compiler turns into SIMD instructions.
+//! Both use the same IEEE operations in the same order (no FMA contraction), so the
+//! batched results are bitwise those of the scalar path, on every target.
+
+use std::ops::{Add, Mul, Neg, Sub};
 
 /// Number of cyclic Jacobi sweeps (3 rotations each). Four sweeps reach double precision
 /// on the test matrices (see the tests against nalgebra).
 pub const JACOBI_SWEEPS: usize = 4;
 
-/// Number of matrices processed together by the batched kernels.
+/// Width of [`Wide`].
+pub const WIDTH: usize = 8;
+
+/// Number of matrices processed together by [`rotations_block`].
 pub const LANES: usize = 32;
 
 /// Struct-of-arrays block of `LANES` 3x3 matrices: `m[r * 3 + c][lane]`.
 pub type Block = [[f64; LANES]; 9];
 
 const TINY: f64 = 1e-300;
+/// Floor of a Jacobi denominator; its square stays a normal number.
+const DEN_TINY: f64 = 1e-150;
 
-/// A 3x3 singular value decomposition `M = U diag(sigma) Vᵀ`, with `U`, `V` proper
-/// rotations (row-major), `sigma[0] ≥ sigma[1] ≥ |sigma[2]|`, and `sigma[2]` carrying the
-/// sign of `det M`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Svd3 {
-    /// Left singular vectors as columns, row-major 3x3, det +1.
-    pub u: [f64; 9],
-    /// Signed singular values.
-    pub sigma: [f64; 3],
-    /// Right singular vectors as columns, row-major 3x3, det +1.
-    pub v: [f64; 9],
+/// The arithmetic the SVD needs; implemented by `f64` and [`Wide`].
+pub trait Lane:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// All lanes equal to `x`.
+    fn splat(x: f64) -> Self;
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+    /// Correctly rounded `1 / self`.
+    fn recip(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `if self > o { self } else { o }`, per lane.
+    fn max(self, o: Self) -> Self;
+    /// `if a < b { x } else { y }`, per lane.
+    fn select_lt(a: Self, b: Self, x: Self, y: Self) -> Self;
 }
 
-#[inline(always)]
-fn sel(c: bool, a: f64, b: f64) -> f64 {
-    if c { a } else { b }
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        1.0 / self
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        if self > o { self } else { o }
+    }
+    #[inline(always)]
+    fn select_lt(a: Self, b: Self, x: Self, y: Self) -> Self {
+        if a < b { x } else { y }
+    }
+}
+
+/// `WIDTH` f64 lanes; every operation is a per-lane loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wide(pub [f64; WIDTH]);
+
+macro_rules! wide_binop {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Wide {
+            type Output = Wide;
+            #[inline(always)]
+            fn $f(self, o: Wide) -> Wide {
+                let mut r = [0.0; WIDTH];
+                for i in 0..WIDTH {
+                    r[i] = self.0[i] $op o.0[i];
+                }
+                Wide(r)
+            }
+        }
+    };
+}
+wide_binop!(Add, add, +);
+wide_binop!(Sub, sub, -);
+wide_binop!(Mul, mul, *);
+
+impl Neg for Wide {
+    type Output = Wide;
+    #[inline(always)]
+    fn neg(self) -> Wide {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = -self.0[i];
+        }
+        Wide(r)
+    }
+}
+
+impl Lane for Wide {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Wide([x; WIDTH])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = self.0[i].sqrt();
+        }
+        Wide(r)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = 1.0 / self.0[i];
+        }
+        Wide(r)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = self.0[i].abs();
+        }
+        Wide(r)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = if self.0[i] > o.0[i] { self.0[i] } else { o.0[i] };
+        }
+        Wide(r)
+    }
+    #[inline(always)]
+    fn select_lt(a: Self, b: Self, x: Self, y: Self) -> Self {
+        let mut r = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            r[i] = if a.0[i] < b.0[i] { x.0[i] } else { y.0[i] };
+        }
+        Wide(r)
+    }
+}
+
+/// A 3x3 singular value decomposition `M = U diag(sigma) Vᵀ`, with `U`, `V` proper
+/// rotations (row-major), `sigma[0] ≥ sigma[1] ≥ |sigma[2]|` (up to rounding), and
+/// `sigma[2]` carrying the sign of `det M`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Svd3<T = f64> {
+    /// Left singular vectors as columns, row-major 3x3, det +1.
+    pub u: [T; 9],
+    /// Signed singular values.
+    pub sigma: [T; 3],
+    /// Right singular vectors as columns, row-major 3x3, det +1.
+    pub v: [T; 9],
 }
 
 /// One Jacobi rotation zeroing `s[p][q]` of the symmetric `s` (full row-major storage),
 /// accumulated into `v`.
 #[inline(always)]
-fn jacobi<const P: usize, const Q: usize, const R: usize>(s: &mut [f64; 9], v: &mut [f64; 9]) {
+fn jacobi<T: Lane, const P: usize, const Q: usize, const R: usize>(s: &mut [T; 9], v: &mut [T; 9]) {
     let apq = s[P * 3 + Q];
-    let d = s[Q * 3 + Q] - s[P * 3 + P];
-    let den = d.abs() + (d * d + 4.0 * apq * apq).sqrt();
-    let sign = sel(d < 0.0, -1.0, 1.0);
-    let t = 2.0 * apq * sign / den.max(TINY);
-    let c = 1.0 / (1.0 + t * t).sqrt();
-    let sn = t * c;
-    let spp = s[P * 3 + P] - t * apq;
-    let sqq = s[Q * 3 + Q] + t * apq;
+    let spp = s[P * 3 + P];
+    let sqq = s[Q * 3 + Q];
+    let d = sqq - spp;
+    // tan θ = num / den with |θ| ≤ π/4 (the smaller of the two zeroing angles).
+    let den = d.abs() + (d * d + T::splat(4.0) * apq * apq).sqrt();
+    let sign = T::select_lt(d, T::splat(0.0), T::splat(-1.0), T::splat(1.0));
+    let num = T::splat(2.0) * apq * sign;
+    let den = den.max(T::splat(DEN_TINY));
+    let inv = (den * den + num * num).sqrt().recip();
+    let c = den * inv;
+    let sn = num * inv;
+    let cc = c * c;
+    let ss = sn * sn;
+    let cs2 = T::splat(2.0) * c * sn * apq;
+    s[P * 3 + P] = cc * spp - cs2 + ss * sqq;
+    s[Q * 3 + Q] = ss * spp + cs2 + cc * sqq;
+    s[P * 3 + Q] = T::splat(0.0);
+    s[Q * 3 + P] = T::splat(0.0);
     let srp = s[R * 3 + P];
     let srq = s[R * 3 + Q];
     let nrp = c * srp - sn * srq;
     let nrq = sn * srp + c * srq;
-    s[P * 3 + P] = spp;
-    s[Q * 3 + Q] = sqq;
-    s[P * 3 + Q] = 0.0;
-    s[Q * 3 + P] = 0.0;
     s[R * 3 + P] = nrp;
     s[P * 3 + R] = nrp;
     s[R * 3 + Q] = nrq;
@@ -74,30 +213,34 @@ fn jacobi<const P: usize, const Q: usize, const R: usize>(s: &mut [f64; 9], v: &
     }
 }
 
-/// Swaps columns `P` and `Q` of `b` and `v` when `cond`, negating the new column `Q` so
-/// that `det v` stays +1 and `b = M v` stays true.
+/// Swaps columns `P` and `Q` of `b` and `v` where column `P` is shorter, negating the new
+/// column `Q` so that `det v` stays +1 and `b = M v` stays true.
 #[inline(always)]
-fn cswap<const P: usize, const Q: usize>(cond: bool, b: &mut [f64; 9], v: &mut [f64; 9]) {
+fn sort_pair<T: Lane, const P: usize, const Q: usize>(b: &mut [T; 9], v: &mut [T; 9]) {
+    let n = |b: &[T; 9], c: usize| b[c] * b[c] + b[3 + c] * b[3 + c] + b[6 + c] * b[6 + c];
+    let np = n(b, P);
+    let nq = n(b, Q);
     for m in [b, v] {
         for k in 0..3 {
             let x = m[k * 3 + P];
             let y = m[k * 3 + Q];
-            m[k * 3 + P] = sel(cond, y, x);
-            m[k * 3 + Q] = sel(cond, -x, y);
+            m[k * 3 + P] = T::select_lt(np, nq, y, x);
+            m[k * 3 + Q] = T::select_lt(np, nq, -x, y);
         }
     }
 }
 
 /// Givens rotation on rows `P`, `Q` of `b` zeroing `b[Q][COL]`, accumulated into `u`.
 #[inline(always)]
-fn givens<const P: usize, const Q: usize, const COL: usize>(b: &mut [f64; 9], u: &mut [f64; 9]) {
+fn givens<T: Lane, const P: usize, const Q: usize, const COL: usize>(b: &mut [T; 9], u: &mut [T; 9]) {
     let a = b[P * 3 + COL];
     let bb = b[Q * 3 + COL];
-    let r = (a * a + bb * bb).sqrt();
-    let ok = r > TINY;
-    let rr = r.max(TINY);
-    let c = sel(ok, a / rr, 1.0);
-    let s = sel(ok, bb / rr, 0.0);
+    let r2 = a * a + bb * bb;
+    let tiny = T::splat(TINY);
+    let inv = r2.max(tiny).sqrt().recip();
+    // r² below TINY (both entries ~0): identity rotation.
+    let c = T::select_lt(r2, tiny, T::splat(1.0), a * inv);
+    let s = T::select_lt(r2, tiny, T::splat(0.0), bb * inv);
     for k in 0..3 {
         let bp = b[P * 3 + k];
         let bq = b[Q * 3 + k];
@@ -110,50 +253,51 @@ fn givens<const P: usize, const Q: usize, const COL: usize>(b: &mut [f64; 9], u:
     }
 }
 
-/// The SVD of the row-major 3x3 `m` (any finite entries, including zero and rank-deficient
-/// matrices). See the module docs for the method.
+/// The SVD of row-major 3x3 matrices (any finite entries, including zero and
+/// rank-deficient ones), generic over the lane type. See the module docs.
 #[inline(always)]
-pub fn svd3(m: &[f64; 9]) -> Svd3 {
-    let mut mx = 0.0f64;
+pub fn svd3_lanes<T: Lane>(m: &[T; 9]) -> Svd3<T> {
+    let mut mx = T::splat(0.0);
     for x in m {
-        mx = mx.max(x.abs());
+        mx = x.abs().max(mx);
     }
-    let inv = 1.0 / mx.max(TINY);
-    let mut a = [0.0; 9];
+    let mx = mx.max(T::splat(TINY));
+    let inv = mx.recip();
+    let one = T::splat(1.0);
+    let zero = T::splat(0.0);
+    // (Plain loops rather than array::from_fn: closures may not inline into the
+    // target-feature kernels.)
+    let mut a = [zero; 9];
     for k in 0..9 {
         a[k] = m[k] * inv;
     }
     // s = aᵀ a
-    let mut s = [0.0; 9];
+    let mut s = [zero; 9];
     for i in 0..3 {
         for j in 0..3 {
             s[i * 3 + j] = a[i] * a[j] + a[3 + i] * a[3 + j] + a[6 + i] * a[6 + j];
         }
     }
-    let mut v = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let mut v = [one, zero, zero, zero, one, zero, zero, zero, one];
     for _ in 0..JACOBI_SWEEPS {
-        jacobi::<0, 1, 2>(&mut s, &mut v);
-        jacobi::<0, 2, 1>(&mut s, &mut v);
-        jacobi::<1, 2, 0>(&mut s, &mut v);
+        jacobi::<T, 0, 1, 2>(&mut s, &mut v);
+        jacobi::<T, 0, 2, 1>(&mut s, &mut v);
+        jacobi::<T, 1, 2, 0>(&mut s, &mut v);
     }
     // b = a v
-    let mut b = [0.0; 9];
+    let mut b = [zero; 9];
     for i in 0..3 {
         for j in 0..3 {
             b[i * 3 + j] = a[i * 3] * v[j] + a[i * 3 + 1] * v[3 + j] + a[i * 3 + 2] * v[6 + j];
         }
     }
-    let n = |b: &[f64; 9], c: usize| b[c] * b[c] + b[3 + c] * b[3 + c] + b[6 + c] * b[6 + c];
-    let c01 = n(&b, 0) < n(&b, 1);
-    cswap::<0, 1>(c01, &mut b, &mut v);
-    let c02 = n(&b, 0) < n(&b, 2);
-    cswap::<0, 2>(c02, &mut b, &mut v);
-    let c12 = n(&b, 1) < n(&b, 2);
-    cswap::<1, 2>(c12, &mut b, &mut v);
-    let mut u = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-    givens::<0, 1, 0>(&mut b, &mut u);
-    givens::<0, 2, 0>(&mut b, &mut u);
-    givens::<1, 2, 1>(&mut b, &mut u);
+    sort_pair::<T, 0, 1>(&mut b, &mut v);
+    sort_pair::<T, 0, 2>(&mut b, &mut v);
+    sort_pair::<T, 1, 2>(&mut b, &mut v);
+    let mut u = [one, zero, zero, zero, one, zero, zero, zero, one];
+    givens::<T, 0, 1, 0>(&mut b, &mut u);
+    givens::<T, 0, 2, 0>(&mut b, &mut u);
+    givens::<T, 1, 2, 1>(&mut b, &mut u);
     Svd3 {
         u,
         sigma: [b[0] * mx, b[4] * mx, b[8] * mx],
@@ -161,48 +305,68 @@ pub fn svd3(m: &[f64; 9]) -> Svd3 {
     }
 }
 
-/// The rotation `R = U Vᵀ` closest to `m` (maximising `tr(Rᵀ m)`, reflection-corrected),
-/// row-major. The zero matrix gives the identity.
+/// The SVD of one row-major 3x3 matrix.
+pub fn svd3(m: &[f64; 9]) -> Svd3 {
+    svd3_lanes(m)
+}
+
 #[inline(always)]
-pub fn best_rotation(m: &[f64; 9]) -> [f64; 9] {
-    let d = svd3(m);
-    let mut r = [0.0; 9];
+fn rotation_lanes<T: Lane>(m: &[T; 9]) -> [T; 9] {
+    let d = svd3_lanes(m);
+    let mut r = [T::splat(0.0); 9];
     for i in 0..3 {
         for j in 0..3 {
-            r[i * 3 + j] =
-                d.u[i * 3] * d.v[j * 3] + d.u[i * 3 + 1] * d.v[j * 3 + 1] + d.u[i * 3 + 2] * d.v[j * 3 + 2];
+            r[i * 3 + j] = d.u[i * 3] * d.v[j * 3]
+                + d.u[i * 3 + 1] * d.v[j * 3 + 1]
+                + d.u[i * 3 + 2] * d.v[j * 3 + 2];
         }
     }
     r
 }
 
+/// The rotation `R = U Vᵀ` closest to `m` (maximising `tr(Rᵀ m)`, reflection-corrected),
+/// row-major. The zero matrix gives the identity.
+pub fn best_rotation(m: &[f64; 9]) -> [f64; 9] {
+    rotation_lanes(m)
+}
+
 #[inline(always)]
 fn rotations_block_impl(m: &Block, r: &mut Block) {
-    for lane in 0..LANES {
-        let mut x = [0.0; 9];
+    for g in 0..LANES / WIDTH {
+        let mut x = [Wide([0.0; WIDTH]); 9];
         for k in 0..9 {
-            x[k] = m[k][lane];
+            x[k].0.copy_from_slice(&m[k][g * WIDTH..(g + 1) * WIDTH]);
         }
-        let y = best_rotation(&x);
+        let y = rotation_lanes(&x);
         for k in 0..9 {
-            r[k][lane] = y[k];
+            r[k][g * WIDTH..(g + 1) * WIDTH].copy_from_slice(&y[k].0);
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn rotations_block_avx512(m: &Block, r: &mut Block) {
+    rotations_block_impl(m, r);
+}
+
+#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn rotations_block_avx2(m: &Block, r: &mut Block) {
-    // AVX2 without FMA: the same IEEE operations as the scalar path, bit for bit.
     rotations_block_impl(m, r);
 }
 
 /// Best-fit rotations of a block of `LANES` matrices (struct-of-arrays, row-major entry
-/// index first): `r[·][lane] = best_rotation(m[·][lane])`. Uses AVX2 when the CPU has it;
-/// the results are bitwise the same either way (no FMA contraction).
+/// index first): `r[·][lane] = best_rotation(m[·][lane])`, bitwise. Uses AVX-512 or AVX2
+/// when the CPU has them (same IEEE operations, no FMA, so the same bits).
 pub fn rotations_block(m: &Block, r: &mut Block) {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            unsafe { rotations_block_avx512(m, r) };
+            return;
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
             unsafe { rotations_block_avx2(m, r) };
