@@ -3,14 +3,16 @@
 
 use std::mem::MaybeUninit;
 
-use faer::dyn_stack::{MemStack, StackReq};
+use faer::dyn_stack::MemStack;
+#[cfg(test)]
+use faer::dyn_stack::StackReq;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
+use faer::{Par, Side};
 
 use crate::error::ArapError;
 use crate::topology::Csr;
@@ -20,7 +22,9 @@ use crate::topology::Csr;
 pub struct Factor {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
+    #[cfg(test)]
     scratch: Vec<MaybeUninit<u8>>,
+    tmp: Vec<[f64; 3]>,
     nrows: usize,
 }
 
@@ -110,12 +114,21 @@ impl Factor {
             });
         }
         drop(buf);
-        let sreq: StackReq = symbolic.solve_in_place_scratch::<f64>(3, Par::Seq);
-        let scratch = vec![MaybeUninit::<u8>::uninit(); sreq.unaligned_bytes_required()];
+        #[cfg(test)]
+        let scratch = {
+            let sreq: StackReq = symbolic.solve_in_place_scratch::<f64>(3, Par::Seq);
+            vec![MaybeUninit::<u8>::uninit(); sreq.unaligned_bytes_required()]
+        };
+        let max_pattern = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sym) => sym.nnz_per_super().iter().copied().max(),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        };
         Ok(Self {
             symbolic,
             values,
+            #[cfg(test)]
             scratch,
+            tmp: vec![[0.0; 3]; max_pattern.unwrap_or(0)],
             nrows: nf,
         })
     }
@@ -125,12 +138,222 @@ impl Factor {
         self.values.len()
     }
 
-    /// Solves `L_ff X = rhs` in place; `rhs` has shape `nrows × k` (k = 3 here).
-    pub fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
+    /// The fill-reducing permutation: `perm[p]` is the free row stored at factor row `p`
+    /// (identity when faer chose none).
+    pub fn permutation(&self) -> Vec<usize> {
+        match self.symbolic.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..self.nrows).collect(),
+        }
+    }
+
+    /// Solves `L_ff x = b` for three right-hand sides at once, in place, with `x` given
+    /// in factor order (row `p` is free row `permutation()[p]`), shape `nrows × 3`.
+    /// Reads the factor once per triangular pass (rows interleaved).
+    pub fn solve3_permuted(&mut self, x: &mut [[f64; 3]]) {
+        if self.nrows == 0 || x.len() != self.nrows {
+            return;
+        }
+        let vals = &self.values;
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(sym) => {
+                let l = sym.factor();
+                let cp = l.col_ptr();
+                let ri = l.row_idx();
+                // Forward: L y = b (column j: diagonal first, then rows below).
+                for j in 0..self.nrows {
+                    let (a, b) = (cp[j], cp[j + 1]);
+                    let d = 1.0 / vals[a];
+                    let xj = [x[j][0] * d, x[j][1] * d, x[j][2] * d];
+                    x[j] = xj;
+                    for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
+                        let xr = &mut x[r];
+                        xr[0] -= lv * xj[0];
+                        xr[1] -= lv * xj[1];
+                        xr[2] -= lv * xj[2];
+                    }
+                }
+                // Backward: Lᵀ x = y.
+                for j in (0..self.nrows).rev() {
+                    let (a, b) = (cp[j], cp[j + 1]);
+                    let mut acc = x[j];
+                    for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
+                        let xr = x[r];
+                        acc[0] -= lv * xr[0];
+                        acc[1] -= lv * xr[1];
+                        acc[2] -= lv * xr[2];
+                    }
+                    let d = 1.0 / vals[a];
+                    x[j] = [acc[0] * d, acc[1] * d, acc[2] * d];
+                }
+            }
+            SymbolicCholeskyRaw::Supernodal(sym) => {
+                let begin = sym.supernode_begin();
+                let end = sym.supernode_end();
+                let cp_row = sym.col_ptr_for_row_idx();
+                let cp_val = sym.col_ptr_for_val();
+                let nnz = sym.nnz_per_super();
+                let row_idx = sym.row_idx();
+                let ns = sym.n_supernodes();
+                let block = |s: usize| {
+                    let start = begin[s];
+                    let ncols = end[s] - start;
+                    let pattern = &row_idx[cp_row[s]..cp_row[s] + nnz[s]];
+                    let nrows = ncols + pattern.len();
+                    (start, ncols, nrows, pattern, &vals[cp_val[s]..cp_val[s + 1]])
+                };
+                let tmp = &mut self.tmp;
+                for s in 0..ns {
+                    let (start, ncols, nrows, pattern, l) = block(s);
+                    let np = pattern.len();
+                    let tmp = &mut tmp[..np];
+                    tmp.iter_mut().for_each(|t| *t = [0.0; 3]);
+                    for j in 0..ncols {
+                        let col = &l[j * nrows..(j + 1) * nrows];
+                        let d = 1.0 / col[j];
+                        let g = start + j;
+                        let xj = [x[g][0] * d, x[g][1] * d, x[g][2] * d];
+                        x[g] = xj;
+                        for (xr, &lv) in x[g + 1..start + ncols].iter_mut().zip(&col[j + 1..ncols]) {
+                            xr[0] -= lv * xj[0];
+                            xr[1] -= lv * xj[1];
+                            xr[2] -= lv * xj[2];
+                        }
+                        for (t, &lv) in tmp.iter_mut().zip(&col[ncols..]) {
+                            t[0] += lv * xj[0];
+                            t[1] += lv * xj[1];
+                            t[2] += lv * xj[2];
+                        }
+                    }
+                    for (&r, t) in pattern.iter().zip(tmp.iter()) {
+                        let xr = &mut x[r];
+                        xr[0] -= t[0];
+                        xr[1] -= t[1];
+                        xr[2] -= t[2];
+                    }
+                }
+                for s in (0..ns).rev() {
+                    let (start, ncols, nrows, pattern, l) = block(s);
+                    let np = pattern.len();
+                    let tmp = &mut tmp[..np];
+                    for (&r, t) in pattern.iter().zip(tmp.iter_mut()) {
+                        *t = x[r];
+                    }
+                    for j in (0..ncols).rev() {
+                        let col = &l[j * nrows..(j + 1) * nrows];
+                        let g = start + j;
+                        let mut acc = x[g];
+                        for (xr, &lv) in x[g + 1..start + ncols].iter().zip(&col[j + 1..ncols]) {
+                            acc[0] -= lv * xr[0];
+                            acc[1] -= lv * xr[1];
+                            acc[2] -= lv * xr[2];
+                        }
+                        for (t, &lv) in tmp.iter().zip(&col[ncols..]) {
+                            acc[0] -= lv * t[0];
+                            acc[1] -= lv * t[1];
+                            acc[2] -= lv * t[2];
+                        }
+                        let d = 1.0 / col[j];
+                        x[g] = [acc[0] * d, acc[1] * d, acc[2] * d];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Solves `L_ff X = rhs` in place with faer's own solver; `rhs` has shape
+    /// `nrows × k` (reference path for tests).
+    #[cfg(test)]
+    pub fn solve_in_place(&mut self, rhs: faer::MatMut<'_, f64>) {
+        use faer::Conj;
+        use faer::sparse::linalg::cholesky::LltRef;
         if self.nrows == 0 {
             return;
         }
         let llt = LltRef::new(&self.symbolic, &self.values);
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Grid Laplacian with the first row of vertices constrained.
+    fn grid(nx: usize) -> (Vec<u32>, Vec<u32>, Csr, Vec<f64>) {
+        let n = nx * nx;
+        let mut offsets = vec![0usize];
+        let mut items = Vec::new();
+        let mut w = Vec::new();
+        for v in 0..n {
+            let (i, j) = (v % nx, v / nx);
+            let mut row = Vec::new();
+            if j > 0 {
+                row.push(v - nx);
+            }
+            if i > 0 {
+                row.push(v - 1);
+            }
+            if i + 1 < nx {
+                row.push(v + 1);
+            }
+            if j + 1 < nx {
+                row.push(v + nx);
+            }
+            for u in row {
+                items.push(u as u32);
+                w.push(1.0 + ((u * 7 + v * 3) % 5) as f64 * 0.1);
+            }
+            offsets.push(items.len());
+        }
+        // Symmetrise the weights.
+        let adj = Csr { offsets, items };
+        let mut ws = w.clone();
+        for v in 0..n {
+            for k in adj.range(v) {
+                let u = adj.items[k] as usize;
+                let back = adj.range(u).find(|&q| adj.items[q] as usize == v).unwrap_or(k);
+                ws[k] = 0.5 * (w[k] + w[back]);
+            }
+        }
+        let free: Vec<u32> = (nx as u32..n as u32).collect();
+        let mut index = vec![u32::MAX; n];
+        for (f, &v) in free.iter().enumerate() {
+            index[v as usize] = f as u32;
+        }
+        (free, index, adj, ws)
+    }
+
+    #[test]
+    fn three_column_solve_matches_faer() {
+        // Small grids get a simplicial factor, large ones a supernodal one.
+        let mut kinds = Vec::new();
+        for nx in [6, 40, 160] {
+            let (free, index, adj, w) = grid(nx);
+            let mut f = Factor::new(&free, &index, &adj, &w).expect("factor");
+            kinds.push(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+            let nf = free.len();
+            let rhs: Vec<[f64; 3]> = (0..nf)
+                .map(|i| [(i % 7) as f64 - 3.0, (i % 3) as f64, 1.0 / (1.0 + i as f64)])
+                .collect();
+            let mut reference = faer::Mat::<f64>::zeros(nf, 3);
+            for i in 0..nf {
+                for d in 0..3 {
+                    reference[(i, d)] = rhs[i][d];
+                }
+            }
+            f.solve_in_place(reference.as_mut());
+            let perm = f.permutation();
+            let mut x: Vec<[f64; 3]> = perm.iter().map(|&r| rhs[r]).collect();
+            f.solve3_permuted(&mut x);
+            let mut worst = 0.0f64;
+            for (p, &r) in perm.iter().enumerate() {
+                for d in 0..3 {
+                    worst = worst.max((x[p][d] - reference[(r, d)]).abs());
+                }
+            }
+            assert!(worst < 1e-10, "nx {nx}: {worst}");
+        }
+        assert!(kinds.contains(&true) && kinds.contains(&false), "{kinds:?}");
     }
 }

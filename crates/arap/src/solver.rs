@@ -1,8 +1,6 @@
 //! The ARAP solver: setup (weights, matrix, factorization) once per constrained vertex
 //! set, then cheap local/global iterations whose handle targets can move between steps.
 
-use faer::Mat;
-
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
@@ -123,7 +121,8 @@ pub struct ArapSolver {
     rot: Vec<[f64; 9]>,
     partials: Vec<f64>,
     b: Vec<[f64; 3]>,
-    rhs: Mat<f64>,
+    x: Vec<[f64; 3]>,
+    fac_vertex: Vec<u32>,
     last_out: Vec<[f64; 3]>,
     last_energy: f64,
     rot_valid: bool,
@@ -256,13 +255,25 @@ impl ArapSolver {
         let wts = weights::build(rest_pos, triangles, &adj, options.energy, options.weights);
         let w = wts.adjacency;
 
-        // Coupling of free rows to constrained neighbours: rhs_f += Σ w_fc x_c.
+        let t1 = clock.map(|c| c());
+        let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
+        let t2 = clock.map(|c| c());
+        let nf = free_vertices.len();
+        // Vertex of each factor row (fill-reducing order).
+        let fac_vertex: Vec<u32> = factor
+            .permutation()
+            .iter()
+            .map(|&f| free_vertices[f])
+            .collect();
+
+        // Coupling of free rows (factor order) to constrained neighbours:
+        // rhs_f += Σ w_fc x_c.
         let mut coupling = Csr {
             offsets: vec![0],
             items: Vec::new(),
         };
         let mut coupling_w = Vec::new();
-        for &v in &free_vertices {
+        for &v in &fac_vertex {
             for k in adj.range(v as usize) {
                 let j = adj.items[k];
                 if !roles[j as usize].is_free() {
@@ -332,11 +343,6 @@ impl ArapSolver {
             }
         };
 
-        let t1 = clock.map(|c| c());
-        let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
-        let t2 = clock.map(|c| c());
-        let nf = free_vertices.len();
-
         let mut solver = Self {
             options: *options,
             rest_pos: rest_pos.to_vec(),
@@ -363,7 +369,8 @@ impl ArapSolver {
             rot: vec![[0.0; 9]; n],
             partials: vec![0.0; local::chunk_count(n)],
             b: vec![[0.0; 3]; n],
-            rhs: Mat::zeros(nf, 3),
+            x: vec![[0.0; 3]; nf],
+            fac_vertex,
             last_out: Vec::new(),
             last_energy: 0.0,
             rot_valid: false,
@@ -596,22 +603,20 @@ impl ArapSolver {
             }
             EnergyData::Rims { rhs, .. } => rhs.assemble(&self.triangles, &self.rot, &mut self.b),
         }
-        for (f, &v) in self.free_vertices.iter().enumerate() {
+        for (p, &v) in self.fac_vertex.iter().enumerate() {
             let mut acc = self.b[v as usize];
-            for k in self.coupling.range(f) {
+            for k in self.coupling.range(p) {
                 let c = cur_pos[self.coupling.items[k] as usize];
                 let wk = self.coupling_w[k];
                 for d in 0..3 {
                     acc[d] += wk * c[d];
                 }
             }
-            for (d, a) in acc.iter().enumerate() {
-                self.rhs[(f, d)] = *a;
-            }
+            self.x[p] = acc;
         }
-        self.factor.solve_in_place(self.rhs.as_mut());
-        for (f, &v) in self.free_vertices.iter().enumerate() {
-            cur_pos[v as usize] = [self.rhs[(f, 0)], self.rhs[(f, 1)], self.rhs[(f, 2)]];
+        self.factor.solve3_permuted(&mut self.x);
+        for (p, &v) in self.fac_vertex.iter().enumerate() {
+            cur_pos[v as usize] = self.x[p];
         }
     }
 
