@@ -183,6 +183,12 @@ fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
                     .next()
                     .ok_or_else(|| MeshError::syntax(at, "`element` needs a name and a count"))?;
                 let count = parse_i64(count_tok, at, "an element count")?;
+                if elements.iter().any(|e| e.name == name) {
+                    return Err(MeshError::syntax(
+                        at,
+                        format!("element `{}` is declared twice", show(name)),
+                    ));
+                }
                 if count < 0 {
                     return Err(MeshError::syntax(
                         at,
