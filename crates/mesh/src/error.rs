@@ -94,6 +94,15 @@ pub enum MeshError {
         /// 0-based vertex index.
         vertex: u64,
     },
+    /// A vertex coordinate's magnitude exceeds [`crate::limits::MAX_ABS_COORDINATE`].
+    CoordinateTooLarge {
+        /// Where the vertex is.
+        at: Location,
+        /// 0-based vertex index.
+        vertex: u64,
+        /// The offending coordinate.
+        value: f64,
+    },
     /// After parsing and repair there is no triangle left.
     NoTriangles {
         /// Why (e.g. "the file has 12 vertices and no faces").
@@ -163,6 +172,11 @@ impl fmt::Display for MeshError {
             MeshError::NonFinite { at, vertex } => {
                 write!(f, "{at}vertex {vertex} has a NaN or infinite coordinate")
             }
+            MeshError::CoordinateTooLarge { at, vertex, value } => write!(
+                f,
+                "{at}vertex {vertex} has coordinate {value:e}, past the limit of ±{:e}",
+                crate::limits::MAX_ABS_COORDINATE
+            ),
             MeshError::NoTriangles { detail } => write!(f, "no triangles: {detail}"),
             MeshError::LimitExceeded {
                 at,

@@ -13,6 +13,8 @@
 //!
 //! Runs on wasm32 too: no threads, no file mapping; everything works from bytes.
 
+#![warn(missing_docs)]
+
 pub mod demo;
 mod error;
 mod format;

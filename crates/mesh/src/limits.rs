@@ -12,3 +12,7 @@ pub const MAX_DECOMPRESSED_BYTES: u64 = 4 * 1024 * 1024 * 1024;
 
 /// Most corners a single polygon face may have (1 million).
 pub const MAX_FACE_CORNERS: u64 = 1_000_000;
+
+/// Largest coordinate magnitude accepted (model units). Beyond it, squared lengths in
+/// the solver would overflow `f64`.
+pub const MAX_ABS_COORDINATE: f64 = 1e30;

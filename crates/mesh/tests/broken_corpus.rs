@@ -83,6 +83,20 @@ fn obj_errors() {
         "NaN",
     );
     expect(
+        "obj_huge_coordinate.obj",
+        |e| {
+            matches!(
+                e,
+                MeshError::CoordinateTooLarge {
+                    at: Line(2),
+                    vertex: 1,
+                    ..
+                }
+            )
+        },
+        "vertex 1 has coordinate 1e300, past the limit of ±1e30",
+    );
+    expect(
         "obj_inf.obj",
         |e| {
             matches!(

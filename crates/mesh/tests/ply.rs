@@ -109,8 +109,21 @@ fn float_index_lists_are_rejected() {
 
 #[test]
 fn duplicate_element_is_rejected() {
-    let s = "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nelement vertex 0\nend_header\n";
+    let s =
+        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nelement vertex 0\nend_header\n";
     let e = load_bytes("d.ply", s.as_bytes()).unwrap_err();
-    assert!(matches!(e, MeshError::Syntax { at: cactus_mesh::Location::Line(5), .. }), "{e:?}");
-    assert!(e.to_string().contains("element `vertex` is declared twice"), "{e}");
+    assert!(
+        matches!(
+            e,
+            MeshError::Syntax {
+                at: cactus_mesh::Location::Line(5),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("element `vertex` is declared twice"),
+        "{e}"
+    );
 }

@@ -9,7 +9,7 @@ pub(crate) mod stl;
 pub(crate) mod text;
 
 use crate::error::{Location, MeshError};
-use crate::limits::{MAX_FACE_CORNERS, MAX_TRIANGLES, MAX_VERTICES};
+use crate::limits::{MAX_ABS_COORDINATE, MAX_FACE_CORNERS, MAX_TRIANGLES, MAX_VERTICES};
 
 /// What a parser hands to validation: positions in file order and triangles.
 #[derive(Debug, Default)]
@@ -35,6 +35,13 @@ impl Parsed {
             return Err(MeshError::NonFinite {
                 at,
                 vertex: self.positions.len() as u64,
+            });
+        }
+        if let Some(&value) = p.iter().find(|c| c.abs() > MAX_ABS_COORDINATE) {
+            return Err(MeshError::CoordinateTooLarge {
+                at,
+                vertex: self.positions.len() as u64,
+                value,
             });
         }
         if self.positions.len() as u64 >= MAX_VERTICES {
