@@ -205,25 +205,19 @@ impl Factor {
                 let tmp = &mut self.tmp;
                 for s in 0..ns {
                     let (start, ncols, nrows, pattern, l) = block(s);
-                    let np = pattern.len();
-                    let tmp = &mut tmp[..np];
+                    let tmp = &mut tmp[..pattern.len()];
                     tmp.iter_mut().for_each(|t| *t = [0.0; 3]);
-                    for j in 0..ncols {
-                        let col = &l[j * nrows..(j + 1) * nrows];
-                        let d = 1.0 / col[j];
-                        let g = start + j;
-                        let xj = [x[g][0] * d, x[g][1] * d, x[g][2] * d];
-                        x[g] = xj;
-                        for (xr, &lv) in x[g + 1..start + ncols].iter_mut().zip(&col[j + 1..ncols]) {
-                            xr[0] -= lv * xj[0];
-                            xr[1] -= lv * xj[1];
-                            xr[2] -= lv * xj[2];
+                    let top = &mut x[start..start + ncols];
+                    let mut jb = 0;
+                    while jb < ncols {
+                        let bs = (ncols - jb).min(GROUP);
+                        match bs {
+                            4 => forward_group::<4>(l, nrows, ncols, jb, top, tmp),
+                            3 => forward_group::<3>(l, nrows, ncols, jb, top, tmp),
+                            2 => forward_group::<2>(l, nrows, ncols, jb, top, tmp),
+                            _ => forward_group::<1>(l, nrows, ncols, jb, top, tmp),
                         }
-                        for (t, &lv) in tmp.iter_mut().zip(&col[ncols..]) {
-                            t[0] += lv * xj[0];
-                            t[1] += lv * xj[1];
-                            t[2] += lv * xj[2];
-                        }
+                        jb += bs;
                     }
                     for (&r, t) in pattern.iter().zip(tmp.iter()) {
                         let xr = &mut x[r];
@@ -234,27 +228,22 @@ impl Factor {
                 }
                 for s in (0..ns).rev() {
                     let (start, ncols, nrows, pattern, l) = block(s);
-                    let np = pattern.len();
-                    let tmp = &mut tmp[..np];
+                    let tmp = &mut tmp[..pattern.len()];
                     for (&r, t) in pattern.iter().zip(tmp.iter_mut()) {
                         *t = x[r];
                     }
-                    for j in (0..ncols).rev() {
-                        let col = &l[j * nrows..(j + 1) * nrows];
-                        let g = start + j;
-                        let mut acc = x[g];
-                        for (xr, &lv) in x[g + 1..start + ncols].iter().zip(&col[j + 1..ncols]) {
-                            acc[0] -= lv * xr[0];
-                            acc[1] -= lv * xr[1];
-                            acc[2] -= lv * xr[2];
+                    let top = &mut x[start..start + ncols];
+                    let mut je = ncols;
+                    while je > 0 {
+                        let bs = je.min(GROUP);
+                        let jb = je - bs;
+                        match bs {
+                            4 => backward_group::<4>(l, nrows, ncols, jb, top, tmp),
+                            3 => backward_group::<3>(l, nrows, ncols, jb, top, tmp),
+                            2 => backward_group::<2>(l, nrows, ncols, jb, top, tmp),
+                            _ => backward_group::<1>(l, nrows, ncols, jb, top, tmp),
                         }
-                        for (t, &lv) in tmp.iter().zip(&col[ncols..]) {
-                            acc[0] -= lv * t[0];
-                            acc[1] -= lv * t[1];
-                            acc[2] -= lv * t[2];
-                        }
-                        let d = 1.0 / col[j];
-                        x[g] = [acc[0] * d, acc[1] * d, acc[2] * d];
+                        je = jb;
                     }
                 }
             }
@@ -272,6 +261,109 @@ impl Factor {
         }
         let llt = LltRef::new(&self.symbolic, &self.values);
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
+    }
+}
+
+/// Columns of a supernode processed together by the triangular solves.
+const GROUP: usize = 4;
+
+/// Forward solve of columns `jb..jb+B` of a supernode block `l` (column-major,
+/// `nrows × ncols`; rows `0..ncols` are the diagonal block, the rest the pattern rows):
+/// solves the group's diagonal part in `top`, then subtracts its contribution from the
+/// rows below, in `top` (diagonal rows) and accumulates it into `tmp` (pattern rows).
+#[inline(always)]
+fn forward_group<const B: usize>(
+    l: &[f64],
+    nrows: usize,
+    ncols: usize,
+    jb: usize,
+    top: &mut [[f64; 3]],
+    tmp: &mut [[f64; 3]],
+) {
+    let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
+    let mut xg = [[0.0; 3]; B];
+    for k in 0..B {
+        let mut v = top[jb + k];
+        for (q, xq) in xg.iter().enumerate().take(k) {
+            let lv = cols[q][jb + k];
+            v[0] -= lv * xq[0];
+            v[1] -= lv * xq[1];
+            v[2] -= lv * xq[2];
+        }
+        let d = 1.0 / cols[k][jb + k];
+        xg[k] = [v[0] * d, v[1] * d, v[2] * d];
+        top[jb + k] = xg[k];
+    }
+    for i in jb + B..ncols {
+        let mut acc = [0.0; 3];
+        for k in 0..B {
+            let lv = cols[k][i];
+            acc[0] += lv * xg[k][0];
+            acc[1] += lv * xg[k][1];
+            acc[2] += lv * xg[k][2];
+        }
+        let t = &mut top[i];
+        t[0] -= acc[0];
+        t[1] -= acc[1];
+        t[2] -= acc[2];
+    }
+    for (p, t) in tmp.iter_mut().enumerate() {
+        let i = ncols + p;
+        for k in 0..B {
+            let lv = cols[k][i];
+            t[0] += lv * xg[k][0];
+            t[1] += lv * xg[k][1];
+            t[2] += lv * xg[k][2];
+        }
+    }
+}
+
+/// Backward (transposed) solve of columns `jb..jb+B` of a supernode block, the rows
+/// below the group being final already (`top` rows after the group, `tmp` = the pattern
+/// rows' values).
+#[inline(always)]
+fn backward_group<const B: usize>(
+    l: &[f64],
+    nrows: usize,
+    ncols: usize,
+    jb: usize,
+    top: &mut [[f64; 3]],
+    tmp: &[[f64; 3]],
+) {
+    let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
+    let mut acc = [[0.0; 3]; B];
+    for i in jb + B..ncols {
+        let y = top[i];
+        for k in 0..B {
+            let lv = cols[k][i];
+            acc[k][0] += lv * y[0];
+            acc[k][1] += lv * y[1];
+            acc[k][2] += lv * y[2];
+        }
+    }
+    for (p, y) in tmp.iter().enumerate() {
+        let i = ncols + p;
+        for k in 0..B {
+            let lv = cols[k][i];
+            acc[k][0] += lv * y[0];
+            acc[k][1] += lv * y[1];
+            acc[k][2] += lv * y[2];
+        }
+    }
+    for k in (0..B).rev() {
+        let mut v = top[jb + k];
+        v[0] -= acc[k][0];
+        v[1] -= acc[k][1];
+        v[2] -= acc[k][2];
+        for q in k + 1..B {
+            let lv = cols[k][jb + q];
+            let xq = top[jb + q];
+            v[0] -= lv * xq[0];
+            v[1] -= lv * xq[1];
+            v[2] -= lv * xq[2];
+        }
+        let d = 1.0 / cols[k][jb + k];
+        top[jb + k] = [v[0] * d, v[1] * d, v[2] * d];
     }
 }
 

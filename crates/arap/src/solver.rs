@@ -123,7 +123,6 @@ pub struct ArapSolver {
     b: Vec<[f64; 3]>,
     x: Vec<[f64; 3]>,
     fac_vertex: Vec<u32>,
-    last_out: Vec<[f64; 3]>,
     last_energy: f64,
     rot_valid: bool,
     setup_ms: f64,
@@ -371,7 +370,6 @@ impl ArapSolver {
             b: vec![[0.0; 3]; n],
             x: vec![[0.0; 3]; nf],
             fac_vertex,
-            last_out: Vec::new(),
             last_energy: 0.0,
             rot_valid: false,
             setup_ms: match (t0, t1) {
@@ -532,11 +530,30 @@ impl ArapSolver {
         }
     }
 
-    /// Copies `cur_pos` (input numbering) into the internal positions.
-    fn gather(&mut self, cur_pos: &[[f64; 3]]) {
-        for (c, &o) in self.cur.iter_mut().zip(&self.order) {
-            *c = cur_pos[o as usize];
+    /// Copies `cur_pos` (input numbering) into the internal positions; returns whether
+    /// they were already equal to it (bitwise as floats).
+    /// Fails (leaving the internal state marked stale) on a wrong length or a non-finite
+    /// position.
+    fn gather(&mut self, cur_pos: &[[f64; 3]]) -> Result<bool, ArapError> {
+        if cur_pos.len() != self.rest_pos.len() {
+            return Err(ArapError::PositionCountMismatch {
+                expected: self.rest_pos.len(),
+                got: cur_pos.len(),
+            });
         }
+        let mut same = true;
+        let mut finite = true;
+        for (c, &o) in self.cur.iter_mut().zip(&self.order) {
+            let v = cur_pos[o as usize];
+            same &= *c == v;
+            finite &= v[0].is_finite() & v[1].is_finite() & v[2].is_finite();
+            *c = v;
+        }
+        if !finite {
+            self.rot_valid = false;
+            self.check_positions(cur_pos)?;
+        }
+        Ok(same)
     }
 
     /// Copies the internal positions out to `cur_pos` (input numbering).
@@ -640,8 +657,7 @@ impl ArapSolver {
 
     /// Energy of `cur_pos` as it is (no targets written) with rotations fitted to it.
     pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
-        self.check_positions(cur_pos)?;
-        self.gather(cur_pos);
+        self.gather(cur_pos)?;
         self.rot_valid = false;
         Ok(self.local())
     }
@@ -649,13 +665,12 @@ impl ArapSolver {
     /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
     /// place). Constrained vertices are first set to their targets.
     pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
-        self.check_positions(cur_pos)?;
         let t0 = self.now();
-        self.gather(cur_pos);
+        // The internal positions hold the previous step's output; rotations fitted to it
+        // are reused when neither the shape nor the targets changed since.
+        let unchanged = self.gather(cur_pos)?;
         self.write_targets();
-        // Rotations from the previous step's final local pass are reused when the shape
-        // and the targets have not changed since.
-        let energy_before = if self.rot_valid && self.last_out == self.cur {
+        let energy_before = if self.rot_valid && unchanged {
             self.last_energy
         } else {
             self.local()
@@ -670,8 +685,6 @@ impl ArapSolver {
             &mut self.edge_partials,
         );
         self.scatter(cur_pos);
-        self.last_out.clear();
-        self.last_out.extend_from_slice(&self.cur);
         self.last_energy = energy;
         self.rot_valid = true;
         Ok(IterationStats {
@@ -693,7 +706,7 @@ impl ArapSolver {
         self.check_positions(cur_pos)?;
         let mut report = SolveReport::default();
         if max_iterations == 0 {
-            self.gather(cur_pos);
+            self.gather(cur_pos)?;
             self.write_targets();
             self.scatter(cur_pos);
             self.rot_valid = false;
