@@ -132,7 +132,8 @@ impl fmt::Display for ArapError {
             ),
             Self::FactorizationFailed { detail } => write!(
                 f,
-                "sparse Cholesky factorization failed (matrix not positive definite; try \
+                "sparse Cholesky factorization failed (matrix not positive definite: a free \
+                 vertex with only zero-weight edges, e.g. around zero-area triangles; try \
                  cotan-clamped or uniform weights): {detail}"
             ),
             Self::Scene {

@@ -23,8 +23,9 @@ pub enum EnergyKind {
 #[serde(rename_all = "kebab-case")]
 pub enum WeightKind {
     /// `w_ij = ½(cot α_ij + cot β_ij)`, one cotangent on boundary edges. Can be negative on
-    /// obtuse triangles; then the energy is not guaranteed to decrease and the
-    /// factorization can fail.
+    /// obtuse triangles; then the energy is not guaranteed to decrease. The matrix is the
+    /// (positive semi-definite) linear FEM stiffness matrix, but the factorization fails
+    /// when a free vertex touches only zero-area triangles.
     Cotan,
     /// Cotangent weights with negative values raised to a tiny positive floor
     /// (`1e-8 ×` the mean positive weight) so that the system stays positive definite on
