@@ -1,0 +1,116 @@
+//! SCENE.json: parsing, defaults, round trips and error positions.
+
+use cactus_arap::{ArapError, EnergyKind, Init, RigidTransform, Scene, SolverOptions, WeightKind};
+
+const ISSUE_EXAMPLE: &str = r#"{
+  "static": [0, 1, 2],
+  "handles": [
+    {"vertices": [10, 11, 12], "translation": [0.0, 0.5, 0.0],
+     "rotation": {"axis": [0, 0, 1], "degrees": 30}, "pivot": [0, 1, 0]}
+  ],
+  "solver": {"energy": "spokes", "weights": "cotan-clamped", "init": "rest",
+             "max_iterations": 100, "tolerance": 1e-6}
+}"#;
+
+fn close(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> bool {
+    a.iter().flatten().zip(b.iter().flatten()).all(|(x, y)| (x - y).abs() < 1e-12)
+}
+
+#[test]
+fn parses_the_issue_example() {
+    let scene = Scene::from_json(ISSUE_EXAMPLE).expect("parse");
+    let cons = scene.constraints().expect("constraints");
+    assert_eq!(cons.static_vertices, vec![0, 1, 2]);
+    assert_eq!(cons.handles.len(), 1);
+    let h = &cons.handles[0];
+    assert_eq!(h.vertices, vec![10, 11, 12]);
+    assert_eq!(h.transform.translation, [0.0, 0.5, 0.0]);
+    assert_eq!(h.transform.pivot, Some([0.0, 1.0, 0.0]));
+    let want = RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0).unwrap();
+    assert!(close(&h.transform.rotation, &want));
+    // 30° about z maps x to (cos 30, sin 30, 0).
+    assert!((h.transform.rotation[1][0] - 0.5).abs() < 1e-12);
+    assert_eq!(scene.solver_options(), SolverOptions::default());
+}
+
+#[test]
+fn optional_fields_take_documented_defaults() {
+    let scene = Scene::from_json(r#"{"static": [3], "handles": [{"vertices": [1]}]}"#).expect("parse");
+    let cons = scene.constraints().expect("constraints");
+    assert_eq!(cons.handles[0].transform, RigidTransform::IDENTITY);
+    let o = scene.solver_options();
+    assert_eq!(o.energy, EnergyKind::Spokes);
+    assert_eq!(o.weights, WeightKind::CotanClamped);
+    assert_eq!(o.init, Init::Rest);
+    assert_eq!(o.max_iterations, 100);
+    assert_eq!(o.tolerance, 1e-6);
+    let scene = Scene::from_json(
+        r#"{"static": [3], "solver": {"energy": "spokes-and-rims", "weights": "uniform", "init": "laplacian"}}"#,
+    )
+    .expect("parse");
+    let o = scene.solver_options();
+    assert_eq!((o.energy, o.weights, o.init), (EnergyKind::SpokesAndRims, WeightKind::Uniform, Init::Laplacian));
+}
+
+#[test]
+fn round_trip_writes_axis_and_degrees() {
+    let scene = Scene::from_json(
+        r#"{"static": [0], "handles": [{"vertices": [5, 6], "translation": [1, 2, 3],
+            "rotation": {"quaternion": [0.9238795325112867, 0.0, 0.3826834323650898, 0.0]}}]}"#,
+    )
+    .expect("parse");
+    let cons = scene.constraints().expect("constraints");
+    let text = scene.to_json_pretty();
+    assert!(text.contains("\"axis\"") && text.contains("\"degrees\"") && !text.contains("quaternion"), "{text}");
+    let again = Scene::from_json(&text).expect("reparse");
+    let cons2 = again.constraints().expect("constraints");
+    assert!(close(&cons.handles[0].transform.rotation, &cons2.handles[0].transform.rotation));
+    let deg = again.handles[0].rotation.as_ref().and_then(|r| r.degrees).unwrap_or(0.0);
+    assert!((deg - 45.0).abs() < 1e-9, "{deg}");
+
+    let opts = SolverOptions {
+        energy: EnergyKind::SpokesAndRims,
+        max_iterations: 7,
+        ..SolverOptions::default()
+    };
+    let s = Scene::from_parts(&cons, &opts);
+    let back = Scene::from_json(&s.to_json_pretty()).expect("parse");
+    assert_eq!(back.solver_options(), opts);
+    let bc = back.constraints().expect("constraints");
+    assert_eq!(bc.static_vertices, cons.static_vertices);
+    assert!(close(&bc.handles[0].transform.rotation, &cons.handles[0].transform.rotation));
+    // Rotations by 180 degrees and the identity survive the axis-angle form.
+    for (axis, deg) in [([0.0, 1.0, 0.0], 180.0), ([1.0, 1.0, 0.0], 180.0), ([0.0, 0.0, 1.0], 0.0), ([1.0, 2.0, 3.0], 123.0)] {
+        let m = RigidTransform::rotation_from_axis_degrees(axis, deg).unwrap();
+        let (ax, d) = RigidTransform::axis_degrees(&m);
+        let m2 = RigidTransform::rotation_from_axis_degrees(ax, d).unwrap();
+        assert!(close(&m, &m2), "{axis:?} {deg}");
+    }
+}
+
+#[test]
+fn errors_name_line_and_column() {
+    let text = "{\n  \"static\": [0, 1],\n  \"handles\": [ {\"vertices\": [1,]} ]\n}";
+    match Scene::from_json(text) {
+        Err(ArapError::Scene { line, column, message }) => {
+            assert_eq!(line, 3, "{message}");
+            assert!(column > 0);
+            assert!(!message.contains(" at line "), "{message}");
+        }
+        other => panic!("expected a scene error, got {other:?}"),
+    }
+    let err = Scene::from_json("{\"static\": [0],\n \"solver\": {\"energy\": \"rims\"}}").unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.starts_with("line 2 column"), "{msg}");
+    assert!(msg.contains("rims"), "{msg}");
+    let err = Scene::from_json("{\"statics\": [0]}").unwrap_err();
+    assert!(err.to_string().contains("statics"), "{err}");
+    let err = Scene::from_json("{\"static\": [-1]}").unwrap_err();
+    assert!(matches!(err, ArapError::Scene { line: 1, .. }));
+    // A zero rotation axis is caught when building constraints.
+    let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"axis": [0,0,0], "degrees": 5}}]}"#)
+        .expect("parse");
+    assert!(matches!(scene.constraints().unwrap_err(), ArapError::NotARotation { handle: 0, .. }));
+    let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"degrees": 5}}]}"#).expect("parse");
+    assert!(scene.constraints().is_err());
+}
