@@ -28,7 +28,10 @@ fn deform(args: &[&str]) -> (bool, String) {
         .args(args)
         .output()
         .expect("run cactus");
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn s(p: &Path) -> &str {
@@ -42,41 +45,73 @@ fn deforms_the_knight_scene_and_reports() {
     let scene_path = scenes().join("knight.json");
     let out = dir.join("knight_deformed.off");
     let report = dir.join("report.json");
-    let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&scene_path), "--out", s(&out), "--report", s(&report)]);
+    let (ok, err) = deform(&[
+        "--mesh",
+        s(&mesh),
+        "--scene",
+        s(&scene_path),
+        "--out",
+        s(&out),
+        "--report",
+        s(&report),
+    ]);
     assert!(ok, "{err}");
 
     let rest = cactus_mesh::load_path(&mesh).expect("load rest").mesh;
     let got = cactus_mesh::load_path(&out).expect("load output").mesh;
     assert_eq!(got.positions.len(), rest.positions.len());
     assert_eq!(got.triangles, rest.triangles);
-    let scene = Scene::from_json(&std::fs::read_to_string(&scene_path).expect("scene")).expect("parse");
+    let scene =
+        Scene::from_json(&std::fs::read_to_string(&scene_path).expect("scene")).expect("parse");
     for &v in &scene.static_vertices {
-        assert_eq!(got.positions[v as usize], rest.positions[v as usize], "static vertex {v}");
+        assert_eq!(
+            got.positions[v as usize], rest.positions[v as usize],
+            "static vertex {v}"
+        );
     }
     let moved = scene.handles[0].vertices[0] as usize;
-    let d = (0..3).map(|k| (got.positions[moved][k] - rest.positions[moved][k]).powi(2)).sum::<f64>();
+    let d = (0..3)
+        .map(|k| (got.positions[moved][k] - rest.positions[moved][k]).powi(2))
+        .sum::<f64>();
     assert!(d.sqrt() > 0.05, "handle vertex did not move");
 
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).expect("report")).expect("json");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).expect("report")).expect("json");
     assert_eq!(r["vertices"], 502);
     assert_eq!(r["faces"], 1000);
-    let fixed = scene.static_vertices.len() + scene.handles.iter().map(|h| h.vertices.len()).sum::<usize>();
+    let fixed = scene.static_vertices.len()
+        + scene
+            .handles
+            .iter()
+            .map(|h| h.vertices.len())
+            .sum::<usize>();
     assert_eq!(r["free_vertices"].as_u64(), Some((502 - fixed) as u64));
     let iterations = r["iterations"].as_u64().expect("iterations") as usize;
     let energy: Vec<f64> = serde_json::from_value(r["energy"].clone()).expect("energy");
     let ms: Vec<f64> = serde_json::from_value(r["iteration_ms"].clone()).expect("iteration_ms");
     assert_eq!(energy.len(), iterations + 1);
     assert_eq!(ms.len(), iterations);
-    assert!(iterations >= 1 && iterations <= 50);
+    assert!((1..=50).contains(&iterations));
     for k in 1..energy.len() {
-        assert!(energy[k] <= energy[k - 1] * (1.0 + 1e-10), "energy rose: {energy:?}");
+        assert!(
+            energy[k] <= energy[k - 1] * (1.0 + 1e-10),
+            "energy rose: {energy:?}"
+        );
     }
     assert!(r["factor_nnz"].as_u64().unwrap_or(0) > 0);
     assert!(r["setup_ms"].as_f64().is_some() && r["factor_ms"].as_f64().is_some());
-    assert!(r["rms_edge_error"].as_f64().is_some_and(|x| x > 0.0 && x < 1.0));
+    assert!(
+        r["rms_edge_error"]
+            .as_f64()
+            .is_some_and(|x| x > 0.0 && x < 1.0)
+    );
     assert!(r["converged"].is_boolean());
     assert_eq!(r["converged"].as_bool(), Some(iterations < 50));
-    assert!(r["peak_memory_bytes"].as_u64().is_some_and(|b| b > 1_000_000));
+    assert!(
+        r["peak_memory_bytes"]
+            .as_u64()
+            .is_some_and(|b| b > 1_000_000)
+    );
     assert_eq!(r["energy_kind"], "spokes-and-rims");
 }
 
@@ -91,7 +126,14 @@ fn benchmark_scene_to_obj_and_ply() {
     std::fs::write(&scene_path, scene.to_json_pretty()).expect("write scene");
     for ext in ["obj", "ply"] {
         let out = dir.join(format!("bar.{ext}"));
-        let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&scene_path), "--out", s(&out)]);
+        let (ok, err) = deform(&[
+            "--mesh",
+            s(&mesh),
+            "--scene",
+            s(&scene_path),
+            "--out",
+            s(&out),
+        ]);
         assert!(ok, "{err}");
         let got = cactus_mesh::load_path(&out).expect("load output").mesh;
         assert_eq!(got.positions.len(), rest.positions.len());
@@ -107,27 +149,59 @@ fn bad_input_exits_with_one_line() {
     let mesh = meshes().join("real/decimated-knight.off");
     let out = dir.join("o.off");
     let bad_json = dir.join("bad.json");
-    std::fs::write(&bad_json, "{\n  \"static\": [0, 1],\n  \"handles\": [ {\"vertices\": [1,]} ]\n}").expect("w");
-    let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&bad_json), "--out", s(&out)]);
+    std::fs::write(
+        &bad_json,
+        "{\n  \"static\": [0, 1],\n  \"handles\": [ {\"vertices\": [1,]} ]\n}",
+    )
+    .expect("w");
+    let (ok, err) = deform(&[
+        "--mesh",
+        s(&mesh),
+        "--scene",
+        s(&bad_json),
+        "--out",
+        s(&out),
+    ]);
     assert!(!ok);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(err.contains("bad.json") && err.contains("line 3"), "{err}");
 
     let range = dir.join("range.json");
-    std::fs::write(&range, r#"{"static": [0], "handles": [{"vertices": [5000]}]}"#).expect("w");
+    std::fs::write(
+        &range,
+        r#"{"static": [0], "handles": [{"vertices": [5000]}]}"#,
+    )
+    .expect("w");
     let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&range), "--out", s(&out)]);
     assert!(!ok);
-    assert!(err.contains("handle 0") && err.contains("5000") && err.contains("502"), "{err}");
+    assert!(
+        err.contains("handle 0") && err.contains("5000") && err.contains("502"),
+        "{err}"
+    );
 
     let none = dir.join("none.json");
     std::fs::write(&none, "{}").expect("w");
     let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&none), "--out", s(&out)]);
     assert!(!ok && err.contains("no constraints"), "{err}");
 
-    let (ok, err) = deform(&["--mesh", "/nonexistent/m.off", "--scene", s(&none), "--out", s(&out)]);
+    let (ok, err) = deform(&[
+        "--mesh",
+        "/nonexistent/m.off",
+        "--scene",
+        s(&none),
+        "--out",
+        s(&out),
+    ]);
     assert!(!ok && err.contains("/nonexistent/m.off"), "{err}");
 
-    let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&range), "--out", s(&dir.join("o.xyz"))]);
+    let (ok, err) = deform(&[
+        "--mesh",
+        s(&mesh),
+        "--scene",
+        s(&range),
+        "--out",
+        s(&dir.join("o.xyz")),
+    ]);
     assert!(!ok && err.contains("o.xyz"), "{err}");
 
     let (ok, err) = deform(&["--mesh", s(&mesh), "--scene", s(&range)]);

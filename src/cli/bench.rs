@@ -36,7 +36,9 @@ fn cpu_time_ms() -> Option<f64> {
 /// Parses an energy name as written in SCENE.json.
 pub(super) fn parse_energy(s: &str) -> Result<EnergyKind, CliError> {
     serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
-        CliError::new(format!("--energy: `{s}` is not one of spokes, spokes-and-rims"))
+        CliError::new(format!(
+            "--energy: `{s}` is not one of spokes, spokes-and-rims"
+        ))
     })
 }
 
@@ -75,8 +77,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
     args.check_known(&["mesh", "iterations", "energy", "weights", "json"])?;
     let mesh_path = args.req("mesh")?;
     let iterations: usize = args.parse_or("iterations", 20)?;
-    let energy = args.opt("energy").map(parse_energy).transpose()?.unwrap_or_default();
-    let weights = args.opt("weights").map(parse_weights).transpose()?.unwrap_or_default();
+    let energy = args
+        .opt("energy")
+        .map(parse_energy)
+        .transpose()?
+        .unwrap_or_default();
+    let weights = args
+        .opt("weights")
+        .map(parse_weights)
+        .transpose()?
+        .unwrap_or_default();
 
     let t_load = Instant::now();
     let loaded = cactus_mesh::load_path(Path::new(mesh_path))

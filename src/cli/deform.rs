@@ -30,7 +30,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mesh = loaded.mesh;
     let scene_text = std::fs::read_to_string(scene_path)
         .map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
-    let scene = Scene::from_json(&scene_text).map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
+    let scene =
+        Scene::from_json(&scene_text).map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
     let constraints = scene
         .constraints()
         .map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;

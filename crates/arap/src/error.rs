@@ -92,9 +92,9 @@ pub enum ArapError {
 impl fmt::Display for ArapError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NoConstraints => f.write_str(
-                "no constraints: add at least one static anchor or handle vertex",
-            ),
+            Self::NoConstraints => {
+                f.write_str("no constraints: add at least one static anchor or handle vertex")
+            }
             Self::IndexOutOfRange {
                 what,
                 index,
@@ -120,7 +120,10 @@ impl fmt::Display for ArapError {
                 "handle {handle}: transform is NaN or infinite (or gives a non-finite target)"
             ),
             Self::NotARotation { handle, detail } => {
-                write!(f, "handle {handle}: rotation is not a proper rotation: {detail}")
+                write!(
+                    f,
+                    "handle {handle}: rotation is not a proper rotation: {detail}"
+                )
             }
             Self::HandleCountMismatch { expected, got } => write!(
                 f,

@@ -200,7 +200,13 @@ impl Factor {
                     let ncols = end[s] - start;
                     let pattern = &row_idx[cp_row[s]..cp_row[s] + nnz[s]];
                     let nrows = ncols + pattern.len();
-                    (start, ncols, nrows, pattern, &vals[cp_val[s]..cp_val[s + 1]])
+                    (
+                        start,
+                        ncols,
+                        nrows,
+                        pattern,
+                        &vals[cp_val[s]..cp_val[s + 1]],
+                    )
                 };
                 let tmp = &mut self.tmp;
                 for s in 0..ns {
@@ -404,7 +410,10 @@ mod tests {
         for v in 0..n {
             for k in adj.range(v) {
                 let u = adj.items[k] as usize;
-                let back = adj.range(u).find(|&q| adj.items[q] as usize == v).unwrap_or(k);
+                let back = adj
+                    .range(u)
+                    .find(|&q| adj.items[q] as usize == v)
+                    .unwrap_or(k);
                 ws[k] = 0.5 * (w[k] + w[back]);
             }
         }
@@ -423,7 +432,10 @@ mod tests {
         for nx in [6, 40, 160] {
             let (free, index, adj, w) = grid(nx);
             let mut f = Factor::new(&free, &index, &adj, &w).expect("factor");
-            kinds.push(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+            kinds.push(matches!(
+                f.symbolic.raw(),
+                SymbolicCholeskyRaw::Supernodal(_)
+            ));
             let nf = free.len();
             let rhs: Vec<[f64; 3]> = (0..nf)
                 .map(|i| [(i % 7) as f64 - 3.0, (i % 3) as f64, 1.0 / (1.0 + i as f64)])

@@ -25,7 +25,7 @@ pub fn benchmark_constraints(rest_pos: &[[f64; 3]], referenced: Option<&[bool]>)
     let a = (0..3)
         .max_by(|&x, &y| ext[x].total_cmp(&ext[y]))
         .unwrap_or(0);
-    if !(ext[a] > 0.0) {
+    if ext[a].is_nan() || ext[a] <= 0.0 {
         return ConstraintSet::default();
     }
     let b = (a + 1) % 3;

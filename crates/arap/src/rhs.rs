@@ -45,7 +45,11 @@ impl SpokesRhs {
                 for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
                     let pj = rest_pos[j as usize];
                     let hw = 0.5 * wk;
-                    let e = [hw * (pi[0] - pj[0]), hw * (pi[1] - pj[1]), hw * (pi[2] - pj[2])];
+                    let e = [
+                        hw * (pi[0] - pj[0]),
+                        hw * (pi[1] - pj[1]),
+                        hw * (pi[2] - pj[2]),
+                    ];
                     let v = mat_vec(&rot[j as usize], &e);
                     acc[0] += v[0];
                     acc[1] += v[1];

@@ -6,11 +6,11 @@ use crate::error::ArapError;
 use crate::factor::Factor;
 use crate::local::{self, RimsRest, RimsScratch, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
+use crate::ordering;
 use crate::rhs::{RimsRhs, SpokesRhs};
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
 use crate::weights;
-use crate::ordering;
 
 /// Statistics of one local/global iteration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,8 +99,8 @@ pub struct ArapSolver {
     options: SolverOptions,
     rest_pos: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
+    int_roles: Vec<VertexRole>,
     roles: Vec<VertexRole>,
-    roles_orig: Vec<VertexRole>,
     order: Vec<u32>,
     cur: Vec<[f64; 3]>,
     free_vertices: Vec<u32>,
@@ -157,7 +157,10 @@ impl ArapSolver {
         let clock = default_clock();
         let t0 = clock.map(|c| c());
         let n = rest_pos.len();
-        if let Some(v) = rest_pos.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        if let Some(v) = rest_pos
+            .iter()
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
             return Err(ArapError::NonFiniteRestPosition { vertex: v });
         }
         topology::check_triangles(triangles, n)?;
@@ -226,7 +229,13 @@ impl ArapSolver {
         let rest_pos = &rest_int[..];
         let mut tri_int: Vec<[u32; 3]> = triangles
             .iter()
-            .map(|t| [rank[t[0] as usize], rank[t[1] as usize], rank[t[2] as usize]])
+            .map(|t| {
+                [
+                    rank[t[0] as usize],
+                    rank[t[1] as usize],
+                    rank[t[2] as usize],
+                ]
+            })
             .collect();
         tri_int.sort_by_key(|t| t[0].min(t[1]).min(t[2]));
         let triangles = &tri_int[..];
@@ -247,7 +256,6 @@ impl ArapSolver {
                 constrained.push(v as u32);
             }
         }
-
 
         let vt = topology::vertex_triangles(n, triangles);
         let adj = topology::adjacency(n, triangles, &vt);
@@ -346,8 +354,8 @@ impl ArapSolver {
             options: *options,
             rest_pos: rest_pos.to_vec(),
             triangles: triangles.to_vec(),
-            roles,
-            roles_orig,
+            int_roles: roles,
+            roles: roles_orig,
             cur: vec![[0.0; 3]; n],
             order,
             free_vertices,
@@ -414,7 +422,7 @@ impl ArapSolver {
 
     /// Role of every vertex (input numbering), length n.
     pub fn roles(&self) -> &[VertexRole] {
-        &self.roles_orig
+        &self.roles
     }
 
     /// Number of unknowns of the global solve.
@@ -457,8 +465,8 @@ impl ArapSolver {
         let mut w = Vec::with_capacity(self.adj.items.len());
         let rank = ordering::inverse(&self.order);
         let mut row: Vec<(u32, f64)> = Vec::new();
-        for v in 0..n {
-            let i = rank[v] as usize;
+        for &i in &rank {
+            let i = i as usize;
             row.clear();
             for k in self.adj.range(i) {
                 row.push((self.order[self.adj.items[k] as usize], self.w[k]));
@@ -482,7 +490,10 @@ impl ArapSolver {
 
     /// Sets one rigid transform per handle (in the order of the constraint set). Only the
     /// right-hand side changes; nothing is refactorized.
-    pub fn set_handle_transforms(&mut self, transforms: &[RigidTransform]) -> Result<(), ArapError> {
+    pub fn set_handle_transforms(
+        &mut self,
+        transforms: &[RigidTransform],
+    ) -> Result<(), ArapError> {
         if transforms.len() != self.handles.len() {
             return Err(ArapError::HandleCountMismatch {
                 expected: self.handles.len(),
@@ -510,7 +521,7 @@ impl ArapSolver {
         }
         for (slot, &v) in self.constrained.iter().enumerate() {
             let rest = self.rest_pos[v as usize];
-            self.targets[slot] = match self.roles[v as usize] {
+            self.targets[slot] = match self.int_roles[v as usize] {
                 VertexRole::Handle(h) => {
                     let hd = &self.handles[h as usize];
                     hd.transform
@@ -570,7 +581,10 @@ impl ArapSolver {
                 got: cur_pos.len(),
             });
         }
-        if let Some(v) = cur_pos.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        if let Some(v) = cur_pos
+            .iter()
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
             return Err(ArapError::NonFinitePosition { vertex: v });
         }
         Ok(())

@@ -147,7 +147,11 @@ impl Lane for Wide {
     fn max(self, o: Self) -> Self {
         let mut r = [0.0; WIDTH];
         for i in 0..WIDTH {
-            r[i] = if self.0[i] > o.0[i] { self.0[i] } else { o.0[i] };
+            r[i] = if self.0[i] > o.0[i] {
+                self.0[i]
+            } else {
+                o.0[i]
+            };
         }
         Wide(r)
     }
@@ -232,7 +236,10 @@ fn sort_pair<T: Lane, const P: usize, const Q: usize>(b: &mut [T; 9], v: &mut [T
 
 /// Givens rotation on rows `P`, `Q` of `b` zeroing `b[Q][COL]`, accumulated into `u`.
 #[inline(always)]
-fn givens<T: Lane, const P: usize, const Q: usize, const COL: usize>(b: &mut [T; 9], u: &mut [T; 9]) {
+fn givens<T: Lane, const P: usize, const Q: usize, const COL: usize>(
+    b: &mut [T; 9],
+    u: &mut [T; 9],
+) {
     let a = b[P * 3 + COL];
     let bb = b[Q * 3 + COL];
     let r2 = a * a + bb * bb;

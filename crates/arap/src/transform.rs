@@ -124,9 +124,8 @@ impl RigidTransform {
         let r = &self.rotation;
         let mut out = [0.0; 3];
         for (k, o) in out.iter_mut().enumerate() {
-            *o = pivot[k]
-                + (r[k][0] * d[0] + r[k][1] * d[1] + r[k][2] * d[2])
-                + self.translation[k];
+            *o =
+                pivot[k] + (r[k][0] * d[0] + r[k][1] * d[1] + r[k][2] * d[2]) + self.translation[k];
         }
         out
     }

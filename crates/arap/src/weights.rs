@@ -45,7 +45,7 @@ pub fn half_cotangents(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f6
                 let cr = cross(u, v);
                 let cn = dot(cr, cr).sqrt();
                 let scale = (dot(u, u) * dot(v, v)).sqrt();
-                if !(cn > DEGENERATE_SIN * scale) {
+                if cn.is_nan() || cn <= DEGENERATE_SIN * scale {
                     return [0.0; 3];
                 }
                 let cot = dot(u, v) / cn;

@@ -23,7 +23,9 @@ fn half_cot(rest: &[[f64; 3]], t: [u32; 3], k: usize) -> f64 {
 }
 
 fn mean_positive(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, c) = v.filter(|&x| x > 0.0).fold((0.0, 0), |(s, c), x| (s + x, c + 1));
+    let (s, c) = v
+        .filter(|&x| x > 0.0)
+        .fold((0.0, 0), |(s, c), x| (s + x, c + 1));
     s / c as f64
 }
 
@@ -58,7 +60,13 @@ fn dense_arap(
     let n = rest.len();
     let mut h: Vec<[f64; 3]> = tris
         .iter()
-        .map(|&t| [half_cot(rest, t, 0), half_cot(rest, t, 1), half_cot(rest, t, 2)])
+        .map(|&t| {
+            [
+                half_cot(rest, t, 0),
+                half_cot(rest, t, 1),
+                half_cot(rest, t, 2),
+            ]
+        })
         .collect();
     let mut w = DMatrix::<f64>::zeros(n, n);
     for (t, tri) in tris.iter().enumerate() {
@@ -207,7 +215,10 @@ fn sparse_solver_matches_dense_reference() {
             }
             let reference = dense_arap(&rest, &tris, &fixed, energy, 5);
             let d = max_dist(&cur, &reference);
-            assert!(d < 1e-9 * ext, "{mesh} {energy:?}: off by {d} (extent {ext})");
+            assert!(
+                d < 1e-9 * ext,
+                "{mesh} {energy:?}: off by {d} (extent {ext})"
+            );
             // And the deformation is not trivial.
             assert!(max_dist(&cur, &rest) > 0.05 * ext);
         }

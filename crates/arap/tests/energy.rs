@@ -70,31 +70,57 @@ fn rigid_motion_of_all_constraints_gives_that_motion() {
                 },
             ],
         };
-        let expected: Vec<[f64; 3]> = rest.iter().map(|&p| motion.apply([0.1, 0.2, 0.3], p)).collect();
+        let expected: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|&p| motion.apply([0.1, 0.2, 0.3], p))
+            .collect();
         let ext = extent(&rest);
         for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, WeightKind::CotanClamped))
-                .expect("setup");
+            let mut s = ArapSolver::new(
+                &rest,
+                &tris,
+                &cons,
+                &options(energy, WeightKind::CotanClamped),
+            )
+            .expect("setup");
             let at_rest = s.energy(&rest).expect("energy");
             // Fixed point.
             let mut cur = expected.clone();
             let st = s.step(&mut cur).expect("step");
-            assert!(max_dist(&cur, &expected) < 1e-10 * ext, "{mesh}: moved off the rigid motion");
+            assert!(
+                max_dist(&cur, &expected) < 1e-10 * ext,
+                "{mesh}: moved off the rigid motion"
+            );
             let moved_energy = {
                 // Energy of a non-rigid shape, to scale "about zero".
                 let mut stretched = rest.clone();
                 stretched.iter_mut().for_each(|p| p[0] *= 1.1);
                 s.energy(&stretched).expect("energy")
             };
-            assert!(at_rest.abs() < 1e-12 * moved_energy, "rest energy {at_rest}");
-            assert!(st.energy.abs() < 1e-12 * moved_energy, "{mesh}: energy {} vs {moved_energy}", st.energy);
+            assert!(
+                at_rest.abs() < 1e-12 * moved_energy,
+                "rest energy {at_rest}"
+            );
+            assert!(
+                st.energy.abs() < 1e-12 * moved_energy,
+                "{mesh}: energy {} vs {moved_energy}",
+                st.energy
+            );
             assert!(st.rms_edge_error < 1e-10);
             // From rest, the solve converges to the motion.
             let mut cur = s.init_positions(Init::Rest);
             let rep = s.solve(&mut cur, 300, 1e-14).expect("solve");
             let last = rep.energy[rep.energy.len() - 1];
-            assert!(last < 1e-6 * rep.energy[0], "{mesh} {energy:?}: final energy {last} vs {}", rep.energy[0]);
-            assert!(max_dist(&cur, &expected) < 1e-2 * ext, "{mesh}: {} off", max_dist(&cur, &expected) / ext);
+            assert!(
+                last < 1e-6 * rep.energy[0],
+                "{mesh} {energy:?}: final energy {last} vs {}",
+                rep.energy[0]
+            );
+            assert!(
+                max_dist(&cur, &expected) < 1e-2 * ext,
+                "{mesh}: {} off",
+                max_dist(&cur, &expected) / ext
+            );
         }
     }
 }
@@ -142,7 +168,8 @@ fn moving_a_handle_matches_a_fresh_setup() {
     let opts = SolverOptions::default();
     let mut a = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
     let nnz = a.factor_nnz();
-    a.set_handle_transforms(&[moved.handles[0].transform]).expect("move");
+    a.set_handle_transforms(&[moved.handles[0].transform])
+        .expect("move");
     assert_eq!(a.factor_nnz(), nnz);
     let mut b = ArapSolver::new(&rest, &tris, &moved, &opts).expect("setup");
     let mut ca = a.init_positions(Init::Rest);
@@ -168,7 +195,10 @@ fn warm_start_after_handle_move() {
     t.translation[1] += 0.05;
     s.set_handle_transforms(&[t]).expect("move");
     let st = s.step(&mut cur).expect("step");
-    assert!(st.energy_before > first.energy[10], "new targets should raise the energy");
+    assert!(
+        st.energy_before > first.energy[10],
+        "new targets should raise the energy"
+    );
     let st2 = s.step(&mut cur).expect("step");
     assert!(st2.energy_before == st.energy, "cached rotations reused");
     assert!(st2.energy <= st.energy * (1.0 + 1e-12));
@@ -200,7 +230,10 @@ fn laplacian_init_solves_the_laplacian_system() {
             worst = worst.max((lhs - rhs).abs());
         }
     }
-    assert!(worst < 1e-9 * scale, "Laplacian residual {worst} (scale {scale})");
+    assert!(
+        worst < 1e-9 * scale,
+        "Laplacian residual {worst} (scale {scale})"
+    );
     assert!(max_dist(&x, &rest) > 0.01 * extent(&rest));
 }
 
@@ -226,7 +259,8 @@ fn synthetic_cylinder_bends_and_stays_finite() {
     let cons = benchmark_constraints(&rest, None);
     assert!(!cons.static_vertices.is_empty() && !cons.handles[0].vertices.is_empty());
     for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-        let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, WeightKind::Cotan)).expect("setup");
+        let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, WeightKind::Cotan))
+            .expect("setup");
         let mut cur = s.init_positions(Init::Rest);
         let rep = s.solve(&mut cur, 30, 0.0).expect("solve");
         assert!(rep.energy.iter().all(|e| e.is_finite()));

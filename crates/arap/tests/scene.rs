@@ -13,7 +13,10 @@ const ISSUE_EXAMPLE: &str = r#"{
 }"#;
 
 fn close(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> bool {
-    a.iter().flatten().zip(b.iter().flatten()).all(|(x, y)| (x - y).abs() < 1e-12)
+    a.iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .all(|(x, y)| (x - y).abs() < 1e-12)
 }
 
 #[test]
@@ -35,7 +38,8 @@ fn parses_the_issue_example() {
 
 #[test]
 fn optional_fields_take_documented_defaults() {
-    let scene = Scene::from_json(r#"{"static": [3], "handles": [{"vertices": [1]}]}"#).expect("parse");
+    let scene =
+        Scene::from_json(r#"{"static": [3], "handles": [{"vertices": [1]}]}"#).expect("parse");
     let cons = scene.constraints().expect("constraints");
     assert_eq!(cons.handles[0].transform, RigidTransform::IDENTITY);
     let o = scene.solver_options();
@@ -49,7 +53,14 @@ fn optional_fields_take_documented_defaults() {
     )
     .expect("parse");
     let o = scene.solver_options();
-    assert_eq!((o.energy, o.weights, o.init), (EnergyKind::SpokesAndRims, WeightKind::Uniform, Init::Laplacian));
+    assert_eq!(
+        (o.energy, o.weights, o.init),
+        (
+            EnergyKind::SpokesAndRims,
+            WeightKind::Uniform,
+            Init::Laplacian
+        )
+    );
 }
 
 #[test]
@@ -61,11 +72,21 @@ fn round_trip_writes_axis_and_degrees() {
     .expect("parse");
     let cons = scene.constraints().expect("constraints");
     let text = scene.to_json_pretty();
-    assert!(text.contains("\"axis\"") && text.contains("\"degrees\"") && !text.contains("quaternion"), "{text}");
+    assert!(
+        text.contains("\"axis\"") && text.contains("\"degrees\"") && !text.contains("quaternion"),
+        "{text}"
+    );
     let again = Scene::from_json(&text).expect("reparse");
     let cons2 = again.constraints().expect("constraints");
-    assert!(close(&cons.handles[0].transform.rotation, &cons2.handles[0].transform.rotation));
-    let deg = again.handles[0].rotation.as_ref().and_then(|r| r.degrees).unwrap_or(0.0);
+    assert!(close(
+        &cons.handles[0].transform.rotation,
+        &cons2.handles[0].transform.rotation
+    ));
+    let deg = again.handles[0]
+        .rotation
+        .as_ref()
+        .and_then(|r| r.degrees)
+        .unwrap_or(0.0);
     assert!((deg - 45.0).abs() < 1e-9, "{deg}");
 
     let opts = SolverOptions {
@@ -78,9 +99,17 @@ fn round_trip_writes_axis_and_degrees() {
     assert_eq!(back.solver_options(), opts);
     let bc = back.constraints().expect("constraints");
     assert_eq!(bc.static_vertices, cons.static_vertices);
-    assert!(close(&bc.handles[0].transform.rotation, &cons.handles[0].transform.rotation));
+    assert!(close(
+        &bc.handles[0].transform.rotation,
+        &cons.handles[0].transform.rotation
+    ));
     // Rotations by 180 degrees and the identity survive the axis-angle form.
-    for (axis, deg) in [([0.0, 1.0, 0.0], 180.0), ([1.0, 1.0, 0.0], 180.0), ([0.0, 0.0, 1.0], 0.0), ([1.0, 2.0, 3.0], 123.0)] {
+    for (axis, deg) in [
+        ([0.0, 1.0, 0.0], 180.0),
+        ([1.0, 1.0, 0.0], 180.0),
+        ([0.0, 0.0, 1.0], 0.0),
+        ([1.0, 2.0, 3.0], 123.0),
+    ] {
         let m = RigidTransform::rotation_from_axis_degrees(axis, deg).unwrap();
         let (ax, d) = RigidTransform::axis_degrees(&m);
         let m2 = RigidTransform::rotation_from_axis_degrees(ax, d).unwrap();
@@ -92,14 +121,19 @@ fn round_trip_writes_axis_and_degrees() {
 fn errors_name_line_and_column() {
     let text = "{\n  \"static\": [0, 1],\n  \"handles\": [ {\"vertices\": [1,]} ]\n}";
     match Scene::from_json(text) {
-        Err(ArapError::Scene { line, column, message }) => {
+        Err(ArapError::Scene {
+            line,
+            column,
+            message,
+        }) => {
             assert_eq!(line, 3, "{message}");
             assert!(column > 0);
             assert!(!message.contains(" at line "), "{message}");
         }
         other => panic!("expected a scene error, got {other:?}"),
     }
-    let err = Scene::from_json("{\"static\": [0],\n \"solver\": {\"energy\": \"rims\"}}").unwrap_err();
+    let err =
+        Scene::from_json("{\"static\": [0],\n \"solver\": {\"energy\": \"rims\"}}").unwrap_err();
     let msg = err.to_string();
     assert!(msg.starts_with("line 2 column"), "{msg}");
     assert!(msg.contains("rims"), "{msg}");
@@ -108,9 +142,15 @@ fn errors_name_line_and_column() {
     let err = Scene::from_json("{\"static\": [-1]}").unwrap_err();
     assert!(matches!(err, ArapError::Scene { line: 1, .. }));
     // A zero rotation axis is caught when building constraints.
-    let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"axis": [0,0,0], "degrees": 5}}]}"#)
+    let scene = Scene::from_json(
+        r#"{"handles": [{"vertices": [1], "rotation": {"axis": [0,0,0], "degrees": 5}}]}"#,
+    )
+    .expect("parse");
+    assert!(matches!(
+        scene.constraints().unwrap_err(),
+        ArapError::NotARotation { handle: 0, .. }
+    ));
+    let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"degrees": 5}}]}"#)
         .expect("parse");
-    assert!(matches!(scene.constraints().unwrap_err(), ArapError::NotARotation { handle: 0, .. }));
-    let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"degrees": 5}}]}"#).expect("parse");
     assert!(scene.constraints().is_err());
 }

@@ -1,4 +1,5 @@
 //! The batched 3x3 SVD against nalgebra's SVD, on random and hard matrices.
+#![allow(clippy::needless_range_loop)]
 
 use cactus_arap::svd3::{self, Block, LANES};
 use nalgebra::Matrix3;
@@ -58,7 +59,9 @@ fn max_abs(a: &[f64; 9]) -> f64 {
 }
 
 fn diff(a: &[f64; 9], b: &[f64; 9]) -> f64 {
-    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
 /// Checks one matrix against nalgebra; returns the error of the rotation when the
@@ -68,7 +71,10 @@ fn check(m: &[f64; 9]) -> f64 {
     let scale = max_abs(m).max(f64::MIN_POSITIVE);
     for x in [&d.u, &d.v] {
         let utu = mul(&transpose(x), x);
-        assert!(diff(&utu, &diag([1.0; 3])) < 1e-13, "not orthonormal: {x:?} for {m:?}");
+        assert!(
+            diff(&utu, &diag([1.0; 3])) < 1e-13,
+            "not orthonormal: {x:?} for {m:?}"
+        );
         assert!(na(x).determinant() > 0.0, "det <= 0 for {m:?}");
     }
     let tol = 1e-14 * scale;
@@ -78,15 +84,27 @@ fn check(m: &[f64; 9]) -> f64 {
         d.sigma
     );
     let rec = mul(&mul(&d.u, &diag(d.sigma)), &transpose(&d.v));
-    assert!(diff(&rec, m) <= 1e-13 * scale, "reconstruction {} for {m:?}", diff(&rec, m) / scale);
+    assert!(
+        diff(&rec, m) <= 1e-13 * scale,
+        "reconstruction {} for {m:?}",
+        diff(&rec, m) / scale
+    );
     // Singular values against nalgebra (sign of the last from det).
     let reference = na(&m.map(|x| x / scale)).svd(true, true);
-    let mut sv: Vec<f64> = reference.singular_values.iter().map(|x| x * scale).collect();
+    let mut sv: Vec<f64> = reference
+        .singular_values
+        .iter()
+        .map(|x| x * scale)
+        .collect();
     sv.sort_by(|a, b| b.total_cmp(a));
     let det = na(&m.map(|x| x / scale)).determinant();
     for k in 0..3 {
         let got = if k == 2 { d.sigma[2].abs() } else { d.sigma[k] };
-        assert!((got - sv[k]).abs() <= 1e-13 * scale, "sigma {k}: {got} vs {} for {m:?}", sv[k]);
+        assert!(
+            (got - sv[k]).abs() <= 1e-13 * scale,
+            "sigma {k}: {got} vs {} for {m:?}",
+            sv[k]
+        );
     }
     if det.abs() > 1e-9 {
         assert_eq!(d.sigma[2] < 0.0, det < 0.0, "sign of sigma3 for {m:?}");
@@ -96,7 +114,10 @@ fn check(m: &[f64; 9]) -> f64 {
     let r = svd3::best_rotation(m);
     let tr: f64 = r.iter().zip(m).map(|(a, b)| a * b).sum();
     let best = sv[0] + sv[1] + if det < 0.0 { -sv[2] } else { sv[2] };
-    assert!(tr >= best - 1e-13 * scale, "suboptimal rotation: {tr} < {best} for {m:?}");
+    assert!(
+        tr >= best - 1e-13 * scale,
+        "suboptimal rotation: {tr} < {best} for {m:?}"
+    );
     if sv[1] + if det < 0.0 { -sv[2] } else { sv[2] } > 1e-3 * scale {
         let u = reference.u.unwrap_or_default();
         let vt = reference.v_t.unwrap_or_default();
@@ -104,7 +125,9 @@ fn check(m: &[f64; 9]) -> f64 {
         if (u * vt).determinant() < 0.0 {
             // Flip the column of the smallest singular value.
             let k = (0..3)
-                .min_by(|&a, &b| reference.singular_values[a].total_cmp(&reference.singular_values[b]))
+                .min_by(|&a, &b| {
+                    reference.singular_values[a].total_cmp(&reference.singular_values[b])
+                })
                 .unwrap_or(2);
             s[(k, k)] = -1.0;
         }

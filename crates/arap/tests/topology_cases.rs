@@ -21,7 +21,11 @@ fn lift(t: f64) -> RigidTransform {
 fn all_options() -> Vec<SolverOptions> {
     let mut v = Vec::new();
     for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-        for weights in [WeightKind::CotanClamped, WeightKind::Uniform, WeightKind::Cotan] {
+        for weights in [
+            WeightKind::CotanClamped,
+            WeightKind::Uniform,
+            WeightKind::Cotan,
+        ] {
             v.push(SolverOptions {
                 energy,
                 weights,
@@ -34,7 +38,10 @@ fn all_options() -> Vec<SolverOptions> {
 
 fn assert_monotone(e: &[f64], what: &str) {
     for k in 1..e.len() {
-        assert!(e[k] <= e[k - 1] + 1e-10 * e[0], "{what}: energy rose at {k}: {e:?}");
+        assert!(
+            e[k] <= e[k - 1] + 1e-10 * e[0],
+            "{what}: energy rose at {k}: {e:?}"
+        );
     }
 }
 
@@ -77,7 +84,10 @@ fn unconstrained_component_is_held_at_rest() {
     let rep = s.solve(&mut cur, 30, 0.0).expect("solve");
     assert_monotone(&rep.energy, "two components");
     for v in 36..61 {
-        assert_eq!(cur[v], rest[v], "vertex {v} of the unconstrained component moved");
+        assert_eq!(
+            cur[v], rest[v],
+            "vertex {v} of the unconstrained component moved"
+        );
     }
     assert!(max_dist(&cur[..36], &rest[..36]) > 0.1);
 }
@@ -179,13 +189,14 @@ fn output_keeps_input_numbering() {
     // Reverse the numbering of the mesh and compare with the original.
     let n = rest.len();
     let rev: Vec<[f64; 3]> = rest.iter().rev().copied().collect();
-    let rev_tris: Vec<[u32; 3]> = tris
-        .iter()
-        .map(|t| t.map(|v| (n - 1) as u32 - v))
-        .collect();
+    let rev_tris: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|v| (n - 1) as u32 - v)).collect();
     let cons = benchmark_constraints(&rest, None);
     let map = |c: &ConstraintSet| ConstraintSet {
-        static_vertices: c.static_vertices.iter().map(|&v| (n - 1) as u32 - v).collect(),
+        static_vertices: c
+            .static_vertices
+            .iter()
+            .map(|&v| (n - 1) as u32 - v)
+            .collect(),
         handles: c
             .handles
             .iter()
@@ -196,7 +207,8 @@ fn output_keeps_input_numbering() {
             .collect(),
     };
     let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("a");
-    let mut b = ArapSolver::new(&rev, &rev_tris, &map(&cons), &SolverOptions::default()).expect("b");
+    let mut b =
+        ArapSolver::new(&rev, &rev_tris, &map(&cons), &SolverOptions::default()).expect("b");
     let mut ca = a.init_positions(Init::Rest);
     let mut cb = b.init_positions(Init::Rest);
     a.solve(&mut ca, 10, 0.0).expect("solve");

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 
 /// Directory of the shared real test meshes.
 pub fn mesh_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/meshes"
+    ))
 }
 
 /// Loads a real mesh by path relative to the mesh directory: (rest_pos, triangles).
@@ -22,7 +25,11 @@ pub fn grid(nx: usize, ny: usize, sx: f64, sy: f64, offset: u32) -> (Vec<[f64; 3
     let mut pos = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
-            pos.push([sx * i as f64 / (nx - 1) as f64, sy * j as f64 / (ny - 1) as f64, 0.0]);
+            pos.push([
+                sx * i as f64 / (nx - 1) as f64,
+                sy * j as f64 / (ny - 1) as f64,
+                0.0,
+            ]);
         }
     }
     let mut tris = Vec::new();
@@ -74,7 +81,9 @@ pub fn extent(pos: &[[f64; 3]]) -> f64 {
 pub fn max_dist(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     a.iter()
         .zip(b)
-        .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt())
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
         .fold(0.0, f64::max)
 }
 
