@@ -96,3 +96,15 @@ fn agrees_with_tobj_on_spot() {
     }
     assert_eq!(tri, ours.mesh.triangles.len());
 }
+
+#[test]
+fn byte_order_mark_is_skipped() {
+    let src = b"\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let l = load_bytes("bom.obj", src).expect("loads");
+    assert_eq!(l.mesh.positions.len(), 3);
+    let off = b"\xEF\xBB\xBFOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_eq!(
+        load_bytes("bom.off", off).expect("loads").format,
+        Format::Off
+    );
+}

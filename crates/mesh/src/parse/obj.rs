@@ -96,8 +96,9 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
                 }
                 out.push_polygon(&corners, at)?;
             }
-            Some(b"vt" | b"vn" | b"vp" | b"o" | b"g" | b"s" | b"usemtl" | b"mtllib" | b"l")
-            | Some(b"p")
+            Some(
+                b"vt" | b"vn" | b"vp" | b"o" | b"g" | b"s" | b"usemtl" | b"mtllib" | b"l" | b"p",
+            )
             | None => {}
             Some(other) => {
                 if other.iter().any(|b| !b.is_ascii_graphic()) {

@@ -12,12 +12,16 @@ pub(crate) struct Lines<'a> {
 }
 
 impl<'a> Lines<'a> {
-    /// Lines of `bytes`, starting at line 1.
+    /// Lines of `bytes`, starting at line 1 (a UTF-8 byte order mark is skipped).
     pub fn new(bytes: &'a [u8]) -> Self {
+        let (rest, offset) = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+            Some(rest) => (rest, 3),
+            None => (bytes, 0),
+        };
         Self {
-            rest: bytes,
+            rest,
             line: 0,
-            offset: 0,
+            offset,
         }
     }
 
