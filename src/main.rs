@@ -36,6 +36,9 @@ fn run_gui() -> ExitCode {
 
 #[cfg(not(feature = "gui"))]
 fn run_gui() -> ExitCode {
-    eprintln!("cactus: built without the `gui` feature; use a subcommand:\n{}", cli::USAGE);
+    eprintln!(
+        "cactus: built without the `gui` feature; use a subcommand:\n{}",
+        cli::USAGE
+    );
     ExitCode::FAILURE
 }

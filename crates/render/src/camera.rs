@@ -94,7 +94,9 @@ impl OrbitCamera {
     pub fn near_far(&self) -> (f32, f32) {
         let r = self.scene_radius.max(1e-6);
         let far = self.distance + r * 50.0;
-        let near = (self.distance - r * 2.0).max(self.distance * 1e-3).max(far * 1e-5);
+        let near = (self.distance - r * 2.0)
+            .max(self.distance * 1e-3)
+            .max(far * 1e-5);
         (near, far)
     }
 
@@ -177,7 +179,8 @@ impl OrbitCamera {
         let world_from_view = self.world_from_view();
         let right = world_from_view.x_axis.truncate();
         let up = world_from_view.y_axis.truncate();
-        let under_cursor = self.pivot_world + right * (cursor_ndc.x * s * aspect) + up * (cursor_ndc.y * s);
+        let under_cursor =
+            self.pivot_world + right * (cursor_ndc.x * s * aspect) + up * (cursor_ndc.y * s);
         self.pivot_world += (under_cursor - self.pivot_world) * (1.0 - factor);
         self.distance = new_distance;
     }
@@ -300,7 +303,10 @@ mod tests {
         let world_point = cam.pivot_world;
         cam.pan(Vec2::new(0.2, 0.1), aspect);
         let ndc = cam.ndc_from_world(world_point, aspect).unwrap();
-        assert!((ndc.truncate() - Vec2::new(0.2, 0.1)).length() < 1e-4, "{ndc:?}");
+        assert!(
+            (ndc.truncate() - Vec2::new(0.2, 0.1)).length() < 1e-4,
+            "{ndc:?}"
+        );
     }
 
     #[test]
@@ -311,7 +317,10 @@ mod tests {
         assert!(approx(cam.pivot_world, Vec3::new(0.0, 2.0, 0.0), 1e-6));
         for corner in [lo, hi, Vec3::new(lo.x, hi.y, hi.z)] {
             let ndc = cam.ndc_from_world(corner, 1.0).unwrap();
-            assert!(ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0, "{corner} -> {ndc}");
+            assert!(
+                ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0,
+                "{corner} -> {ndc}"
+            );
             assert!(ndc.z > 0.0 && ndc.z < 1.0);
         }
     }

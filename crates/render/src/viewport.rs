@@ -204,7 +204,11 @@ impl ViewportRenderer {
             &mesh_module,
             "vs_mesh",
             "fs_mesh",
-            &[Some(vec3_layout(0)), Some(vec3_layout(1)), Some(color_layout)],
+            &[
+                Some(vec3_layout(0)),
+                Some(vec3_layout(1)),
+                Some(color_layout),
+            ],
             wgpu::PrimitiveTopology::TriangleList,
             depth(true, wgpu::CompareFunction::Less),
             None,

@@ -18,7 +18,11 @@ fn sphere(rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<[u8; 
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..segments {
             let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            pos.push([theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()]);
+            pos.push([
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ]);
         }
     }
     let mut tris = Vec::new();
@@ -32,7 +36,10 @@ fn sphere(rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<[u8; 
             tris.push([b, c, d]);
         }
     }
-    let colors = pos.iter().map(|p| if p[0] < 0.0 { RED } else { BLUE }).collect();
+    let colors = pos
+        .iter()
+        .map(|p| if p[0] < 0.0 { RED } else { BLUE })
+        .collect();
     (pos, tris, colors)
 }
 
@@ -67,7 +74,10 @@ fn render(mesh: bool, wireframe: bool) -> (Vec<u8>, [u32; 2]) {
     );
     queue.submit([encoder.finish()]);
     let texture = renderer.color_texture().expect("rendered");
-    (read_rgba8(&device, &queue, texture).expect("readback"), size)
+    (
+        read_rgba8(&device, &queue, texture).expect("readback"),
+        size,
+    )
 }
 
 fn px(img: &[u8], size: [u32; 2], x: u32, y: u32) -> [u8; 4] {
@@ -83,7 +93,11 @@ fn sphere_covers_centre_with_vertex_colours_and_background_elsewhere() {
 
     // Corners are background: identical with and without the mesh.
     for (x, y) in [(1, 1), (w - 2, 1), (1, h - 2), (w - 2, h - 2)] {
-        assert_eq!(px(&with_mesh, size, x, y), px(&empty, size, x, y), "corner {x},{y}");
+        assert_eq!(
+            px(&with_mesh, size, x, y),
+            px(&empty, size, x, y),
+            "corner {x},{y}"
+        );
     }
     // The middle of the frame is covered by the mesh: most pixels in a central box differ
     // from the background.
@@ -97,7 +111,10 @@ fn sphere_covers_centre_with_vertex_colours_and_background_elsewhere() {
             }
         }
     }
-    assert!(covered * 10 >= total * 9, "mesh covers {covered}/{total} central pixels");
+    assert!(
+        covered * 10 >= total * 9,
+        "mesh covers {covered}/{total} central pixels"
+    );
 
     // Per-vertex colours: left of centre is red-dominant, right is blue-dominant.
     let left = px(&with_mesh, size, w / 2 - w / 10, h / 2);
@@ -124,5 +141,8 @@ fn wireframe_overlay_darkens_some_mesh_pixels() {
             }
         }
     }
-    assert!(darker > 50, "only {darker} pixels darkened by the wireframe");
+    assert!(
+        darker > 50,
+        "only {darker} pixels darkened by the wireframe"
+    );
 }

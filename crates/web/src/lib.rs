@@ -1,1 +1,17 @@
-//! placeholder
+//! The browser shell of the Cactus editor.
+//!
+//! `start(canvas_id)` runs the editor on a canvas (WebGPU where the browser has it, else
+//! WebGL2) and, once the first frame is on screen, defines `window.cactus`: a handle for
+//! tests and embedding pages (see [`api`]). Native builds compile this crate empty.
+
+#[cfg(target_arch = "wasm32")]
+pub mod api;
+
+#[cfg(target_arch = "wasm32")]
+mod platform;
+
+#[cfg(target_arch = "wasm32")]
+mod start;
+
+#[cfg(target_arch = "wasm32")]
+pub use start::start;

@@ -154,7 +154,11 @@ fn run_wasm_opt(wasm_opt: &Path, wasm: &Path) -> Result<(), String> {
     eprintln!("xtask: running {} -Oz", wasm_opt.display());
     let status = Command::new(wasm_opt)
         .arg(wasm)
-        .args(["-Oz", "--enable-bulk-memory", "--enable-nontrapping-float-to-int"])
+        .args([
+            "-Oz",
+            "--enable-bulk-memory",
+            "--enable-nontrapping-float-to-int",
+        ])
         .arg("--enable-reference-types")
         .arg("-o")
         .arg(wasm)

@@ -91,7 +91,13 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let target = parts.next().unwrap_or("/");
     let mut out = stream;
     if method != "GET" && method != "HEAD" {
-        return respond(&mut out, 405, "text/plain", b"method not allowed", method == "HEAD");
+        return respond(
+            &mut out,
+            405,
+            "text/plain",
+            b"method not allowed",
+            method == "HEAD",
+        );
     }
     let Some(path) = resolve(root, target) else {
         return respond(&mut out, 404, "text/plain", b"not found", method == "HEAD");
@@ -165,7 +171,10 @@ mod tests {
 
     #[test]
     fn mime_types_include_wasm_and_js() {
-        assert_eq!(mime_type(Path::new("a/cactus_web_bg.wasm")), "application/wasm");
+        assert_eq!(
+            mime_type(Path::new("a/cactus_web_bg.wasm")),
+            "application/wasm"
+        );
         assert!(mime_type(Path::new("cactus_web.js")).starts_with("text/javascript"));
         assert!(mime_type(Path::new("index.html")).starts_with("text/html"));
     }
@@ -176,7 +185,10 @@ mod tests {
         std::fs::create_dir_all(&root).unwrap();
         std::fs::write(root.join("index.html"), "x").unwrap();
         assert_eq!(resolve(&root, "/"), Some(root.join("index.html")));
-        assert_eq!(resolve(&root, "/index.html?x=1"), Some(root.join("index.html")));
+        assert_eq!(
+            resolve(&root, "/index.html?x=1"),
+            Some(root.join("index.html"))
+        );
         assert_eq!(resolve(&root, "/../etc/passwd"), None);
         assert_eq!(resolve(&root, "/missing.js"), None);
         std::fs::remove_dir_all(&root).unwrap();

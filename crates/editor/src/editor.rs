@@ -1,0 +1,383 @@
+//! Editor state and the per-frame orchestration. The UI pieces live in their own files:
+//! [`crate::panels`] (menu, side panel, status bar, energy panel), [`crate::tools`]
+//! (pointer and keyboard tools in the 3D view), [`crate::files`] (open, save, export).
+
+use std::sync::atomic::Ordering;
+
+use cactus_arap::{ConstraintSet, Scene, VertexRole};
+
+use crate::backend::BackendInfo;
+use crate::document::{Document, FREE_COLOR};
+use crate::files::{PathDialog, Platform};
+use crate::gizmo::{GizmoPoints, GizmoState};
+use crate::selection::Tool;
+use crate::session::{Session, now_ms};
+use crate::tools::PointerTool;
+use crate::undo::{EditState, UndoStack};
+use crate::viewport::ViewState;
+
+/// The demo loaded at start-up.
+pub const STARTUP_DEMO: &str = "cactus";
+
+/// Colour of static anchors (gamma RGBA).
+pub const STATIC_COLOR: [u8; 4] = [214, 72, 62, 255];
+/// Colour of handle vertices.
+pub const HANDLE_COLOR: [u8; 4] = [222, 150, 40, 255];
+/// Colour of the active handle's vertices (brighter).
+pub const ACTIVE_HANDLE_COLOR: [u8; 4] = [255, 226, 90, 255];
+
+/// How serious a message shown to the user is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// Informational (e.g. what a repair did).
+    Info,
+    /// Something failed; the previous state was kept.
+    Error,
+}
+
+/// Frame counters for `window.cactus.stats()` and the status bar.
+#[derive(Clone, Debug, Default)]
+pub struct FrameStats {
+    /// UI frames run.
+    pub ui_frames: u64,
+    /// Duration of the last UI frame's CPU work (solver included), ms.
+    pub last_ui_ms: f64,
+    /// Longest UI frame so far, ms.
+    pub max_ui_ms: f64,
+}
+
+/// The editor: everything the UI shows and edits.
+pub struct Editor {
+    pub(crate) ctx: egui::Context,
+    backend: BackendInfo,
+    /// The mesh being edited, if one loaded.
+    pub doc: Option<Document>,
+    /// Camera and display settings.
+    pub view: ViewState,
+    /// Constraints and the live solver.
+    pub session: Session,
+    /// The tool a left-drag on the mesh uses.
+    pub tool: Tool,
+    /// Brush radius as a fraction of the mesh's bounding-box diagonal.
+    pub brush_radius_frac: f32,
+    /// The gizmo on the active handle.
+    pub gizmo: GizmoState,
+    /// Undo and redo of selection and handle edits.
+    pub undo: UndoStack,
+    /// Messages for the user, newest last.
+    pub messages: Vec<(Level, String)>,
+    /// Frame counters.
+    pub stats: FrameStats,
+    pub(crate) pointer: PointerTool,
+    pub(crate) platform: Option<Box<dyn Platform>>,
+    pub(crate) path_dialog: Option<PathDialog>,
+    pub(crate) gizmo_points: Option<GizmoPoints>,
+    colored: Option<(u64, ConstraintSet, Option<usize>)>,
+}
+
+impl Editor {
+    /// A new editor with the start-up demo loaded.
+    pub fn new(ctx: egui::Context, backend: BackendInfo) -> Self {
+        let mut editor = Self {
+            ctx,
+            backend,
+            doc: None,
+            view: ViewState::default(),
+            session: Session::default(),
+            tool: Tool::Navigate,
+            brush_radius_frac: 0.04,
+            gizmo: GizmoState::default(),
+            undo: UndoStack::default(),
+            messages: Vec::new(),
+            stats: FrameStats::default(),
+            pointer: PointerTool::default(),
+            platform: None,
+            path_dialog: None,
+            gizmo_points: None,
+            colored: None,
+        };
+        if let Err(err) = editor.load_demo(STARTUP_DEMO) {
+            editor.messages.push((Level::Error, err));
+        }
+        editor
+    }
+
+    /// Installs the shell's file dialogs (the web shell's picker and downloads).
+    pub fn set_platform(&mut self, platform: Box<dyn Platform>) {
+        self.platform = Some(platform);
+    }
+
+    /// The graphics backend in use.
+    pub fn backend(&self) -> &BackendInfo {
+        &self.backend
+    }
+
+    /// The egui context (to request repaints after outside changes).
+    pub fn ctx(&self) -> &egui::Context {
+        &self.ctx
+    }
+
+    /// Frames the GPU has rendered.
+    pub fn gpu_frames(&self) -> u64 {
+        self.view.gpu_frames.load(Ordering::Relaxed)
+    }
+
+    /// Vertex count of the loaded mesh (0 when none).
+    pub fn vertex_count(&self) -> usize {
+        self.doc.as_ref().map_or(0, Document::vertex_count)
+    }
+
+    /// Counters for `window.cactus.stats()`, as a JSON object.
+    pub fn stats_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "backend": self.backend.name,
+            "adapter": self.backend.adapter,
+            "mesh": self.doc.as_ref().map(|d| d.name.clone()),
+            "vertices": self.vertex_count(),
+            "triangles": self.doc.as_ref().map_or(0, Document::triangle_count),
+            "uiFrames": self.stats.ui_frames,
+            "gpuFrames": self.gpu_frames(),
+            "lastUiMs": self.stats.last_ui_ms,
+            "maxUiMs": self.stats.max_ui_ms,
+            "tool": format!("{:?}", self.tool),
+            "brushRadius": self.brush_radius_world(),
+            "viewport": [
+                self.view.rect.min.x,
+                self.view.rect.min.y,
+                self.view.rect.width(),
+                self.view.rect.height()
+            ],
+        })
+    }
+
+    /// `{iterations, converged, lastIterationMs, factorMs}` for `window.cactus`.
+    pub fn solver_state_json(&self) -> serde_json::Value {
+        let s = &self.session.status;
+        serde_json::json!({
+            "iterations": s.iterations,
+            "converged": s.converged,
+            "lastIterationMs": s.last_iteration_ms,
+            "factorMs": s.factor_ms,
+            "rmsEdgeError": s.rms_edge_error,
+            "preparing": s.preparing,
+            "message": s.message,
+        })
+    }
+
+    /// The bounding-box diagonal of the rest shape (1 when empty).
+    pub fn mesh_diagonal(&self) -> f64 {
+        self.doc
+            .as_ref()
+            .and_then(|d| crate::document::bounds_f32(d.cur_pos_f32()))
+            .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()).max(1e-9))
+    }
+
+    /// Brush radius in world units.
+    pub fn brush_radius_world(&self) -> f32 {
+        self.brush_radius_frac * self.mesh_diagonal() as f32
+    }
+
+    /// Loads one of the bundled demo models by name (see `cactus_mesh::demo::names`),
+    /// with its default scene. On failure the current mesh stays.
+    pub fn load_demo(&mut self, name: &str) -> Result<(), String> {
+        let demo = cactus_mesh::demo::build(name).ok_or_else(|| {
+            format!(
+                "unknown demo `{name}`; available: {}",
+                cactus_mesh::demo::names().join(", ")
+            )
+        })?;
+        let lines = vec![format!(
+            "{}: {} vertices, {} triangles (generated)",
+            demo.title,
+            demo.mesh.positions.len(),
+            demo.mesh.triangles.len()
+        )];
+        let scene = Scene {
+            static_vertices: demo.static_vertices.clone(),
+            handles: vec![cactus_arap::SceneHandle {
+                vertices: demo.handle_vertices.clone(),
+                ..Default::default()
+            }],
+            solver: Default::default(),
+        };
+        self.set_document(Document::new(demo.name, demo.mesh, lines));
+        self.apply_scene(scene, false)?;
+        Ok(())
+    }
+
+    /// Loads a mesh file from bytes (OBJ, OFF, PLY, STL, optionally gzipped). On failure
+    /// the current mesh and its edits stay and the error names the file and the problem.
+    pub fn load_mesh_bytes(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
+        let loaded = cactus_mesh::load_bytes(name, bytes).map_err(|e| format!("{name}: {e}"))?;
+        let lines = loaded.report.summary_lines();
+        self.set_document(Document::new(name, loaded.mesh, lines));
+        Ok(())
+    }
+
+    fn set_document(&mut self, doc: Document) {
+        self.view.frame_document(&doc);
+        for line in &doc.report_lines {
+            self.messages.push((Level::Info, line.clone()));
+        }
+        self.doc = Some(doc);
+        self.session.reset_for_new_mesh();
+        self.undo.clear();
+        self.pointer = PointerTool::default();
+        self.colored = None;
+        self.ctx.request_repaint();
+    }
+
+    /// The undoable part of the state.
+    pub fn edit_state(&self) -> EditState {
+        EditState {
+            constraints: self.session.constraints.clone(),
+            active_handle: self.session.active_handle,
+        }
+    }
+
+    /// Restores an undo state.
+    fn restore(&mut self, state: EditState) {
+        self.session.constraints = state.constraints;
+        self.session.active_handle = state.active_handle;
+    }
+
+    /// Records the current state as an undo step (call before an edit).
+    pub fn record_undo(&mut self) {
+        let state = self.edit_state();
+        self.undo.push(state);
+    }
+
+    /// Ctrl+Z.
+    pub fn undo(&mut self) -> bool {
+        let current = self.edit_state();
+        match self.undo.undo(current) {
+            Some(prev) => {
+                self.restore(prev);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Ctrl+Shift+Z / Ctrl+Y.
+    pub fn redo(&mut self) -> bool {
+        let current = self.edit_state();
+        match self.undo.redo(current) {
+            Some(next) => {
+                self.restore(next);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The current constraints and solver settings as SCENE.json.
+    pub fn scene(&self) -> Scene {
+        Scene::from_parts(&self.session.constraints, &self.session.options)
+    }
+
+    /// Replaces constraints and solver settings with `scene`, after checking it against
+    /// the mesh. `undoable`: record the previous state first. On error nothing changes.
+    pub fn apply_scene(&mut self, scene: Scene, undoable: bool) -> Result<(), String> {
+        let n = self.vertex_count();
+        let constraints = scene.constraints().map_err(|e| format!("scene: {e}"))?;
+        if !constraints.is_empty() {
+            constraints.roles(n).map_err(|e| format!("scene: {e}"))?;
+        }
+        if undoable {
+            self.record_undo();
+        }
+        self.session.options = scene.solver_options();
+        self.session.active_handle = constraints.handles.len().checked_sub(1);
+        self.session.constraints = constraints;
+        Ok(())
+    }
+
+    /// Parses SCENE.json text and applies it (undoable).
+    pub fn load_scene_json(&mut self, text: &str) -> Result<(), String> {
+        let scene = Scene::from_json(text).map_err(|e| format!("scene: {e}"))?;
+        self.apply_scene(scene, true)
+    }
+
+    /// Shows an error in the UI (and the log) instead of returning it.
+    pub(crate) fn report<T>(&mut self, result: Result<T, String>) {
+        if let Err(err) = result {
+            log::warn!("{err}");
+            self.messages.push((Level::Error, err));
+        }
+    }
+
+    /// Recomputes vertex colours when the constraints or the active handle changed.
+    fn update_colors(&mut self) {
+        let Some(doc) = self.doc.as_mut() else { return };
+        let key = (
+            doc.mesh_id(),
+            self.session.constraints.clone(),
+            self.session.active_handle,
+        );
+        if self.colored.as_ref() == Some(&key) {
+            return;
+        }
+        let n = doc.vertex_count();
+        let mut colors = vec![FREE_COLOR; n];
+        let roles = roles_lenient(&self.session.constraints, n);
+        for (v, role) in roles.into_iter().enumerate() {
+            colors[v] = match role {
+                VertexRole::Static => STATIC_COLOR,
+                VertexRole::Handle(h) if Some(h as usize) == self.session.active_handle => {
+                    ACTIVE_HANDLE_COLOR
+                }
+                VertexRole::Handle(_) => HANDLE_COLOR,
+                _ => FREE_COLOR,
+            };
+        }
+        doc.set_colors(colors);
+        self.colored = Some(key);
+    }
+
+    /// Draws the whole UI for one frame and runs the solver within its budget.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let started = now_ms();
+        self.stats.ui_frames += 1;
+        self.handle_shortcuts(ui);
+        self.handle_dropped_files(ui);
+        self.menu_bar(ui);
+        self.status_bar(ui);
+        self.side_panel(ui);
+        self.energy_panel(ui);
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let rect = ui.max_rect();
+            self.viewport_ui(ui, rect);
+        });
+        self.path_dialog_ui(ui);
+
+        if let Some(doc) = self.doc.as_mut() {
+            self.session.tick(doc);
+        }
+        self.update_colors();
+        if self.session.busy() {
+            self.ctx.request_repaint();
+        }
+        self.stats.last_ui_ms = now_ms() - started;
+        self.stats.max_ui_ms = self.stats.max_ui_ms.max(self.stats.last_ui_ms);
+    }
+}
+
+/// Per-vertex roles; unlike `ConstraintSet::roles` it never fails (out-of-range indices
+/// are ignored, later roles win).
+pub fn roles_lenient(c: &ConstraintSet, n: usize) -> Vec<VertexRole> {
+    let mut roles = vec![VertexRole::Free; n];
+    for &v in &c.static_vertices {
+        if let Some(r) = roles.get_mut(v as usize) {
+            *r = VertexRole::Static;
+        }
+    }
+    for (h, handle) in c.handles.iter().enumerate() {
+        for &v in &handle.vertices {
+            if let Some(r) = roles.get_mut(v as usize) {
+                *r = VertexRole::Handle(h as u32);
+            }
+        }
+    }
+    roles
+}

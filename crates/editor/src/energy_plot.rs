@@ -1,0 +1,72 @@
+//! The energy panel: energy per iteration on a log scale (egui_plot), with markers where
+//! the constraints changed, and the solver's current numbers.
+
+use crate::session::Session;
+
+/// Draws the energy plot and the status numbers of `session`.
+pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
+    let status = &session.status;
+    ui.horizontal_wrapped(|ui| {
+        let (text, color) = if status.preparing {
+            ("preparing system…", egui::Color32::from_rgb(230, 190, 60))
+        } else if status.converged {
+            ("converged", egui::Color32::from_rgb(110, 200, 110))
+        } else {
+            ("solving", egui::Color32::from_rgb(120, 170, 240))
+        };
+        ui.colored_label(color, format!("● {text}"));
+        ui.separator();
+        ui.label(format!("iterations: {}", status.iterations));
+        ui.separator();
+        ui.label(format!("{:.2} ms/iteration", status.last_iteration_ms));
+        ui.separator();
+        ui.label(format!(
+            "RMS edge error: {:.3}%",
+            status.rms_edge_error * 100.0
+        ));
+        ui.separator();
+        ui.label(format!("factorization: {:.0} ms", status.factor_ms));
+        if let Some(e) = session.history.energy.last() {
+            ui.separator();
+            ui.label(format!("E = {e:.4e}"));
+        }
+    });
+    let energy = &session.history.energy;
+    // log10 of the energy; exact zeros (rigid motions) are drawn at a floor.
+    let floor = energy
+        .iter()
+        .copied()
+        .filter(|e| *e > 0.0 && e.is_finite())
+        .fold(f64::INFINITY, f64::min)
+        .min(1.0)
+        * 1e-3;
+    let points: Vec<[f64; 2]> = energy
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.is_finite())
+        .map(|(i, e)| [i as f64, e.max(floor).log10()])
+        .collect();
+    egui_plot::Plot::new("energy_plot")
+        .height(ui.available_height().max(80.0))
+        .allow_zoom(false)
+        .allow_drag(false)
+        .allow_scroll(false)
+        .x_axis_label("iteration")
+        .y_axis_label("energy")
+        .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
+        .show(ui, |plot| {
+            plot.line(
+                egui_plot::Line::new("energy", points).stroke(egui::Stroke::new(
+                    1.5,
+                    egui::Color32::from_rgb(120, 200, 140),
+                )),
+            );
+            for &m in &session.history.marks {
+                plot.vline(
+                    egui_plot::VLine::new("constraints changed", m as f64).stroke(
+                        egui::Stroke::new(1.0, egui::Color32::from_rgb(200, 120, 60)),
+                    ),
+                );
+            }
+        });
+}

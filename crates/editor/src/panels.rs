@@ -1,0 +1,382 @@
+//! Panels around the 3D view: menu bar, tools and solver settings, mesh info and
+//! messages, the energy panel and the status bar.
+
+use cactus_arap::{EnergyKind, Init, WeightKind};
+
+use crate::editor::{Editor, Level};
+use crate::files::FileKind;
+use crate::gizmo::GizmoKind;
+use crate::selection::{self, Tool};
+
+impl Editor {
+    pub(crate) fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("menu_bar").show(ui, |ui| {
+            egui::MenuBar::new().ui(ui, |ui| {
+                ui.menu_button("File", |ui| {
+                    if ui.button("Open mesh…").clicked() {
+                        self.request_open(FileKind::Mesh);
+                        ui.close();
+                    }
+                    ui.menu_button("Open demo", |ui| {
+                        for name in cactus_mesh::demo::names() {
+                            if ui.button(*name).clicked() {
+                                let r = self.load_demo(name);
+                                self.report(r);
+                                ui.close();
+                            }
+                        }
+                    });
+                    ui.separator();
+                    ui.menu_button("Export deformed mesh", |ui| {
+                        for (label, format) in [
+                            ("OBJ", cactus_mesh::Format::Obj),
+                            ("OFF", cactus_mesh::Format::Off),
+                            ("PLY", cactus_mesh::Format::Ply),
+                        ] {
+                            if ui.button(label).clicked() {
+                                let r = self.export_mesh(format);
+                                self.report(r);
+                                ui.close();
+                            }
+                        }
+                    });
+                    ui.separator();
+                    if ui.button("Save scene (SCENE.json)…").clicked() {
+                        let r = self.save_scene();
+                        self.report(r);
+                        ui.close();
+                    }
+                    if ui.button("Load scene…").clicked() {
+                        self.request_open(FileKind::Scene);
+                        ui.close();
+                    }
+                });
+                ui.menu_button("Edit", |ui| {
+                    if ui
+                        .add_enabled(self.undo.undo_len() > 0, egui::Button::new("Undo (Ctrl+Z)"))
+                        .clicked()
+                    {
+                        self.undo();
+                    }
+                    if ui
+                        .add_enabled(
+                            self.undo.redo_len() > 0,
+                            egui::Button::new("Redo (Ctrl+Shift+Z)"),
+                        )
+                        .clicked()
+                    {
+                        self.redo();
+                    }
+                });
+                ui.menu_button("View", |ui| {
+                    ui.checkbox(&mut self.view.settings.wireframe, "Wireframe");
+                    ui.checkbox(&mut self.view.settings.grid, "Ground grid");
+                    if ui.button("Frame mesh (F)").clicked() {
+                        if let Some(doc) = &self.doc {
+                            self.view.frame_document(doc);
+                        }
+                        ui.close();
+                    }
+                });
+            });
+        });
+    }
+
+    pub(crate) fn status_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("status_bar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(format!(
+                    "Graphics: {} ({})",
+                    self.backend().name,
+                    self.backend().adapter
+                ));
+                ui.separator();
+                match &self.doc {
+                    Some(doc) => ui.label(format!(
+                        "{}: {} vertices, {} triangles",
+                        doc.name,
+                        doc.vertex_count(),
+                        doc.triangle_count()
+                    )),
+                    None => ui.label("no mesh"),
+                };
+                ui.separator();
+                ui.label(format!(
+                    "{} static · {} handle(s)",
+                    self.session.constraints.static_vertices.len(),
+                    self.session.constraints.handles.len()
+                ));
+            });
+        });
+    }
+
+    pub(crate) fn energy_panel(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("energy_panel")
+            .resizable(true)
+            .default_size(170.0)
+            .show(ui, |ui| {
+                crate::energy_plot::energy_panel(ui, &self.session);
+            });
+    }
+
+    pub(crate) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::left("side_panel")
+            .resizable(true)
+            .default_size(270.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    ui.heading("Cactus");
+                    ui.label("As-rigid-as-possible mesh editing");
+                    ui.separator();
+                    self.tools_section(ui);
+                    ui.separator();
+                    self.solver_section(ui);
+                    ui.separator();
+                    self.info_section(ui);
+                });
+            });
+    }
+
+    fn tools_section(&mut self, ui: &mut egui::Ui) {
+        ui.strong("Tools");
+        ui.horizontal_wrapped(|ui| {
+            for tool in [Tool::Navigate, Tool::Static, Tool::Handle, Tool::Erase] {
+                ui.selectable_value(&mut self.tool, tool, tool.label());
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Brush");
+            ui.add(
+                egui::Slider::new(&mut self.brush_radius_frac, 0.002..=0.5)
+                    .logarithmic(true)
+                    .custom_formatter(|v, _| format!("{:.1}%", v * 100.0)),
+            )
+            .on_hover_text("Radius as a share of the mesh size ([ and ], or Ctrl+wheel)");
+        });
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .selectable_label(self.pointer.box_armed, "Box select")
+                .on_hover_text("Next drag selects visible vertices in a box (or Alt+drag)")
+                .clicked()
+            {
+                self.pointer.box_armed = !self.pointer.box_armed;
+            }
+            if ui.button("Clear").clicked() {
+                self.record_undo();
+                let s = &mut self.session;
+                selection::clear(&mut s.constraints, &mut s.active_handle, self.tool);
+                let current = self.edit_state();
+                self.undo.drop_if_unchanged(&current);
+            }
+            if ui.button("Invert").clicked()
+                && let Some(doc) = &self.doc
+            {
+                let mut mask = vec![false; doc.vertex_count()];
+                for t in doc.triangles.iter() {
+                    for &v in t {
+                        if let Some(m) = mask.get_mut(v as usize) {
+                            *m = true;
+                        }
+                    }
+                }
+                self.record_undo();
+                let s = &mut self.session;
+                selection::invert(&mut s.constraints, &mut s.active_handle, self.tool, &mask);
+                let current = self.edit_state();
+                self.undo.drop_if_unchanged(&current);
+            }
+        });
+        ui.label("Click: select a vertex · drag: paint · Shift adds · Ctrl removes");
+        ui.add_space(4.0);
+        ui.strong("Gizmo");
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.gizmo.kind, GizmoKind::Translate, "Move (W/G)");
+            ui.selectable_value(&mut self.gizmo.kind, GizmoKind::Rotate, "Rotate (E/R)");
+        });
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.gizmo.local, "Local axes");
+            ui.checkbox(&mut self.gizmo.snapping.enabled, "Snap");
+        });
+        if self.gizmo.snapping.enabled {
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::DragValue::new(&mut self.gizmo.snapping.angle_deg)
+                        .range(1.0..=90.0)
+                        .suffix("°"),
+                );
+                ui.add(
+                    egui::DragValue::new(&mut self.gizmo.snapping.distance_frac)
+                        .range(0.001..=0.5)
+                        .speed(0.001)
+                        .custom_formatter(|v, _| format!("{:.1}% step", v * 100.0)),
+                );
+            });
+        }
+        let handles = self.session.constraints.handles.len();
+        if handles > 0 {
+            ui.horizontal_wrapped(|ui| {
+                ui.label("Active handle:");
+                for h in 0..handles {
+                    let active = self.session.active_handle == Some(h);
+                    if ui.selectable_label(active, format!("#{}", h + 1)).clicked() {
+                        self.session.active_handle = Some(h);
+                    }
+                }
+            });
+        }
+        ui.label("Arrows / PageUp / PageDown move the active handle");
+    }
+
+    fn solver_section(&mut self, ui: &mut egui::Ui) {
+        ui.strong("Solver");
+        let mut options = self.session.options;
+        egui::Grid::new("solver_grid")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("Energy");
+                egui::ComboBox::from_id_salt("energy")
+                    .selected_text(match options.energy {
+                        EnergyKind::Spokes => "spokes",
+                        EnergyKind::SpokesAndRims => "spokes-and-rims",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut options.energy, EnergyKind::Spokes, "spokes");
+                        ui.selectable_value(
+                            &mut options.energy,
+                            EnergyKind::SpokesAndRims,
+                            "spokes-and-rims",
+                        );
+                    });
+                ui.end_row();
+                ui.label("Weights");
+                egui::ComboBox::from_id_salt("weights")
+                    .selected_text(match options.weights {
+                        WeightKind::Cotan => "cotan",
+                        WeightKind::CotanClamped => "cotan-clamped",
+                        WeightKind::Uniform => "uniform",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(
+                            &mut options.weights,
+                            WeightKind::CotanClamped,
+                            "cotan-clamped",
+                        );
+                        ui.selectable_value(&mut options.weights, WeightKind::Cotan, "cotan");
+                        ui.selectable_value(&mut options.weights, WeightKind::Uniform, "uniform");
+                    });
+                ui.end_row();
+                ui.label("Initialisation");
+                egui::ComboBox::from_id_salt("init")
+                    .selected_text(match options.init {
+                        Init::Rest => "rest",
+                        Init::Laplacian => "laplacian",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut options.init, Init::Rest, "rest");
+                        ui.selectable_value(&mut options.init, Init::Laplacian, "laplacian");
+                    });
+                ui.end_row();
+                ui.label("Time budget");
+                ui.add(
+                    egui::DragValue::new(&mut self.session.budget_ms)
+                        .range(1.0..=100.0)
+                        .suffix(" ms/frame"),
+                );
+                ui.end_row();
+                ui.label("Tolerance");
+                let mut exponent = options.tolerance.log10();
+                if ui
+                    .add(
+                        egui::DragValue::new(&mut exponent)
+                            .range(-12.0..=-1.0)
+                            .speed(0.05)
+                            .custom_formatter(|e, _| format!("{:.1e}", 10f64.powf(e))),
+                    )
+                    .changed()
+                {
+                    options.tolerance = 10f64.powf(exponent);
+                }
+                ui.end_row();
+                ui.label("Max iterations");
+                ui.add(egui::DragValue::new(&mut options.max_iterations).range(1..=100_000));
+                ui.end_row();
+            });
+        self.session.options = options;
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("Re-initialise")
+                .on_hover_text("Restart from the chosen initialisation")
+                .clicked()
+                && let Some(doc) = self.doc.as_mut()
+            {
+                self.session.initialise(doc);
+            }
+            if ui
+                .button("Reset pose")
+                .on_hover_text("Put the handles back and return to rest")
+                .clicked()
+                && self.doc.is_some()
+            {
+                self.record_undo();
+                if let Some(doc) = self.doc.as_mut() {
+                    self.session.reset_pose(doc);
+                }
+            }
+            if ui
+                .button("Apply as rest")
+                .on_hover_text("Make the current shape the new rest shape")
+                .clicked()
+            {
+                self.apply_as_rest();
+            }
+        });
+        ui.checkbox(&mut self.view.settings.wireframe, "Wireframe");
+        if let Some(msg) = &self.session.status.message {
+            ui.label(msg);
+        }
+    }
+
+    /// Makes the current shape the rest shape. Handle poses reset to identity; the undo
+    /// history is cleared because its poses refer to the old rest shape.
+    pub fn apply_as_rest(&mut self) {
+        let Some(doc) = self.doc.as_mut() else { return };
+        doc.rest_pos.clone_from(&doc.cur_pos);
+        for h in &mut self.session.constraints.handles {
+            h.transform = cactus_arap::RigidTransform::IDENTITY;
+        }
+        self.session.rest_changed();
+        self.undo.clear();
+        self.messages.push((
+            Level::Info,
+            "Applied the current shape as the new rest shape (undo history cleared).".into(),
+        ));
+    }
+
+    fn info_section(&mut self, ui: &mut egui::Ui) {
+        if let Some(doc) = &self.doc {
+            ui.strong(format!("Mesh: {}", doc.name));
+            ui.label(format!(
+                "{} vertices, {} triangles",
+                doc.vertex_count(),
+                doc.triangle_count()
+            ));
+        }
+        ui.label("Drag: orbit · Right/Shift-drag: pan · Wheel: zoom");
+        ui.label("Double-click: set pivot · F/Home: frame");
+        if !self.messages.is_empty() {
+            ui.separator();
+            ui.horizontal(|ui| {
+                ui.strong("Messages");
+                if ui.small_button("Clear").clicked() {
+                    self.messages.clear();
+                }
+            });
+            for (level, msg) in self.messages.iter().rev().take(12) {
+                match level {
+                    Level::Info => ui.label(msg),
+                    Level::Error => ui.colored_label(ui.visuals().error_fg_color, msg),
+                };
+            }
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! Interactive editing with simulated pointer input (egui_kittest on wgpu / lavapipe):
+//! selecting, painting, dragging and rotating the gizmo, and undo.
+
+use cactus_editor::CactusApp;
+use cactus_editor::gizmo::GizmoKind;
+use cactus_editor::selection::Tool;
+use egui_kittest::Harness;
+
+fn harness() -> Harness<'static, CactusApp> {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1000.0, 700.0))
+        .wgpu()
+        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
+    harness.run_steps(3);
+    harness
+}
+
+/// Clears the demo's default scene so tests start from nothing.
+fn clear_scene(h: &mut Harness<'static, CactusApp>) {
+    h.state().handle().with(|e| {
+        let mut scene = e.scene();
+        scene.static_vertices.clear();
+        scene.handles.clear();
+        e.apply_scene(scene, false).unwrap();
+    });
+    h.run_steps(2);
+}
+
+fn pos(p: [f32; 2]) -> egui::Pos2 {
+    egui::pos2(p[0], p[1])
+}
+
+/// A vertex near the centre of the view that is visible, and its screen position.
+fn visible_vertex_near_centre(h: &Harness<'static, CactusApp>) -> (u32, egui::Pos2) {
+    h.state().handle().with(|e| {
+        let centre = e.view.rect.center();
+        let n = e.vertex_count() as u32;
+        let mut best: Option<(f32, u32, egui::Pos2)> = None;
+        for v in (0..n).step_by(7) {
+            if let Some(p) = e.project_vertex(v) {
+                let d = pos(p).distance(centre);
+                if best.is_none_or(|(bd, _, _)| d < bd) {
+                    best = Some((d, v, pos(p)));
+                }
+            }
+        }
+        let (_, v, p) = best.expect("some vertex is visible");
+        (v, p)
+    })
+}
+
+fn click(h: &mut Harness<'static, CactusApp>, at: egui::Pos2) {
+    h.hover_at(at);
+    h.step();
+    h.drag_at(at);
+    h.step();
+    h.drop_at(at);
+    h.run_steps(3);
+}
+
+fn drag(h: &mut Harness<'static, CactusApp>, from: egui::Pos2, to: egui::Pos2, steps: usize) {
+    h.hover_at(from);
+    h.step();
+    h.step();
+    h.drag_at(from);
+    h.step();
+    for i in 1..=steps {
+        let t = i as f32 / steps as f32;
+        h.hover_at(from + (to - from) * t);
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+}
+
+#[test]
+fn click_in_static_mode_selects_the_vertex_under_the_cursor() {
+    let mut h = harness();
+    clear_scene(&mut h);
+    h.state().handle().with(|e| e.tool = Tool::Static);
+    let (v, at) = visible_vertex_near_centre(&h);
+    click(&mut h, at);
+    let statics = h
+        .state()
+        .handle()
+        .with(|e| e.session.constraints.static_vertices.clone());
+    assert_eq!(
+        statics,
+        vec![v],
+        "clicking at vertex {v} selects exactly it"
+    );
+}
+
+#[test]
+fn brush_stroke_selects_a_connected_patch() {
+    let mut h = harness();
+    clear_scene(&mut h);
+    h.state().handle().with(|e| {
+        e.tool = Tool::Static;
+        e.brush_radius_frac = 0.05;
+    });
+    let (_, at) = visible_vertex_near_centre(&h);
+    drag(&mut h, at, at + egui::vec2(25.0, 0.0), 5);
+    h.run_steps(2);
+    let (statics, connected) = h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().unwrap();
+        let s = e.session.constraints.static_vertices.clone();
+        // Connectedness: flood fill inside the selection from its first vertex.
+        let set: std::collections::HashSet<u32> = s.iter().copied().collect();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![s[0]];
+        while let Some(v) = stack.pop() {
+            if !seen.insert(v) {
+                continue;
+            }
+            for t in doc.triangles.iter() {
+                if t.contains(&v) {
+                    for &w in t {
+                        if set.contains(&w) && !seen.contains(&w) {
+                            stack.push(w);
+                        }
+                    }
+                }
+            }
+        }
+        (s.clone(), seen.len() == s.len())
+    });
+    assert!(
+        statics.len() > 5,
+        "the brush painted {} vertices",
+        statics.len()
+    );
+    assert!(connected, "the painted patch is connected through the mesh");
+}
+
+/// Sets up the bar demo with its default anchors and handle, and waits for convergence.
+fn bar_with_handle() -> Harness<'static, CactusApp> {
+    let mut h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        // Look at the handle, as a user would, so the whole gizmo is in view.
+        let doc = e.doc.as_ref().unwrap();
+        let p = e.session.pivot_rest(doc, 0).unwrap();
+        e.view.camera.pivot_world = glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+    });
+    for _ in 0..200 {
+        h.step();
+        if h.state()
+            .handle()
+            .with(|e| e.session.status.converged && !e.session.status.preparing)
+        {
+            break;
+        }
+    }
+    h.run_steps(2);
+    h
+}
+
+fn handle_translation(h: &Harness<'static, CactusApp>) -> [f64; 3] {
+    h.state()
+        .handle()
+        .with(|e| e.session.constraints.handles[0].transform.translation)
+}
+
+#[test]
+fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
+    let mut h = bar_with_handle();
+    let before_pos = h
+        .state()
+        .handle()
+        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let points = h
+        .state()
+        .handle()
+        .with(|e| e.gizmo_points())
+        .expect("the active handle has a gizmo");
+    let tip = pos(points.translate[0]);
+    let origin_screen = h.state().handle().with(|e| {
+        let t = e.session.constraints.handles[0].transform;
+        let doc = e.doc.as_ref().unwrap();
+        let p = e.session.pivot_rest(doc, 0).unwrap();
+        let w = glam::Vec3::new(
+            (p[0] + t.translation[0]) as f32,
+            (p[1] + t.translation[1]) as f32,
+            (p[2] + t.translation[2]) as f32,
+        );
+        e.view.screen_from_world(w).unwrap()
+    });
+    let along = (tip - origin_screen).normalized();
+    drag(&mut h, tip, tip + along * 60.0, 12);
+    let t = handle_translation(&h);
+    assert!(t[0].abs() > 1e-3, "handle moved along x: {t:?}");
+    assert!(
+        t[1].abs() < 1e-9 && t[2].abs() < 1e-9,
+        "only along x: {t:?}"
+    );
+
+    // Let the solve finish, then check the result.
+    let marks_before = h.state().handle().with(|e| e.session.history.energy.len());
+    for _ in 0..300 {
+        h.step();
+        if h.state().handle().with(|e| e.session.status.converged) {
+            break;
+        }
+    }
+    h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().unwrap();
+        let handle = &e.session.constraints.handles[0];
+        // Handle vertices follow the rigid transform exactly.
+        let pivot = e.session.pivot_rest(doc, 0).unwrap();
+        for &v in &handle.vertices {
+            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
+            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
+        }
+        // Free vertices moved.
+        let moved = doc
+            .cur_pos
+            .iter()
+            .zip(&before_pos)
+            .filter(|(a, b)| (a[0] - b[0]).abs() > 1e-6)
+            .count();
+        assert!(moved > handle.vertices.len(), "{moved} vertices moved");
+        // Energy after the last constraint change never increases.
+        let hist = &e.session.history;
+        let start = *hist.marks.last().unwrap();
+        assert!(hist.energy.len() > marks_before.min(start) + 1);
+        for w in hist.energy[start..].windows(2) {
+            assert!(
+                w[1] <= w[0] * (1.0 + 1e-9) + 1e-12,
+                "energy rose: {} -> {}",
+                w[0],
+                w[1]
+            );
+        }
+    });
+}
+
+#[test]
+fn dragging_a_ring_rotates_the_handle() {
+    let mut h = bar_with_handle();
+    h.state()
+        .handle()
+        .with(|e| e.gizmo.kind = GizmoKind::Rotate);
+    h.run_steps(3);
+    let points = h
+        .state()
+        .handle()
+        .with(|e| e.gizmo_points())
+        .expect("gizmo");
+    // Drag along the ring tangent: the ring point, moved perpendicular to its radius.
+    let centre = h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().unwrap();
+        let p = e.session.pivot_rest(doc, 0).unwrap();
+        e.view
+            .screen_from_world(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+            .unwrap()
+    });
+    let ring = pos(points.rotate[2]);
+    assert!(
+        h.state().handle().with(|e| e.gizmo.hit(ring)),
+        "the ring point grabs the ring"
+    );
+    let radial = (ring - centre).normalized();
+    let tangent = egui::vec2(-radial.y, radial.x);
+    drag(&mut h, ring, ring + tangent * 40.0, 10);
+    let r = h
+        .state()
+        .handle()
+        .with(|e| e.session.constraints.handles[0].transform.rotation);
+    let off_identity: f64 = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| (r[i][j] - if i == j { 1.0 } else { 0.0 }).abs())
+        .sum();
+    assert!(off_identity > 1e-3, "the handle rotated: {r:?}");
+}
+
+#[test]
+fn undo_restores_the_exact_previous_scene() {
+    let mut h = harness();
+    clear_scene(&mut h);
+    h.state().handle().with(|e| e.tool = Tool::Static);
+    let before = h.state().handle().with(|e| e.scene());
+    let (_, at) = visible_vertex_near_centre(&h);
+    click(&mut h, at);
+    let after = h.state().handle().with(|e| e.scene());
+    assert_ne!(before, after);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert_eq!(h.state().handle().with(|e| e.scene()), before);
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    h.run_steps(2);
+    assert_eq!(h.state().handle().with(|e| e.scene()), after);
+}

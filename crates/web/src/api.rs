@@ -1,0 +1,145 @@
+//! `window.cactus`: drive and read the editor from JavaScript (tests, embedding pages).
+//!
+//! Screen points are CSS pixels of the page: the editor's points plus the canvas offset.
+
+use cactus_editor::EditorHandle;
+use wasm_bindgen::prelude::*;
+
+/// The object behind `window.cactus`.
+#[wasm_bindgen]
+pub struct CactusApi {
+    handle: EditorHandle,
+    canvas: web_sys::HtmlCanvasElement,
+    // Kept alive with the API so the app keeps running.
+    _runner: eframe::WebRunner,
+}
+
+impl CactusApi {
+    /// Wraps the editor handle, its canvas and its runner.
+    pub fn new(
+        handle: EditorHandle,
+        canvas: web_sys::HtmlCanvasElement,
+        runner: eframe::WebRunner,
+    ) -> Self {
+        Self {
+            handle,
+            canvas,
+            _runner: runner,
+        }
+    }
+
+    fn page_point(&self, p: [f32; 2]) -> [f64; 2] {
+        let r = self.canvas.get_bounding_client_rect();
+        [r.left() + f64::from(p[0]), r.top() + f64::from(p[1])]
+    }
+}
+
+fn json(value: &serde_json::Value) -> Result<JsValue, JsValue> {
+    js_sys::JSON::parse(&value.to_string())
+}
+
+fn settled(result: Result<(), String>) -> js_sys::Promise {
+    match result {
+        Ok(()) => js_sys::Promise::resolve(&JsValue::UNDEFINED),
+        Err(e) => js_sys::Promise::reject(&js_sys::Error::new(&e).into()),
+    }
+}
+
+#[wasm_bindgen]
+impl CactusApi {
+    /// The graphics backend: `"webgpu"` or `"webgl2"`.
+    pub fn backend(&self) -> String {
+        self.handle.with(|e| e.backend().name.clone())
+    }
+
+    /// Number of vertices of the loaded mesh.
+    #[wasm_bindgen(js_name = vertexCount)]
+    pub fn vertex_count(&self) -> u32 {
+        self.handle.with(|e| e.vertex_count() as u32)
+    }
+
+    /// Counters: `{backend, adapter, mesh, vertices, triangles, uiFrames, gpuFrames,
+    /// lastUiMs, maxUiMs, tool, brushRadius, viewport: [x, y, w, h]}`.
+    pub fn stats(&self) -> Result<JsValue, JsValue> {
+        json(&self.handle.with(|e| e.stats_json()))
+    }
+
+    /// Loads a mesh file from bytes; resolves when loaded, rejects with the reason.
+    #[wasm_bindgen(js_name = loadMesh)]
+    pub fn load_mesh(&self, name: String, bytes: &[u8]) -> js_sys::Promise {
+        settled(self.handle.with(|e| e.load_mesh_bytes(&name, bytes)))
+    }
+
+    /// Loads a bundled demo (`cactus`, `bar`, `spiky-plane`, `blob`) with its default
+    /// scene.
+    #[wasm_bindgen(js_name = loadDemo)]
+    pub fn load_demo(&self, name: String) -> js_sys::Promise {
+        settled(self.handle.with(|e| e.load_demo(&name)))
+    }
+
+    /// Current positions, xyz per vertex (model units).
+    pub fn positions(&self) -> js_sys::Float32Array {
+        let flat: Vec<f32> = self.handle.with(|e| {
+            e.doc
+                .as_ref()
+                .map(|d| d.cur_pos_f32().iter().flatten().copied().collect())
+                .unwrap_or_default()
+        });
+        js_sys::Float32Array::from(&flat[..])
+    }
+
+    /// The current SCENE.json object.
+    pub fn scene(&self) -> Result<JsValue, JsValue> {
+        let text = self.handle.with(|e| e.scene().to_json_pretty());
+        js_sys::JSON::parse(&text)
+    }
+
+    /// Replaces the scene (undoable). Throws with the reason if it does not fit the mesh.
+    #[wasm_bindgen(js_name = setScene)]
+    pub fn set_scene(&self, scene: JsValue) -> Result<(), JsValue> {
+        let text: String = js_sys::JSON::stringify(&scene)?.into();
+        self.handle
+            .with(|e| e.load_scene_json(&text))
+            .map_err(|e| js_sys::Error::new(&e).into())
+    }
+
+    /// `[x, y]` in page CSS pixels of vertex `i`, or null when it is hidden or off-view.
+    #[wasm_bindgen(js_name = projectVertex)]
+    pub fn project_vertex(&self, i: u32) -> JsValue {
+        match self.handle.with(|e| e.project_vertex(i)) {
+            Some(p) => {
+                let [x, y] = self.page_point(p);
+                js_sys::Array::of2(&x.into(), &y.into()).into()
+            }
+            None => JsValue::NULL,
+        }
+    }
+
+    /// Page points of the active gizmo: `{translate: {x, y, z}, rotate: {x, y, z}}`,
+    /// each `[px, py]`; null without an active handle.
+    #[wasm_bindgen(js_name = gizmoPoints)]
+    pub fn gizmo_points(&self) -> Result<JsValue, JsValue> {
+        let Some(points) = self.handle.with(|e| e.gizmo_points()) else {
+            return Ok(JsValue::NULL);
+        };
+        let pt = |p: [f32; 2]| self.page_point(p);
+        json(&serde_json::json!({
+            "translate": {"x": pt(points.translate[0]), "y": pt(points.translate[1]), "z": pt(points.translate[2])},
+            "rotate": {"x": pt(points.rotate[0]), "y": pt(points.rotate[1]), "z": pt(points.rotate[2])},
+        }))
+    }
+
+    /// Energy of every iteration so far.
+    #[wasm_bindgen(js_name = energyHistory)]
+    pub fn energy_history(&self) -> js_sys::Float64Array {
+        let e = self.handle.with(|e| e.session.history.energy.clone());
+        js_sys::Float64Array::from(&e[..])
+    }
+
+    /// `{iterations, converged, lastIterationMs, factorMs, rmsEdgeError, preparing,
+    /// message}`.
+    #[wasm_bindgen(js_name = solverState)]
+    pub fn solver_state(&self) -> Result<JsValue, JsValue> {
+        json(&self.handle.with(|e| e.solver_state_json()))
+    }
+}

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Installs what Cactus needs. Usage: scripts/setup.sh [build|test]
+#   build: the pinned Rust toolchain (rust-toolchain.toml) with rustfmt, clippy and the
+#          wasm32-unknown-unknown target.
+#   test:  also Debian's chromium and mesa-vulkan-drivers (lavapipe), and the npm packages
+#          of the browser tests (web/package-lock.json). Nothing downloads a browser.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MODE="${1:-build}"
+
+if ! command -v rustup >/dev/null 2>&1; then
+  echo "cactus setup: rustup is missing. Install it (https://rustup.rs), then rerun." >&2
+  exit 1
+fi
+TOOLCHAIN="$(sed -n 's/^channel *= *"\(.*\)"/\1/p' "$ROOT/rust-toolchain.toml")"
+# RUSTUP_AUTO_INSTALL=0 in some environments: install the pinned toolchain explicitly.
+if ! rustup run "$TOOLCHAIN" rustc --version >/dev/null 2>&1 \
+   || ! rustup target list --toolchain "$TOOLCHAIN" --installed 2>/dev/null | grep -q wasm32-unknown-unknown; then
+  echo "cactus setup: installing Rust $TOOLCHAIN with wasm32-unknown-unknown"
+  rustup toolchain install "$TOOLCHAIN" --profile minimal -c rustfmt -c clippy -t wasm32-unknown-unknown
+fi
+
+if [ "$MODE" = test ]; then
+  missing=()
+  for pkg in chromium mesa-vulkan-drivers; do
+    dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+      echo "cactus setup: installing ${missing[*]}"
+      apt-get update -q
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+    else
+      echo "cactus setup: missing system packages. Run:" >&2
+      echo "  sudo apt-get install -y ${missing[*]}" >&2
+      exit 1
+    fi
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "cactus setup: Node.js and npm are missing. Run: sudo apt-get install -y nodejs npm" >&2
+    exit 1
+  fi
+  if [ ! -d "$ROOT/web/node_modules/playwright-core" ] || [ ! -d "$ROOT/web/node_modules/pngjs" ]; then
+    echo "cactus setup: installing the browser tests' npm packages"
+    (cd "$ROOT/web" && npm ci --no-audit --no-fund)
+  fi
+fi

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Runs every test of Cactus: the native workspace tests (solver, mesh IO, picking, CLI,
+# lavapipe rendering and egui_kittest snapshots), then the web build and the browser tests
+# under WebGPU and WebGL2 in headless Chromium. Installs what it needs first.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+bash scripts/setup.sh test
+# From here on, run every stage even if one fails, and sum up at the end.
+set +e
+
+LOG_DIR="$ROOT/target/test-logs"
+mkdir -p "$LOG_DIR"
+started=$(date +%s)
+stage() { echo; echo "==== $1 ($(( $(date +%s) - started )) s)"; }
+
+stage "native tests: cargo test --workspace"
+cargo test --workspace --no-fail-fast 2>&1 | tee "$LOG_DIR/cargo-test.log"
+cargo_rc=${PIPESTATUS[0]}
+
+stage "web build: cargo xtask build-web"
+cargo xtask build-web 2>&1 | tee "$LOG_DIR/build-web.log"
+build_rc=${PIPESTATUS[0]}
+
+web_rc=1
+if [ "$build_rc" = 0 ]; then
+  stage "browser tests: WebGPU and WebGL2 in headless Chromium"
+  (cd web && timeout 1200 npm test) 2>&1 | tee "$LOG_DIR/browser-test.log"
+  web_rc=${PIPESTATUS[0]}
+fi
+
+passed=$(grep -ho 'test result: [a-zA-Z]*\. [0-9]* passed' "$LOG_DIR/cargo-test.log" | awk '{s+=$4} END {print s+0}')
+failed=$(grep -ho '[0-9]* failed;' "$LOG_DIR/cargo-test.log" | awk '{s+=$1} END {print s+0}')
+web_passed=$(sed -n 's/^# pass \([0-9]*\)/\1/p' "$LOG_DIR/browser-test.log" 2>/dev/null | tail -1)
+web_failed=$(sed -n 's/^# fail \([0-9]*\)/\1/p' "$LOG_DIR/browser-test.log" 2>/dev/null | tail -1)
+passed=$(( passed + ${web_passed:-0} ))
+failed=$(( failed + ${web_failed:-0} ))
+[ "$build_rc" = 0 ] || failed=$(( failed + 1 ))
+[ "$web_rc" = 0 ] || [ "${web_failed:-0}" != 0 ] || failed=$(( failed + 1 ))
+[ "$cargo_rc" = 0 ] || [ "$failed" != 0 ] || failed=$(( failed + 1 ))
+
+stage "done"
+echo "$passed passed, $failed failed"
+[ "$failed" = 0 ]
