@@ -20,7 +20,7 @@ use crate::topology::Csr;
 /// A factorized `L_ff` (free × free block of the weighted Laplacian), ready to solve with
 /// three right-hand sides at a time without allocating.
 pub struct Factor {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
     #[cfg(test)]
     scratch: Vec<MaybeUninit<u8>>,
@@ -56,25 +56,31 @@ impl Factor {
         w: &[f64],
     ) -> Result<Self, ArapError> {
         let nf = free_vertices.len();
-        let mut col_ptr = Vec::with_capacity(nf + 1);
-        col_ptr.push(0usize);
-        let mut row_idx = Vec::new();
+        if u32::try_from(nf).is_err() {
+            return Err(fail("too many free vertices for 32-bit indices"));
+        }
+        let mut col_ptr: Vec<u32> = Vec::with_capacity(nf + 1);
+        col_ptr.push(0);
+        let mut row_idx: Vec<u32> = Vec::new();
         let mut vals = Vec::new();
         for (f, &v) in free_vertices.iter().enumerate() {
             let range = adj.range(v as usize);
             let diag: f64 = w[range.clone()].iter().sum();
-            row_idx.push(f);
+            row_idx.push(f as u32);
             vals.push(diag);
             // Rows are sorted by vertex id, and free rows are numbered in vertex order, so
             // the row indices come out sorted.
             for k in range {
                 let fi = free_index[adj.items[k] as usize];
                 if fi != u32::MAX && fi as usize > f {
-                    row_idx.push(fi as usize);
+                    row_idx.push(fi);
                     vals.push(-w[k]);
                 }
             }
-            col_ptr.push(row_idx.len());
+            col_ptr.push(
+                u32::try_from(row_idx.len())
+                    .map_err(|_| fail("too many matrix entries for 32-bit indices"))?,
+            );
         }
         if let Some(bad) = vals.iter().position(|x| !x.is_finite()) {
             return Err(ArapError::FactorizationFailed {
@@ -120,7 +126,9 @@ impl Factor {
             vec![MaybeUninit::<u8>::uninit(); sreq.unaligned_bytes_required()]
         };
         let max_pattern = match symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(sym) => sym.nnz_per_super().iter().copied().max(),
+            SymbolicCholeskyRaw::Supernodal(sym) => {
+                sym.nnz_per_super().iter().map(|&k| k as usize).max()
+            }
             SymbolicCholeskyRaw::Simplicial(_) => None,
         };
         Ok(Self {
@@ -142,7 +150,7 @@ impl Factor {
     /// (identity when faer chose none).
     pub fn permutation(&self) -> Vec<usize> {
         match self.symbolic.perm() {
-            Some(p) => p.arrays().0.to_vec(),
+            Some(p) => p.arrays().0.iter().map(|&i| i as usize).collect(),
             None => (0..self.nrows).collect(),
         }
     }
@@ -162,12 +170,12 @@ impl Factor {
                 let ri = l.row_idx();
                 // Forward: L y = b (column j: diagonal first, then rows below).
                 for j in 0..self.nrows {
-                    let (a, b) = (cp[j], cp[j + 1]);
+                    let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
                     let d = 1.0 / vals[a];
                     let xj = [x[j][0] * d, x[j][1] * d, x[j][2] * d];
                     x[j] = xj;
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
-                        let xr = &mut x[r];
+                        let xr = &mut x[r as usize];
                         xr[0] -= lv * xj[0];
                         xr[1] -= lv * xj[1];
                         xr[2] -= lv * xj[2];
@@ -175,10 +183,10 @@ impl Factor {
                 }
                 // Backward: Lᵀ x = y.
                 for j in (0..self.nrows).rev() {
-                    let (a, b) = (cp[j], cp[j + 1]);
+                    let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
                     let mut acc = x[j];
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
-                        let xr = x[r];
+                        let xr = x[r as usize];
                         acc[0] -= lv * xr[0];
                         acc[1] -= lv * xr[1];
                         acc[2] -= lv * xr[2];
@@ -196,17 +204,13 @@ impl Factor {
                 let row_idx = sym.row_idx();
                 let ns = sym.n_supernodes();
                 let block = |s: usize| {
-                    let start = begin[s];
-                    let ncols = end[s] - start;
-                    let pattern = &row_idx[cp_row[s]..cp_row[s] + nnz[s]];
+                    let start = begin[s] as usize;
+                    let ncols = end[s] as usize - start;
+                    let r0 = cp_row[s] as usize;
+                    let pattern = &row_idx[r0..r0 + nnz[s] as usize];
                     let nrows = ncols + pattern.len();
-                    (
-                        start,
-                        ncols,
-                        nrows,
-                        pattern,
-                        &vals[cp_val[s]..cp_val[s + 1]],
-                    )
+                    let vals = &vals[cp_val[s] as usize..cp_val[s + 1] as usize];
+                    (start, ncols, nrows, pattern, vals)
                 };
                 let tmp = &mut self.tmp;
                 for s in 0..ns {
@@ -226,7 +230,7 @@ impl Factor {
                         jb += bs;
                     }
                     for (&r, t) in pattern.iter().zip(tmp.iter()) {
-                        let xr = &mut x[r];
+                        let xr = &mut x[r as usize];
                         xr[0] -= t[0];
                         xr[1] -= t[1];
                         xr[2] -= t[2];
@@ -236,7 +240,7 @@ impl Factor {
                     let (start, ncols, nrows, pattern, l) = block(s);
                     let tmp = &mut tmp[..pattern.len()];
                     for (&r, t) in pattern.iter().zip(tmp.iter_mut()) {
-                        *t = x[r];
+                        *t = x[r as usize];
                     }
                     let top = &mut x[start..start + ncols];
                     let mut je = ncols;

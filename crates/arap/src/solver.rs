@@ -218,12 +218,14 @@ impl ArapSolver {
             .collect();
 
         // Internal, cache-friendly numbering (see `ordering`); everything below uses it.
-        let order = {
+        let adj0 = {
             let vt0 = topology::vertex_triangles(n, triangles);
-            let adj0 = topology::adjacency(n, triangles, &vt0);
-            ordering::breadth_first(&adj0)
+            topology::adjacency(n, triangles, &vt0)
         };
+        let order = ordering::breadth_first(&adj0);
         let rank = ordering::inverse(&order);
+        let adj = adj0.renumbered(&order, &rank);
+        drop(adj0);
         let roles_orig = roles;
         let rest_int: Vec<[f64; 3]> = order.iter().map(|&o| rest_pos[o as usize]).collect();
         let rest_pos = &rest_int[..];
@@ -258,7 +260,6 @@ impl ArapSolver {
         }
 
         let vt = topology::vertex_triangles(n, triangles);
-        let adj = topology::adjacency(n, triangles, &vt);
         let wts = weights::build(rest_pos, triangles, &adj, options.energy, options.weights);
         let w = wts.adjacency;
 

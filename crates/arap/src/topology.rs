@@ -25,6 +25,23 @@ impl Csr {
     }
 }
 
+impl Csr {
+    /// The same symmetric vertex graph in a new numbering: row `k` is old row
+    /// `order[k]` with entries mapped through `rank` (`rank[order[k]] = k`), sorted.
+    pub fn renumbered(&self, order: &[u32], rank: &[u32]) -> Csr {
+        let mut offsets = Vec::with_capacity(order.len() + 1);
+        offsets.push(0usize);
+        let mut items = Vec::with_capacity(self.items.len());
+        for &o in order {
+            let start = items.len();
+            items.extend(self.row(o as usize).iter().map(|&u| rank[u as usize]));
+            items[start..].sort_unstable();
+            offsets.push(items.len());
+        }
+        Csr { offsets, items }
+    }
+}
+
 /// Checks that every triangle index is `< vertex_count`.
 pub fn check_triangles(triangles: &[[u32; 3]], vertex_count: usize) -> Result<(), ArapError> {
     for (t, tri) in triangles.iter().enumerate() {
