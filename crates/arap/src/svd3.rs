@@ -363,9 +363,16 @@ fn rotations_block_avx2(m: &Block, r: &mut Block) {
     rotations_block_impl(m, r);
 }
 
+#[cfg(target_arch = "wasm32")]
+#[target_feature(enable = "simd128")]
+fn rotations_block_simd128(m: &Block, r: &mut Block) {
+    rotations_block_impl(m, r);
+}
+
 /// Best-fit rotations of a block of `LANES` matrices (struct-of-arrays, row-major entry
 /// index first): `r[·][lane] = best_rotation(m[·][lane])`, bitwise. Uses AVX-512 or AVX2
-/// when the CPU has them (same IEEE operations, no FMA, so the same bits).
+/// when the CPU has them, and wasm SIMD128 on wasm32 (same IEEE operations, no FMA, so the
+/// same bits).
 pub fn rotations_block(m: &Block, r: &mut Block) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -380,5 +387,12 @@ pub fn rotations_block(m: &Block, r: &mut Block) {
             return;
         }
     }
+    #[cfg(target_arch = "wasm32")]
+    {
+        // A wasm engine without SIMD rejects the whole module at load time, so this only
+        // ever runs where simd128 exists (all current browsers, Node >= 16).
+        rotations_block_simd128(m, r);
+    }
+    #[cfg(not(target_arch = "wasm32"))]
     rotations_block_impl(m, r);
 }

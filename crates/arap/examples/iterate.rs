@@ -1,0 +1,68 @@
+//! Times the solver on one mesh with the benchmark protocol, without the CLI, so that the
+//! same code can run natively and as wasm32-wasip1 under Node:
+//!
+//! ```text
+//! cargo run --release -p cactus-arap --example iterate -- MESH [ITERATIONS]
+//! cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
+//! node crates/arap/examples/run_wasi.mjs target/wasm32-wasip1/release/examples/iterate.wasm MESH
+//! ```
+//! Prints setup, factorization and median per-iteration milliseconds, and the final
+//! energy (bitwise comparable between builds).
+
+use std::time::Instant;
+
+use cactus_arap::protocol::benchmark_constraints;
+use cactus_arap::{ArapSolver, Init, SolverOptions};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let Some(path) = args.get(1) else {
+        eprintln!("usage: iterate MESH [ITERATIONS]");
+        std::process::exit(2);
+    };
+    let iterations: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
+    let loaded = match std::fs::read(path)
+        .map_err(|e| e.to_string())
+        .and_then(|b| cactus_mesh::load_bytes(path, &b).map_err(|e| e.to_string()))
+    {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("{path}: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mesh = loaded.mesh;
+    let referenced = cactus_mesh::referenced_mask(&mesh);
+    let cons = benchmark_constraints(&mesh.positions, Some(&referenced));
+    let t = Instant::now();
+    let mut solver =
+        match ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &SolverOptions::default()) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("{path}: {e}");
+                std::process::exit(1);
+            }
+        };
+    let setup_total = t.elapsed().as_secs_f64() * 1e3;
+    let mut cur = solver.init_positions(Init::Rest);
+    let mut ms = Vec::new();
+    let mut energy = 0.0;
+    for _ in 0..iterations {
+        let t = Instant::now();
+        match solver.step(&mut cur) {
+            Ok(s) => energy = s.energy,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        }
+        ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    ms.sort_by(f64::total_cmp);
+    let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
+    println!(
+        "vertices {} setup+factor_ms {setup_total:.1} median_ms_per_iter {median:.2} final_energy {energy:.17e} bits {:016x}",
+        mesh.positions.len(),
+        energy.to_bits()
+    );
+}
