@@ -268,3 +268,10 @@ fn synthetic_cylinder_bends_and_stays_finite() {
         assert!(rep.rms_edge_error.iter().all(|e| e.is_finite() && *e > 0.0));
     }
 }
+
+/// The editor moves the solver to a worker thread: it must own all its data.
+#[test]
+fn solver_is_send_and_static() {
+    fn assert_send_static<T: Send + 'static>() {}
+    assert_send_static::<ArapSolver>();
+}
