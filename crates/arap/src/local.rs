@@ -165,14 +165,15 @@ pub fn spokes(
 /// Rest-shape data of the spokes-and-rims local step.
 #[derive(Clone, Debug, Default)]
 pub struct RimsRest {
-    /// `Σ_k h_t,k ‖e_k‖²` per triangle, length m.
+    /// `Σ_{t∋i} Σ_k h_t,k ‖e_k‖²` per vertex, length n.
     pub rest_sq: Vec<f64>,
 }
 
 impl RimsRest {
-    /// Precomputes the rest terms from the per-triangle weights `h` (m × 3).
-    pub fn new(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]], h: &[[f64; 3]]) -> Self {
-        let rest_sq = triangles
+    /// Precomputes the rest terms from the per-triangle weights `h` (m × 3) and the
+    /// vertex→triangle incidence `vt`.
+    pub fn new(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]], h: &[[f64; 3]], vt: &Csr) -> Self {
+        let per_tri: Vec<f64> = triangles
             .iter()
             .zip(h)
             .map(|(tri, ht)| {
@@ -186,22 +187,17 @@ impl RimsRest {
                     .sum()
             })
             .collect();
+        let rest_sq = (0..rest_pos.len())
+            .map(|v| vt.row(v).iter().map(|&t| per_tri[t as usize]).sum())
+            .collect();
         Self { rest_sq }
     }
 }
 
-/// Scratch of the spokes-and-rims local step: per-triangle covariance and squared terms.
-#[derive(Clone, Debug, Default)]
-pub struct RimsScratch {
-    /// `M_t = Σ_k h_t,k e'_k e_kᵀ` (row-major), plus `q_t = Σ_k h_t,k (‖e'_k‖² + ‖e_k‖²)`
-    /// in entry 9; length m.
-    pub tri: Vec<[f64; 10]>,
-    /// Per-chunk partials over triangles.
-    pub partials: Vec<f64>,
-}
-
-/// Spokes-and-rims local step: `M_i = Σ_{t∋i} M_t`, `rot[i]` its best rotation, and
-/// returns the energy `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`.
+/// Spokes-and-rims local step: `M_i = Σ_{t∋i} Σ_k h_t,k e'_k e_kᵀ` over the three edges of
+/// every triangle incident to i (recomputed per vertex, no per-triangle storage),
+/// `rot[i]` its best rotation, and returns the energy
+/// `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`.
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
     rest_pos: &[[f64; 3]],
@@ -210,45 +206,9 @@ pub fn spokes_and_rims(
     h: &[[f64; 3]],
     vt: &Csr,
     rest: &RimsRest,
-    scratch: &mut RimsScratch,
     rot: &mut [[f64; 9]],
     partials: &mut [f64],
 ) -> f64 {
-    let tri_out = &mut scratch.tri;
-    for_chunks(tri_out, &mut scratch.partials, |c, out| {
-        let base = c * CHUNK;
-        for (o, slot) in out.iter_mut().enumerate() {
-            let t = base + o;
-            let tri = triangles[t];
-            let mut acc = [0.0; 10];
-            for k in 0..3 {
-                let a = tri[(k + 1) % 3] as usize;
-                let b = tri[(k + 2) % 3] as usize;
-                let hk = h[t][k];
-                let e = [
-                    rest_pos[a][0] - rest_pos[b][0],
-                    rest_pos[a][1] - rest_pos[b][1],
-                    rest_pos[a][2] - rest_pos[b][2],
-                ];
-                let d = [
-                    cur_pos[a][0] - cur_pos[b][0],
-                    cur_pos[a][1] - cur_pos[b][1],
-                    cur_pos[a][2] - cur_pos[b][2],
-                ];
-                let f = [hk * d[0], hk * d[1], hk * d[2]];
-                for r in 0..3 {
-                    for s in 0..3 {
-                        acc[r * 3 + s] += f[r] * e[s];
-                    }
-                }
-                acc[9] += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
-            }
-            acc[9] += rest.rest_sq[t];
-            *slot = acc;
-        }
-        0.0
-    });
-    let tri_data = &scratch.tri;
     for_chunks(rot, partials, |c, rot_chunk| {
         let base = c * CHUNK;
         let mut m: Block = [[0.0; LANES]; 9];
@@ -258,19 +218,36 @@ pub fn spokes_and_rims(
             let start = base + b * LANES;
             let count = rot_block.len();
             for lane in 0..LANES {
-                let mut acc = [0.0; 10];
+                let mut acc = [0.0; 9];
+                let mut cur_sq = 0.0;
                 if lane < count {
-                    for &t in vt.row(start + lane) {
-                        let d = &tri_data[t as usize];
-                        for k in 0..10 {
-                            acc[k] += d[k];
+                    let i = start + lane;
+                    for &t in vt.row(i) {
+                        let tri = triangles[t as usize];
+                        let ht = h[t as usize];
+                        for k in 0..3 {
+                            let a = tri[(k + 1) % 3] as usize;
+                            let bb = tri[(k + 2) % 3] as usize;
+                            let (pa, pb) = (rest_pos[a], rest_pos[bb]);
+                            let (ca, cb) = (cur_pos[a], cur_pos[bb]);
+                            let e = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
+                            let d = [ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]];
+                            let f = [ht[k] * d[0], ht[k] * d[1], ht[k] * d[2]];
+                            for r in 0..3 {
+                                for s in 0..3 {
+                                    acc[r * 3 + s] += f[r] * e[s];
+                                }
+                            }
+                            cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
                         }
                     }
+                    q[lane] = cur_sq + rest.rest_sq[i];
+                } else {
+                    q[lane] = 0.0;
                 }
                 for k in 0..9 {
                     m[k][lane] = acc[k];
                 }
-                q[lane] = acc[9];
             }
             energy += finish_block(&m, &q, count, rot_block);
         }

@@ -61,18 +61,23 @@ impl SpokesRhs {
     }
 }
 
-/// Rest data of the spokes-and-rims right-hand side.
-#[derive(Clone, Debug, Default)]
-pub struct RimsRhs {
-    /// `(h_t,k / 3)(p_a − p_b)` for the edge (a, b) opposite corner k, per triangle.
-    pub third_h_edge: Vec<[[f64; 3]; 3]>,
-}
+/// The spokes-and-rims right-hand side (no stored data: edge vectors are recomputed).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RimsRhs;
 
 impl RimsRhs {
-    /// `b = Σ …` for every vertex (length n) from `rot`.
-    pub fn assemble(&self, triangles: &[[u32; 3]], rot: &[[f64; 9]], b: &mut [[f64; 3]]) {
+    /// `b = Σ …` for every vertex (length n) from `rot`, the per-triangle weights `h`
+    /// (m × 3) and the rest positions.
+    pub fn assemble(
+        &self,
+        rest_pos: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        h: &[[f64; 3]],
+        rot: &[[f64; 9]],
+        b: &mut [[f64; 3]],
+    ) {
         b.iter_mut().for_each(|x| *x = [0.0; 3]);
-        for (tri, g) in triangles.iter().zip(&self.third_h_edge) {
+        for (tri, ht) in triangles.iter().zip(h) {
             let (r0, r1, r2) = (
                 &rot[tri[0] as usize],
                 &rot[tri[1] as usize],
@@ -88,7 +93,10 @@ impl RimsRhs {
                 if a == bb {
                     continue;
                 }
-                let v = mat_vec(&rs, &g[k]);
+                let s = ht[k] / 3.0;
+                let (pa, pb) = (rest_pos[a], rest_pos[bb]);
+                let g = [s * (pa[0] - pb[0]), s * (pa[1] - pb[1]), s * (pa[2] - pb[2])];
+                let v = mat_vec(&rs, &g);
                 for d in 0..3 {
                     b[a][d] += v[d];
                     b[bb][d] -= v[d];

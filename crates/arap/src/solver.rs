@@ -4,7 +4,7 @@
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
-use crate::local::{self, RimsRest, RimsScratch, SpokesRest};
+use crate::local::{self, RimsRest, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
 use crate::ordering;
 use crate::rhs::{RimsRhs, SpokesRhs};
@@ -69,7 +69,6 @@ enum EnergyData {
         vt: Csr,
         rest: RimsRest,
         rhs: RimsRhs,
-        scratch: RimsScratch,
     },
 }
 
@@ -322,32 +321,12 @@ impl ArapSolver {
             }
         } else {
             let h = wts.triangle;
-            let third_h_edge = triangles
-                .iter()
-                .zip(&h)
-                .map(|(tri, ht)| {
-                    let mut g = [[0.0; 3]; 3];
-                    for k in 0..3 {
-                        let e = weights::sub(
-                            rest_pos[tri[(k + 1) % 3] as usize],
-                            rest_pos[tri[(k + 2) % 3] as usize],
-                        );
-                        let s = ht[k] / 3.0;
-                        g[k] = [s * e[0], s * e[1], s * e[2]];
-                    }
-                    g
-                })
-                .collect();
-            let rest = RimsRest::new(rest_pos, triangles, &h);
+            let rest = RimsRest::new(rest_pos, triangles, &h, &vt);
             EnergyData::Rims {
-                scratch: RimsScratch {
-                    tri: vec![[0.0; 10]; triangles.len()],
-                    partials: vec![0.0; local::chunk_count(triangles.len())],
-                },
                 h,
                 vt,
                 rest,
-                rhs: RimsRhs { third_h_edge },
+                rhs: RimsRhs,
             }
         };
 
@@ -604,20 +583,13 @@ impl ArapSolver {
                 &mut self.rot,
                 &mut self.partials,
             ),
-            EnergyData::Rims {
-                h,
-                vt,
-                rest,
-                scratch,
-                ..
-            } => local::spokes_and_rims(
+            EnergyData::Rims { h, vt, rest, .. } => local::spokes_and_rims(
                 &self.rest_pos,
                 cur_pos,
                 &self.triangles,
                 h,
                 vt,
                 rest,
-                scratch,
                 &mut self.rot,
                 &mut self.partials,
             ),
@@ -633,7 +605,9 @@ impl ArapSolver {
             EnergyData::Spokes { rhs, .. } => {
                 rhs.assemble(&self.rest_pos, &self.adj, &self.w, &self.rot, &mut self.b)
             }
-            EnergyData::Rims { rhs, .. } => rhs.assemble(&self.triangles, &self.rot, &mut self.b),
+            EnergyData::Rims { rhs, h, .. } => {
+                rhs.assemble(&self.rest_pos, &self.triangles, h, &self.rot, &mut self.b)
+            }
         }
         for (p, &v) in self.fac_vertex.iter().enumerate() {
             let mut acc = self.b[v as usize];
