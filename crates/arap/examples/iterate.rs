@@ -35,14 +35,18 @@ fn main() {
     let referenced = cactus_mesh::referenced_mask(&mesh);
     let cons = benchmark_constraints(&mesh.positions, Some(&referenced));
     let t = Instant::now();
-    let mut solver =
-        match ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &SolverOptions::default()) {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("{path}: {e}");
-                std::process::exit(1);
-            }
-        };
+    let mut solver = match ArapSolver::new(
+        &mesh.positions,
+        &mesh.triangles,
+        &cons,
+        &SolverOptions::default(),
+    ) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("{path}: {e}");
+            std::process::exit(1);
+        }
+    };
     let setup_total = t.elapsed().as_secs_f64() * 1e3;
     let mut cur = solver.init_positions(Init::Rest);
     let mut ms = Vec::new();

@@ -1,16 +1,42 @@
 //! As-Rigid-As-Possible surface deformation (Sorkine & Alexa 2007), with the
 //! spokes-and-rims variant (Chao et al. 2010).
 //!
-//! - [`ArapSolver::new`] does the setup once per set of constrained vertices: cotangent
-//!   (or uniform) weights, the Laplacian over the free vertices, and its sparse Cholesky
-//!   factorization (faer, AMD ordering).
-//! - [`ArapSolver::set_handle_transforms`] moves handles (right-hand side only), and
-//!   [`ArapSolver::step`] runs one local (batched 3x3 SVD) + global (triangular solves)
-//!   iteration warm-started from the caller's current positions.
+//! # Use
+//! - [`ArapSolver::new`] does the setup once per set of constrained vertices: weights
+//!   ([`WeightKind`]), the Laplacian over the free vertices and its sparse Cholesky
+//!   factorization (faer's symbolic analysis with AMD ordering, and its supernodal or
+//!   simplicial numeric factorization; the triangular solves are this crate's, three right-hand sides at once).
+//! - [`ArapSolver::set_handle_transforms`] moves handles: only the right-hand side
+//!   changes, nothing is refactorized.
+//! - [`ArapSolver::step`] runs one local (batched 3x3 SVD) + global iteration,
+//!   warm-started from the caller's positions; [`ArapSolver::solve`] iterates to
+//!   convergence. Both report the energy with rotations fitted to the shape
+//!   ([`EnergyKind`] states the constant factor) and the RMS edge-length error.
 //! - [`Scene`] is the SCENE.json format shared by the editor and the CLI.
 //!
 //! Points: `rest_pos` is the undeformed shape, `cur_pos` the deformed one; both are
-//! n × 3 arrays of `f64` in model units. Rotations are row-major 3x3.
+//! n × 3 arrays of `f64` in model units, in the caller's vertex numbering. Rotations are
+//! row-major 3x3.
+//!
+//! # Behaviour on awkward input
+//! - Vertices that no triangle references stay at their rest position.
+//! - A mesh component without any constrained vertex is held rigidly at rest and listed in
+//!   [`ArapSolver::unconstrained_components`] (so the editor keeps working while anchors
+//!   are being painted); a constraint set with no vertex at all is
+//!   [`ArapError::NoConstraints`].
+//! - Degenerate (zero-area) triangles contribute zero cotangents; clamped weights get a
+//!   tiny positive floor so the system stays positive definite.
+//! - Every other bad input is a typed [`ArapError`]; nothing panics or returns NaN.
+//!
+//! # Determinism and speed
+//! Internally the vertices are renumbered breadth-first for cache locality (results are
+//! returned in the caller's numbering). The SVD kernel runs on 8 matrices at a time in
+//! struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128 on wasm32)
+//! with the same IEEE operations as the scalar path and no FMA, so native and wasm32
+//! results are bitwise identical. The `parallel` feature runs the per-vertex passes on
+//! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
+//! depend on the thread count. Timings use `std::time::Instant`, except on
+//! wasm32-unknown-unknown where [`ArapSolver::set_clock`] supplies a clock.
 
 mod constraints;
 mod error;

@@ -95,7 +95,11 @@ impl RimsRhs {
                 }
                 let s = ht[k] / 3.0;
                 let (pa, pb) = (rest_pos[a], rest_pos[bb]);
-                let g = [s * (pa[0] - pb[0]), s * (pa[1] - pb[1]), s * (pa[2] - pb[2])];
+                let g = [
+                    s * (pa[0] - pb[0]),
+                    s * (pa[1] - pb[1]),
+                    s * (pa[2] - pb[2]),
+                ];
                 let v = mat_vec(&rs, &g);
                 for d in 0..3 {
                     b[a][d] += v[d];

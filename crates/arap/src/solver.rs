@@ -238,7 +238,7 @@ impl ArapSolver {
                 ]
             })
             .collect();
-        tri_int.sort_by_key(|t| t[0].min(t[1]).min(t[2]));
+        tri_int.sort_unstable_by_key(|t| (t[0].min(t[1]).min(t[2]), *t));
         let triangles = &tri_int[..];
         let roles: Vec<VertexRole> = order.iter().map(|&o| roles_orig[o as usize]).collect();
         for h in &mut handles {
