@@ -10,7 +10,7 @@
 //! best-fit rotation `R = U Vᵀ` (maximising `tr(Rᵀ M)`) is reflection-corrected for free.
 //!
 //! The algorithm is written once, generic over [`Lane`]: `f64` for one matrix, and
-//! [`Wide`] (8 matrices in struct-of-arrays layout) for the batched kernel, whose every
+//! [`Wide`] (`WIDTH` matrices in struct-of-arrays layout) for the batched kernel, whose every
 //! operation is a fixed-length loop that the compiler turns into SIMD instructions.
 //! Both use the same IEEE operations in the same order (no FMA contraction), so the
 //! batched results are bitwise those of the scalar path, on every target.
@@ -21,7 +21,13 @@ use std::ops::{Add, Mul, Neg, Sub};
 /// on the test matrices (see the tests against nalgebra).
 pub const JACOBI_SWEEPS: usize = 4;
 
-/// Width of [`Wide`].
+/// Width of [`Wide`]: 16 lanes natively (two independent AVX-512 dependency chains per
+/// operation, which hides the latency of the square roots and divisions), 8 on wasm32.
+/// The width changes no result bit: every operation is per lane.
+#[cfg(not(target_arch = "wasm32"))]
+pub const WIDTH: usize = 16;
+/// Width of [`Wide`] (see the native definition).
+#[cfg(target_arch = "wasm32")]
 pub const WIDTH: usize = 8;
 
 /// Number of matrices processed together by [`rotations_block`].
