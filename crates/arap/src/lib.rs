@@ -32,8 +32,11 @@
 //! Internally the vertices are renumbered breadth-first for cache locality (results are
 //! returned in the caller's numbering). The SVD kernel runs on 8 matrices at a time in
 //! struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128 on wasm32)
-//! with the same IEEE operations as the scalar path and no FMA, so native and wasm32
-//! results are bitwise identical. The `parallel` feature runs the per-vertex passes on
+//! with the same IEEE operations as the scalar path and no FMA. Native and wasm32 results
+//! are bitwise identical where faer picks its simplicial factorization (smaller meshes,
+//! checked up to 43k vertices); with its supernodal factorization, faer's dense kernels
+//! use FMA where the CPU has it, so the factor (and every later iterate) agrees only to
+//! rounding (about 1e-15 relative). The `parallel` feature runs the per-vertex passes on
 //! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
 //! depend on the thread count. Timings use `std::time::Instant`, except on
 //! wasm32-unknown-unknown where [`ArapSolver::set_clock`] supplies a clock.

@@ -258,7 +258,6 @@ impl ArapSolver {
             }
         }
 
-        let vt = topology::vertex_triangles(n, triangles);
         let wts = weights::build(rest_pos, triangles, &adj, options.energy, options.weights);
         let w = wts.adjacency;
 
@@ -321,6 +320,7 @@ impl ArapSolver {
             }
         } else {
             let h = wts.triangle;
+            let vt = topology::vertex_triangles(n, triangles);
             let rest = RimsRest::new(rest_pos, triangles, &h, &vt);
             EnergyData::Rims {
                 h,
