@@ -17,6 +17,15 @@ use faer::{Par, Side};
 use crate::error::ArapError;
 use crate::topology::Csr;
 
+/// One right-hand-side row: x, y, z and a padding lane (kept 0) so that rows are
+/// 32-byte vectors.
+pub type Row = [f64; 4];
+
+#[inline(always)]
+fn scale(v: Row, d: f64) -> Row {
+    [v[0] * d, v[1] * d, v[2] * d, v[3] * d]
+}
+
 /// A factorized `L_ff` (free × free block of the weighted Laplacian), ready to solve with
 /// three right-hand sides at a time without allocating.
 pub struct Factor {
@@ -24,7 +33,7 @@ pub struct Factor {
     values: Vec<f64>,
     #[cfg(test)]
     scratch: Vec<MaybeUninit<u8>>,
-    tmp: Vec<[f64; 3]>,
+    tmp: Vec<Row>,
     nrows: usize,
 }
 
@@ -136,7 +145,7 @@ impl Factor {
             values,
             #[cfg(test)]
             scratch,
-            tmp: vec![[0.0; 3]; max_pattern.unwrap_or(0)],
+            tmp: vec![[0.0; 4]; max_pattern.unwrap_or(0)],
             nrows: nf,
         })
     }
@@ -158,10 +167,31 @@ impl Factor {
     /// Solves `L_ff x = b` for three right-hand sides at once, in place, with `x` given
     /// in factor order (row `p` is free row `permutation()[p]`), shape `nrows × 3`.
     /// Reads the factor once per triangular pass (rows interleaved).
-    pub fn solve3_permuted(&mut self, x: &mut [[f64; 3]]) {
+    /// Uses AVX2 (one 4-lane operation per row update) when the CPU has it; no FMA, so
+    /// the results are bitwise those of the portable path.
+    pub fn solve3_permuted(&mut self, x: &mut [Row]) {
         if self.nrows == 0 || x.len() != self.nrows {
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                unsafe { self.solve_avx2(x) };
+                return;
+            }
+        }
+        self.solve_rows(x);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn solve_avx2(&mut self, x: &mut [Row]) {
+        self.solve_rows(x);
+    }
+
+    #[inline(always)]
+    fn solve_rows(&mut self, x: &mut [Row]) {
         let vals = &self.values;
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(sym) => {
@@ -172,13 +202,13 @@ impl Factor {
                 for j in 0..self.nrows {
                     let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
                     let d = 1.0 / vals[a];
-                    let xj = [x[j][0] * d, x[j][1] * d, x[j][2] * d];
+                    let xj = scale(x[j], d);
                     x[j] = xj;
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
                         let xr = &mut x[r as usize];
-                        xr[0] -= lv * xj[0];
-                        xr[1] -= lv * xj[1];
-                        xr[2] -= lv * xj[2];
+                        for d in 0..4 {
+                            xr[d] -= lv * xj[d];
+                        }
                     }
                 }
                 // Backward: Lᵀ x = y.
@@ -187,12 +217,12 @@ impl Factor {
                     let mut acc = x[j];
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
                         let xr = x[r as usize];
-                        acc[0] -= lv * xr[0];
-                        acc[1] -= lv * xr[1];
-                        acc[2] -= lv * xr[2];
+                        for d in 0..4 {
+                            acc[d] -= lv * xr[d];
+                        }
                     }
                     let d = 1.0 / vals[a];
-                    x[j] = [acc[0] * d, acc[1] * d, acc[2] * d];
+                    x[j] = scale(acc, d);
                 }
             }
             SymbolicCholeskyRaw::Supernodal(sym) => {
@@ -216,7 +246,7 @@ impl Factor {
                 for s in 0..ns {
                     let (start, ncols, nrows, pattern, l) = block(s);
                     let tmp = &mut tmp[..pattern.len()];
-                    tmp.iter_mut().for_each(|t| *t = [0.0; 3]);
+                    tmp.iter_mut().for_each(|t| *t = [0.0; 4]);
                     let top = &mut x[start..start + ncols];
                     let mut jb = 0;
                     while jb < ncols {
@@ -231,9 +261,9 @@ impl Factor {
                     }
                     for (&r, t) in pattern.iter().zip(tmp.iter()) {
                         let xr = &mut x[r as usize];
-                        xr[0] -= t[0];
-                        xr[1] -= t[1];
-                        xr[2] -= t[2];
+                        for d in 0..4 {
+                            xr[d] -= t[d];
+                        }
                     }
                 }
                 for s in (0..ns).rev() {
@@ -287,43 +317,43 @@ fn forward_group<const B: usize>(
     nrows: usize,
     ncols: usize,
     jb: usize,
-    top: &mut [[f64; 3]],
-    tmp: &mut [[f64; 3]],
+    top: &mut [Row],
+    tmp: &mut [Row],
 ) {
     let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
-    let mut xg = [[0.0; 3]; B];
+    let mut xg = [[0.0; 4]; B];
     for k in 0..B {
         let mut v = top[jb + k];
         for (q, xq) in xg.iter().enumerate().take(k) {
             let lv = cols[q][jb + k];
-            v[0] -= lv * xq[0];
-            v[1] -= lv * xq[1];
-            v[2] -= lv * xq[2];
+            for d in 0..4 {
+                v[d] -= lv * xq[d];
+            }
         }
         let d = 1.0 / cols[k][jb + k];
-        xg[k] = [v[0] * d, v[1] * d, v[2] * d];
+        xg[k] = scale(v, d);
         top[jb + k] = xg[k];
     }
     for i in jb + B..ncols {
-        let mut acc = [0.0; 3];
+        let mut acc = [0.0; 4];
         for k in 0..B {
             let lv = cols[k][i];
-            acc[0] += lv * xg[k][0];
-            acc[1] += lv * xg[k][1];
-            acc[2] += lv * xg[k][2];
+            for d in 0..4 {
+                acc[d] += lv * xg[k][d];
+            }
         }
         let t = &mut top[i];
-        t[0] -= acc[0];
-        t[1] -= acc[1];
-        t[2] -= acc[2];
+        for d in 0..4 {
+            t[d] -= acc[d];
+        }
     }
     for (p, t) in tmp.iter_mut().enumerate() {
         let i = ncols + p;
         for k in 0..B {
             let lv = cols[k][i];
-            t[0] += lv * xg[k][0];
-            t[1] += lv * xg[k][1];
-            t[2] += lv * xg[k][2];
+            for d in 0..4 {
+                t[d] += lv * xg[k][d];
+            }
         }
     }
 }
@@ -337,43 +367,43 @@ fn backward_group<const B: usize>(
     nrows: usize,
     ncols: usize,
     jb: usize,
-    top: &mut [[f64; 3]],
-    tmp: &[[f64; 3]],
+    top: &mut [Row],
+    tmp: &[Row],
 ) {
     let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
-    let mut acc = [[0.0; 3]; B];
+    let mut acc = [[0.0; 4]; B];
     for i in jb + B..ncols {
         let y = top[i];
         for k in 0..B {
             let lv = cols[k][i];
-            acc[k][0] += lv * y[0];
-            acc[k][1] += lv * y[1];
-            acc[k][2] += lv * y[2];
+            for d in 0..4 {
+                acc[k][d] += lv * y[d];
+            }
         }
     }
     for (p, y) in tmp.iter().enumerate() {
         let i = ncols + p;
         for k in 0..B {
             let lv = cols[k][i];
-            acc[k][0] += lv * y[0];
-            acc[k][1] += lv * y[1];
-            acc[k][2] += lv * y[2];
+            for d in 0..4 {
+                acc[k][d] += lv * y[d];
+            }
         }
     }
     for k in (0..B).rev() {
         let mut v = top[jb + k];
-        v[0] -= acc[k][0];
-        v[1] -= acc[k][1];
-        v[2] -= acc[k][2];
+        for d in 0..4 {
+            v[d] -= acc[k][d];
+        }
         for q in k + 1..B {
             let lv = cols[k][jb + q];
             let xq = top[jb + q];
-            v[0] -= lv * xq[0];
-            v[1] -= lv * xq[1];
-            v[2] -= lv * xq[2];
+            for d in 0..4 {
+                v[d] -= lv * xq[d];
+            }
         }
         let d = 1.0 / cols[k][jb + k];
-        top[jb + k] = [v[0] * d, v[1] * d, v[2] * d];
+        top[jb + k] = scale(v, d);
     }
 }
 
@@ -441,8 +471,15 @@ mod tests {
                 SymbolicCholeskyRaw::Supernodal(_)
             ));
             let nf = free.len();
-            let rhs: Vec<[f64; 3]> = (0..nf)
-                .map(|i| [(i % 7) as f64 - 3.0, (i % 3) as f64, 1.0 / (1.0 + i as f64)])
+            let rhs: Vec<Row> = (0..nf)
+                .map(|i| {
+                    [
+                        (i % 7) as f64 - 3.0,
+                        (i % 3) as f64,
+                        1.0 / (1.0 + i as f64),
+                        0.0,
+                    ]
+                })
                 .collect();
             let mut reference = faer::Mat::<f64>::zeros(nf, 3);
             for i in 0..nf {
@@ -452,7 +489,7 @@ mod tests {
             }
             f.solve_in_place(reference.as_mut());
             let perm = f.permutation();
-            let mut x: Vec<[f64; 3]> = perm.iter().map(|&r| rhs[r]).collect();
+            let mut x: Vec<Row> = perm.iter().map(|&r| rhs[r]).collect();
             f.solve3_permuted(&mut x);
             let mut worst = 0.0f64;
             for (p, &r) in perm.iter().enumerate() {

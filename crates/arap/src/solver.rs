@@ -120,7 +120,7 @@ pub struct ArapSolver {
     rot: Vec<[f64; 9]>,
     partials: Vec<f64>,
     b: Vec<[f64; 3]>,
-    x: Vec<[f64; 3]>,
+    x: Vec<crate::factor::Row>,
     fac_vertex: Vec<u32>,
     last_energy: f64,
     rot_valid: bool,
@@ -356,7 +356,7 @@ impl ArapSolver {
             rot: vec![[0.0; 9]; n],
             partials: vec![0.0; local::chunk_count(n)],
             b: vec![[0.0; 3]; n],
-            x: vec![[0.0; 3]; nf],
+            x: vec![[0.0; 4]; nf],
             fac_vertex,
             last_energy: 0.0,
             rot_valid: false,
@@ -618,11 +618,12 @@ impl ArapSolver {
                     acc[d] += wk * c[d];
                 }
             }
-            self.x[p] = acc;
+            self.x[p] = [acc[0], acc[1], acc[2], 0.0];
         }
         self.factor.solve3_permuted(&mut self.x);
         for (p, &v) in self.fac_vertex.iter().enumerate() {
-            cur_pos[v as usize] = self.x[p];
+            let r = self.x[p];
+            cur_pos[v as usize] = [r[0], r[1], r[2]];
         }
     }
 
