@@ -181,6 +181,17 @@ impl Factor {
                 return;
             }
         }
+        #[cfg(target_arch = "wasm32")]
+        self.solve_simd128(x);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.solve_rows(x);
+    }
+
+    /// wasm SIMD128 build of the solves (an engine without SIMD rejects the module at
+    /// load time, so this only runs where it exists).
+    #[cfg(target_arch = "wasm32")]
+    #[target_feature(enable = "simd128")]
+    fn solve_simd128(&mut self, x: &mut [Row]) {
         self.solve_rows(x);
     }
 
