@@ -216,3 +216,55 @@ fn output_keeps_input_numbering() {
     let cb_back: Vec<[f64; 3]> = cb.iter().rev().copied().collect();
     assert!(max_dist(&ca, &cb_back) < 1e-9 * extent(&rest));
 }
+
+/// No triangles at all: nothing is free, every vertex stays at rest, no panic.
+#[test]
+fn mesh_without_triangles() {
+    let rest = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let cons = ConstraintSet {
+        static_vertices: vec![0],
+        handles: vec![Handle {
+            vertices: vec![1],
+            transform: RigidTransform::from_translation([0.0, 0.0, 1.0]),
+        }],
+    };
+    let mut s = ArapSolver::new(&rest, &[], &cons, &SolverOptions::default()).expect("setup");
+    assert_eq!(s.free_vertex_count(), 0);
+    let mut cur = s.init_positions(Init::Laplacian);
+    let rep = s.solve(&mut cur, 3, 1e-6).expect("solve");
+    assert_eq!(cur[1], [1.0, 0.0, 1.0]);
+    assert_eq!(cur[2], rest[2]);
+    assert_eq!(rep.energy[0], 0.0);
+    assert!(rep.converged);
+}
+
+/// A single-vertex handle can be translated (its rotation has no effect on a lone
+/// vertex's target), and an explicit pivot is honoured.
+#[test]
+fn single_vertex_handle_and_explicit_pivot() {
+    let (rest, tris) = grid(6, 6, 1.0, 1.0, 0);
+    let t = RigidTransform {
+        rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 90.0).unwrap(),
+        translation: [0.0, 0.0, 0.5],
+        pivot: None,
+    };
+    let cons = ConstraintSet {
+        static_vertices: (0..6).collect(),
+        handles: vec![Handle {
+            vertices: vec![35],
+            transform: t,
+        }],
+    };
+    let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let mut cur = s.init_positions(Init::Rest);
+    s.solve(&mut cur, 10, 0.0).expect("solve");
+    assert_eq!(cur[35], [rest[35][0], rest[35][1], 0.5]);
+    let pivoted = RigidTransform {
+        pivot: Some([0.0, 0.0, 0.0]),
+        ..t
+    };
+    s.set_handle_transforms(&[pivoted]).expect("move");
+    s.step(&mut cur).expect("step");
+    // (1, 1, 0) rotated 90° about z through the origin is (−1, 1, 0), then lifted.
+    assert!(max_dist(&[cur[35]], &[[-1.0, 1.0, 0.5]]) < 1e-12);
+}
