@@ -39,7 +39,8 @@
 //! rounding (about 1e-15 relative). The `parallel` feature runs the per-vertex passes on
 //! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
 //! depend on the thread count. Timings use `std::time::Instant`, except on
-//! wasm32-unknown-unknown where [`ArapSolver::set_clock`] supplies a clock.
+//! wasm32-unknown-unknown where [`ArapSolver::new_with_clock`] or
+//! [`ArapSolver::set_clock`] supply one (e.g. `performance.now`).
 
 mod constraints;
 mod error;

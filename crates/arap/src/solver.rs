@@ -153,7 +153,29 @@ impl ArapSolver {
         constraints: &ConstraintSet,
         options: &SolverOptions,
     ) -> Result<Self, ArapError> {
-        let clock = default_clock();
+        Self::build(rest_pos, triangles, constraints, options, default_clock())
+    }
+
+    /// [`ArapSolver::new`] with an explicit clock (milliseconds, any origin) for the
+    /// setup and per-iteration timings, e.g. `performance.now` on
+    /// wasm32-unknown-unknown, where there is no default clock.
+    pub fn new_with_clock(
+        rest_pos: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        constraints: &ConstraintSet,
+        options: &SolverOptions,
+        clock: fn() -> f64,
+    ) -> Result<Self, ArapError> {
+        Self::build(rest_pos, triangles, constraints, options, Some(clock))
+    }
+
+    fn build(
+        rest_pos: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        constraints: &ConstraintSet,
+        options: &SolverOptions,
+        clock: Option<fn() -> f64>,
+    ) -> Result<Self, ArapError> {
         let t0 = clock.map(|c| c());
         let n = rest_pos.len();
         if let Some(v) = rest_pos

@@ -275,3 +275,23 @@ fn solver_is_send_and_static() {
     fn assert_send_static<T: Send + 'static>() {}
     assert_send_static::<ArapSolver>();
 }
+
+/// Timings come from the clock given at setup.
+#[test]
+fn explicit_clock_is_used() {
+    fn fake_clock() -> f64 {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static T: AtomicU64 = AtomicU64::new(0);
+        T.fetch_add(5, Ordering::Relaxed) as f64
+    }
+    let (rest, tris) = load("real/decimated-knight.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut s =
+        ArapSolver::new_with_clock(&rest, &tris, &cons, &SolverOptions::default(), fake_clock)
+            .expect("setup");
+    assert!(s.setup_ms() > 0.0 && s.setup_ms() % 5.0 == 0.0);
+    assert!(s.factor_ms() > 0.0 && s.factor_ms() % 5.0 == 0.0);
+    let mut cur = s.init_positions(Init::Rest);
+    let st = s.step(&mut cur).expect("step");
+    assert!(st.ms > 0.0 && st.ms % 5.0 == 0.0);
+}
