@@ -155,6 +155,7 @@ impl Editor {
         let s = &self.session.status;
         serde_json::json!({
             "iterations": s.iterations,
+            "totalIterations": s.total_iterations,
             "converged": s.converged,
             "lastIterationMs": s.last_iteration_ms,
             "factorMs": s.factor_ms,

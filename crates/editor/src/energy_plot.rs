@@ -53,7 +53,7 @@ pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
         .allow_scroll(false)
         .x_axis_label("iteration")
         .y_axis_label("energy")
-        .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
+        .y_axis_formatter(|mark, _| format!("{:.1e}", 10f64.powf(mark.value)))
         .show(ui, |plot| {
             plot.line(
                 egui_plot::Line::new("energy", points).stroke(egui::Stroke::new(

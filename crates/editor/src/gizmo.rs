@@ -290,13 +290,19 @@ impl GizmoState {
             let dir = (toward * 0.5 + side * 0.866).normalize();
             rotate[k] = screen(centre + dir * size)?;
         }
-        Some(GizmoPoints { translate, rotate })
+        Some(GizmoPoints {
+            center: screen(centre)?,
+            translate,
+            rotate,
+        })
     }
 }
 
 /// Screen points of the gizmo parts, egui points: `[x, y]` per axis x, y, z.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GizmoPoints {
+    /// The gizmo's centre (the handle's pivot).
+    pub center: [f32; 2],
     /// Near the tip of each translate arrow.
     pub translate: [[f32; 2]; 3],
     /// A point on each rotation ring.

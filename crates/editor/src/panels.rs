@@ -85,11 +85,12 @@ impl Editor {
     pub(crate) fn status_bar(&mut self, ui: &mut egui::Ui) {
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             ui.horizontal(|ui| {
-                ui.label(format!(
-                    "Graphics: {} ({})",
-                    self.backend().name,
-                    self.backend().adapter
-                ));
+                let b = self.backend();
+                if b.adapter.is_empty() {
+                    ui.label(format!("Graphics: {}", b.name));
+                } else {
+                    ui.label(format!("Graphics: {} ({})", b.name, b.adapter));
+                }
                 ui.separator();
                 match &self.doc {
                     Some(doc) => ui.label(format!(

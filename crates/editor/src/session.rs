@@ -55,6 +55,8 @@ impl EnergyHistory {
 pub struct SolveStatus {
     /// Iterations since the constraints last changed.
     pub iterations: usize,
+    /// Iterations run since the mesh loaded.
+    pub total_iterations: u64,
     /// The energy tolerance is met (or the iteration cap reached) for the current
     /// constraints.
     pub converged: bool,
@@ -278,6 +280,7 @@ impl Session {
                         self.history.push(stats.energy_before);
                     }
                     self.episode_iterations += 1;
+                    self.status.total_iterations += 1;
                     self.status.iterations = self.episode_iterations;
                     self.history.push(stats.energy);
                     self.status.last_iteration_ms = stats.ms;

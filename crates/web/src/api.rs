@@ -115,8 +115,9 @@ impl CactusApi {
         }
     }
 
-    /// Page points of the active gizmo: `{translate: {x, y, z}, rotate: {x, y, z}}`,
-    /// each `[px, py]`; null without an active handle.
+    /// Page points of the active gizmo: `{center, translate: {x, y, z}, rotate: {x, y, z}}`,
+    /// each `[px, py]`: the gizmo's centre, a point near the tip of each translate arrow
+    /// and a grabbable point on each rotation ring; null without an active handle.
     #[wasm_bindgen(js_name = gizmoPoints)]
     pub fn gizmo_points(&self) -> Result<JsValue, JsValue> {
         let Some(points) = self.handle.with(|e| e.gizmo_points()) else {
@@ -124,6 +125,7 @@ impl CactusApi {
         };
         let pt = |p: [f32; 2]| self.page_point(p);
         json(&serde_json::json!({
+            "center": pt(points.center),
             "translate": {"x": pt(points.translate[0]), "y": pt(points.translate[1]), "z": pt(points.translate[2])},
             "rotate": {"x": pt(points.rotate[0]), "y": pt(points.rotate[1]), "z": pt(points.rotate[2])},
         }))
