@@ -39,7 +39,8 @@ pub struct Report {
     pub edges: usize,
     /// Edges used by exactly one triangle.
     pub boundary_edges: usize,
-    /// Connected curves of boundary edges (holes).
+    /// Connected curves of boundary edges (holes): components of the graph of
+    /// boundary edges.
     pub boundary_loops: usize,
     /// Connected components of referenced vertices (through triangles).
     pub components: usize,
@@ -47,7 +48,9 @@ pub struct Report {
     pub euler_characteristic: i64,
     /// Edges shared by three or more triangles.
     pub nonmanifold_edges: usize,
-    /// Vertices whose triangles form more than one fan.
+    /// Vertices whose triangles form more than one fan, walking around the vertex
+    /// through edges shared by exactly two triangles (so vertices on a non-manifold
+    /// edge count too).
     pub nonmanifold_vertices: usize,
     /// Vertices used by no triangle: kept in place, left out of the solve.
     pub unreferenced_vertices: usize,

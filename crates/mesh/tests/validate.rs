@@ -195,6 +195,8 @@ fn nonmanifold_edge_and_vertex_are_counted() {
     };
     let (_, r) = run(book);
     assert_eq!(r.nonmanifold_edges, 1);
+    // The two ends of the shared edge have three separate fans each.
+    assert_eq!(r.nonmanifold_vertices, 2);
     assert!(r.warnings.iter().any(|w| w.contains("non-manifold")));
     // Two tetrahedra sharing only vertex 0 (a pinch).
     let mut m = tet();
