@@ -139,6 +139,14 @@ fn wireframe_toggle_changes_the_mesh_pixels() {
 #[test]
 fn editor_ui_snapshot() {
     let mut harness = harness();
+    // Timings and rounding-level energies differ between runs: pin them so the snapshot
+    // shows the layout, the colours and the 3D view.
+    harness.state().handle().with(|e| {
+        e.session.status.last_iteration_ms = 1.0;
+        e.session.status.factor_ms = 10.0;
+        e.session.history = Default::default();
+    });
+    harness.run();
     // Tolerant: software rasterisers may differ in anti-aliased edges.
     let options = SnapshotOptions::new().threshold(2.0).max_failed_pixels(400);
     harness.snapshot_options("editor_startup", &options);
