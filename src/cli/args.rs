@@ -65,11 +65,6 @@ impl Args {
             .ok_or_else(|| CliError::new(format!("missing required option --{name}")))
     }
 
-    /// Whether the bare flag `--name` was given.
-    pub fn has(&self, name: &str) -> bool {
-        self.flags.iter().any(|(k, _)| k == name)
-    }
-
     /// The value of `--name` parsed as `T`, or `default` when absent.
     pub fn parse_or<T: std::str::FromStr>(&self, name: &str, default: T) -> Result<T, CliError> {
         match self.opt(name) {

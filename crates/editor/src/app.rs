@@ -1,6 +1,7 @@
 //! The `eframe::App` and the shared handle the shells use to drive the editor.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::cell::{RefCell, RefMut};
+use std::rc::Rc;
 
 use crate::backend::BackendInfo;
 use crate::editor::Editor;
@@ -8,10 +9,10 @@ use crate::gpu::ViewportResources;
 
 /// A shared handle to the editor state, for the web shell's `window.cactus` and tests.
 ///
-/// The app and the handle lock the same editor; on the web both run on the main
-/// thread, between frames, so the lock is never contended.
+/// The app and the handle share the same editor on one thread (the UI thread; on the web
+/// the main thread). Calls from outside run between frames, never inside one.
 #[derive(Clone)]
-pub struct EditorHandle(Arc<Mutex<Editor>>);
+pub struct EditorHandle(Rc<RefCell<Editor>>);
 
 impl EditorHandle {
     /// Runs `f` on the editor and asks egui to repaint afterwards.
@@ -22,11 +23,8 @@ impl EditorHandle {
         result
     }
 
-    fn lock(&self) -> MutexGuard<'_, Editor> {
-        // A panic in one frame must not make the editor unreachable afterwards.
-        self.0
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    fn lock(&self) -> RefMut<'_, Editor> {
+        self.0.borrow_mut()
     }
 }
 
@@ -47,7 +45,7 @@ impl CactusApp {
         log::info!("graphics backend: {} ({})", backend.name, backend.adapter);
         let editor = Editor::new(cc.egui_ctx.clone(), backend);
         Ok(Self {
-            handle: EditorHandle(Arc::new(Mutex::new(editor))),
+            handle: EditorHandle(Rc::new(RefCell::new(editor))),
         })
     }
 

@@ -130,12 +130,13 @@ impl ViewState {
 
         if response.hovered() {
             let (scroll, ctrl) = ui.input(|i| (i.smooth_scroll_delta.y, i.modifiers.ctrl));
-            if scroll != 0.0 && !ctrl {
-                if let Some(pos) = response.hover_pos() {
-                    let factor = (-scroll * ZOOM_SPEED).exp();
-                    let ndc = self.ndc_from_screen(pos);
-                    self.camera.zoom_toward(factor, ndc, self.aspect());
-                }
+            if scroll != 0.0
+                && !ctrl
+                && let Some(pos) = response.hover_pos()
+            {
+                let factor = (-scroll * ZOOM_SPEED).exp();
+                let ndc = self.ndc_from_screen(pos);
+                self.camera.zoom_toward(factor, ndc, self.aspect());
             }
         }
 

@@ -392,6 +392,7 @@ impl ViewportRenderer {
 
     /// Renders one frame of `mesh` seen by `camera` into the offscreen target of
     /// `size_px` (physical pixels), recording into `encoder`.
+    #[allow(clippy::too_many_arguments)] // the wgpu context plus the frame's inputs
     pub fn render(
         &mut self,
         device: &wgpu::Device,

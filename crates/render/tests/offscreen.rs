@@ -11,8 +11,11 @@ use glam::Vec3;
 const RED: [u8; 4] = [220, 40, 40, 255];
 const BLUE: [u8; 4] = [40, 60, 220, 255];
 
+/// Positions, triangles and vertex colours of a test mesh.
+type ColoredMesh = (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<[u8; 4]>);
+
 /// A UV sphere of radius 1, red where x < 0 and blue where x >= 0.
-fn sphere(rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>, Vec<[u8; 4]>) {
+fn sphere(rings: u32, segments: u32) -> ColoredMesh {
     let mut pos = Vec::new();
     for r in 0..=rings {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
