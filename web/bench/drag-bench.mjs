@@ -4,7 +4,7 @@
 //   cargo xtask build-web && node web/bench/drag-bench.mjs [webgpu|webgl2] [demo]
 //
 // Prints one JSON line per backend.
-import { startServer, openEditor, drag } from '../tests/harness.mjs';
+import { startServer, openEditor } from '../tests/harness.mjs';
 
 const backends = process.argv[2] ? [process.argv[2]] : ['webgpu', 'webgl2'];
 const demo = process.argv[3] ?? 'blob';
@@ -50,7 +50,19 @@ try {
       const from = g.translate.y;
       const dir = [g.translate.y[0] - g.center[0], g.translate.y[1] - g.center[1]];
       const len = Math.hypot(...dir) || 1;
-      await drag(page, from, [from[0] + dir[0] / len * 120, from[1] + dir[1] / len * 120], { steps: 120 });
+      // The drag, sampling the editor's own CPU time per frame (UI + solver) as it goes.
+      const uiMs = [];
+      await page.mouse.move(from[0], from[1]);
+      await page.waitForTimeout(50);
+      await page.mouse.down();
+      const steps = 120;
+      for (let i = 1; i <= steps; i++) {
+        const t = i / steps;
+        await page.mouse.move(from[0] + dir[0] / len * 120 * t, from[1] + dir[1] / len * 120 * t);
+        await page.waitForTimeout(16);
+        uiMs.push(await page.evaluate(() => window.cactus.stats().lastUiMs));
+      }
+      await page.mouse.up();
       const t1 = Date.now();
       const e1 = await page.evaluate(() => window.cactus.solverState().totalIterations);
       const r = await page.evaluate(() => {
@@ -66,7 +78,9 @@ try {
         backend, demo, vertices: stats.vertices, setup_to_converged_ms: setupMs, factor_ms: factorMs,
         drag_ms: t1 - t0, iterations_during_drag: e1 - e0,
         iterations_per_second: (e1 - e0) / ((t1 - t0) / 1000),
-        last_iteration_ms: solver.lastIterationMs, ...r,
+        last_iteration_ms: solver.lastIterationMs,
+        editor_frame_ms_median: uiMs.sort((a, b) => a - b)[Math.floor(uiMs.length / 2)],
+        editor_frame_ms_max: uiMs[uiMs.length - 1], ...r,
       }));
     } finally {
       await close();

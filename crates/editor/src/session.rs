@@ -16,7 +16,10 @@ const HISTORY_CAP: usize = 20_000;
 struct FactorKey {
     static_vertices: Vec<u32>,
     handle_vertices: Vec<Vec<u32>>,
-    options: SolverOptions,
+    // Only what the matrix depends on: tolerance, iteration cap and initialisation are
+    // read by the session's own loop and need no refactorization.
+    energy: cactus_arap::EnergyKind,
+    weights: cactus_arap::WeightKind,
     rest_version: u64,
 }
 
@@ -141,7 +144,8 @@ impl Session {
                 .iter()
                 .map(|h| h.vertices.clone())
                 .collect(),
-            options: self.options,
+            energy: self.options.energy,
+            weights: self.options.weights,
             rest_version: self.rest_version,
         }
     }
