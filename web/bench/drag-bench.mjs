@@ -79,6 +79,7 @@ try {
         drag_ms: t1 - t0, iterations_during_drag: e1 - e0,
         iterations_per_second: (e1 - e0) / ((t1 - t0) / 1000),
         last_iteration_ms: solver.lastIterationMs,
+        ui_frames: stats.uiFrames, gpu_frames: stats.gpuFrames, extra_passes: stats.extraPasses,
         editor_frame_ms_median: uiMs.sort((a, b) => a - b)[Math.floor(uiMs.length / 2)],
         editor_frame_ms_max: uiMs[uiMs.length - 1], ...r,
       }));

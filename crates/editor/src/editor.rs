@@ -44,6 +44,8 @@ pub struct FrameStats {
     pub last_ui_ms: f64,
     /// Longest UI frame so far, ms.
     pub max_ui_ms: f64,
+    /// Extra egui passes (layout discards) run so far.
+    pub extra_passes: u64,
 }
 
 /// The editor: everything the UI shows and edits.
@@ -139,6 +141,7 @@ impl Editor {
             "gpuFrames": self.gpu_frames(),
             "lastUiMs": self.stats.last_ui_ms,
             "maxUiMs": self.stats.max_ui_ms,
+            "extraPasses": self.stats.extra_passes,
             "tool": format!("{:?}", self.tool),
             "brushRadius": self.brush_radius_world(),
             "viewport": [
@@ -340,6 +343,9 @@ impl Editor {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let started = now_ms();
         self.stats.ui_frames += 1;
+        if ui.ctx().current_pass_index() > 0 {
+            self.stats.extra_passes += 1;
+        }
         self.handle_shortcuts(ui);
         self.handle_dropped_files(ui);
         self.menu_bar(ui);
@@ -352,7 +358,11 @@ impl Editor {
         });
         self.path_dialog_ui(ui);
 
-        if let Some(doc) = self.doc.as_mut() {
+        // egui may run several passes per frame (a discarded layout pass): solve once per
+        // frame, in its first pass.
+        if ui.ctx().current_pass_index() == 0
+            && let Some(doc) = self.doc.as_mut()
+        {
             self.session.tick(doc);
         }
         self.update_colors();
