@@ -294,3 +294,68 @@ fn undo_restores_the_exact_previous_scene() {
     h.run_steps(2);
     assert_eq!(h.state().handle().with(|e| e.scene()), after);
 }
+
+#[test]
+fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
+    let mut h = bar_with_handle();
+    let before = handle_translation(&h);
+    let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+    let tip = pos(h
+        .state()
+        .handle()
+        .with(|e| e.gizmo_points())
+        .expect("gizmo")
+        .translate[0]);
+    h.hover_at(tip);
+    h.step();
+    h.step();
+    h.drag_at(tip);
+    h.step();
+    for i in 1..=6 {
+        h.hover_at(tip + egui::vec2(8.0 * i as f32, 0.0));
+        h.step();
+    }
+    assert_ne!(handle_translation(&h), before, "the drag moved the handle");
+    h.key_press(egui::Key::Escape);
+    h.step();
+    // Moving on after Esc does nothing; the release ends the cancelled drag.
+    h.hover_at(tip + egui::vec2(80.0, 0.0));
+    h.step();
+    h.drop_at(tip + egui::vec2(80.0, 0.0));
+    h.run_steps(3);
+    assert_eq!(handle_translation(&h), before);
+    assert_eq!(h.state().handle().with(|e| e.undo.undo_len()), undo_before);
+}
+
+#[test]
+fn arrow_keys_move_the_active_handle_in_the_view_plane() {
+    let mut h = bar_with_handle();
+    let before = handle_translation(&h);
+    // The step is 1 % of the mesh diagonal at the time of the key press.
+    let (right, step) = h.state().handle().with(|e| {
+        let r = e.view.camera.world_from_view().x_axis.truncate();
+        (r, e.mesh_diagonal() * 0.01)
+    });
+    h.key_press(egui::Key::ArrowRight);
+    h.run_steps(2);
+    let after = handle_translation(&h);
+    let moved = [
+        after[0] - before[0],
+        after[1] - before[1],
+        after[2] - before[2],
+    ];
+    let len = (moved[0] * moved[0] + moved[1] * moved[1] + moved[2] * moved[2]).sqrt();
+    assert!(
+        (len - step).abs() < 1e-9 * step.max(1.0),
+        "moved {len}, step {step}"
+    );
+    let along =
+        (moved[0] * right.x as f64 + moved[1] * right.y as f64 + moved[2] * right.z as f64) / len;
+    assert!(
+        along > 0.999,
+        "moved along the camera's right axis ({along})"
+    );
+    // One undo step per key press.
+    assert!(h.state().handle().with(|e| e.undo()));
+    assert_eq!(handle_translation(&h), before);
+}
