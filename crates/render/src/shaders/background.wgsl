@@ -1,14 +1,5 @@
 // Background: a vertical gradient, and a ground grid on the plane y = ground height.
 
-struct Frame {
-    clip_from_world: mat4x4<f32>,
-    world_from_clip: mat4x4<f32>,
-    eye_world: vec4<f32>,
-    light_dir_world: vec4<f32>,
-    ground: vec4<f32>,
-    wire_color: vec4<f32>,
-};
-
 @group(0) @binding(0) var<uniform> frame: Frame;
 
 struct BgOut {
@@ -18,12 +9,10 @@ struct BgOut {
 
 @vertex
 fn vs_background(@builtin(vertex_index) i: u32) -> BgOut {
-    // One triangle covering the viewport.
-    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(i & 2u) * 2.0 - 1.0;
+    let xy = fullscreen_xy(i);
     var out: BgOut;
-    out.clip = vec4<f32>(x, y, 0.0, 1.0);
-    out.ndc = vec2<f32>(x, y);
+    out.clip = vec4<f32>(xy, 0.0, 1.0);
+    out.ndc = xy;
     return out;
 }
 

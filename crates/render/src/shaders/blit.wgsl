@@ -11,11 +11,10 @@ struct BlitOut {
 
 @vertex
 fn vs_blit(@builtin(vertex_index) i: u32) -> BlitOut {
-    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(i & 2u) * 2.0 - 1.0;
+    let xy = fullscreen_xy(i);
     var out: BlitOut;
-    out.clip = vec4<f32>(x, y, 0.0, 1.0);
-    out.uv = vec2<f32>(x * 0.5 + 0.5, 0.5 - y * 0.5);
+    out.clip = vec4<f32>(xy, 0.0, 1.0);
+    out.uv = vec2<f32>(xy.x * 0.5 + 0.5, 0.5 - xy.y * 0.5);
     return out;
 }
 

@@ -1,18 +1,6 @@
 // Shaded mesh with per-vertex colours, and the wireframe overlay.
 // Output is gamma-encoded (sRGB curve) into an Rgba8Unorm target, like egui's.
 
-struct Frame {
-    clip_from_world: mat4x4<f32>,
-    world_from_clip: mat4x4<f32>,
-    eye_world: vec4<f32>,
-    // xyz: unit direction towards the key light, world space.
-    light_dir_world: vec4<f32>,
-    // x: ground height (world y), y: grid spacing, z: grid on (1) / off (0), w: far distance.
-    ground: vec4<f32>,
-    // rgb: wireframe colour (gamma), a: opacity.
-    wire_color: vec4<f32>,
-};
-
 @group(0) @binding(0) var<uniform> frame: Frame;
 
 struct MeshIn {
