@@ -1,6 +1,6 @@
 // Shared helpers of the browser tests: the server, Chromium per backend, screenshots.
 import { spawn } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, rmSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -59,7 +59,11 @@ export async function openEditor(url, backend, { width = 1280, height = 800 } = 
   await page.waitForFunction(() => window.cactus || window.cactusError, null, { timeout: 90_000 });
   const startError = await page.evaluate(() => window.cactusError ?? null);
   if (startError) throw new Error(`editor did not start under ${backend}: ${startError}`);
-  return { context, page, consoleErrors, close: () => context.close() };
+  const close = async () => {
+    await context.close();
+    rmSync(userDataDir, { recursive: true, force: true });
+  };
+  return { context, page, consoleErrors, close };
 }
 
 /** Takes a screenshot, saves it under web/artifacts/NAME.png, and decodes it. */
