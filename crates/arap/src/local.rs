@@ -137,15 +137,7 @@ pub fn spokes(
                     for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
                         let pj = rest_pos[j as usize];
                         let cj = cur_pos[j as usize];
-                        let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
-                        let d = [ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]];
-                        let f = [wk * d[0], wk * d[1], wk * d[2]];
-                        for r in 0..3 {
-                            for s in 0..3 {
-                                acc[r * 3 + s] += f[r] * e[s];
-                            }
-                        }
-                        cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+                        accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
                     }
                     q[lane] = cur_sq + rest.rest_sq[i];
                 } else {
@@ -160,6 +152,31 @@ pub fn spokes(
         energy
     });
     partials.iter().sum()
+}
+
+/// Adds one weighted edge to a vertex's covariance `acc` (row-major 3x3, Σ w·d·eᵀ with
+/// rest edge `e = p_a − p_b` and current edge `d = c_a − c_b`) and `w·|d|²` to `cur_sq`.
+/// Shared by both energies so their arithmetic (and bits) stay identical.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn accumulate_edge(
+    acc: &mut [f64; 9],
+    cur_sq: &mut f64,
+    w: f64,
+    pa: [f64; 3],
+    pb: [f64; 3],
+    ca: [f64; 3],
+    cb: [f64; 3],
+) {
+    let e = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
+    let d = [ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]];
+    let f = [w * d[0], w * d[1], w * d[2]];
+    for r in 0..3 {
+        for s in 0..3 {
+            acc[r * 3 + s] += f[r] * e[s];
+        }
+    }
+    *cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
 }
 
 /// Rest-shape data of the spokes-and-rims local step.
@@ -230,15 +247,7 @@ pub fn spokes_and_rims(
                             let bb = tri[(k + 2) % 3] as usize;
                             let (pa, pb) = (rest_pos[a], rest_pos[bb]);
                             let (ca, cb) = (cur_pos[a], cur_pos[bb]);
-                            let e = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
-                            let d = [ca[0] - cb[0], ca[1] - cb[1], ca[2] - cb[2]];
-                            let f = [ht[k] * d[0], ht[k] * d[1], ht[k] * d[2]];
-                            for r in 0..3 {
-                                for s in 0..3 {
-                                    acc[r * 3 + s] += f[r] * e[s];
-                                }
-                            }
-                            cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
+                            accumulate_edge(&mut acc, &mut cur_sq, ht[k], pa, pb, ca, cb);
                         }
                     }
                     q[lane] = cur_sq + rest.rest_sq[i];
