@@ -1,0 +1,239 @@
+//! The live solver: applies [`Command`]s and runs warm-started iterations in budgeted
+//! slices, reporting each slice as one [`Progress`] event.
+
+use cactus_arap::{ArapSolver, RigidTransform};
+
+use crate::message::{Command, Event, Progress, Ready, Setup};
+
+/// One factorized problem and the shape being iterated.
+struct Problem {
+    epoch: u64,
+    solver: ArapSolver,
+    /// n × 3 current shape (input numbering, model units).
+    cur_pos: Vec<[f64; 3]>,
+    /// Transforms received but not yet applied (only the latest counts).
+    pending: Option<Vec<RigidTransform>>,
+    max_iterations: usize,
+    tolerance: f64,
+    energy_floor: f64,
+    episode_iterations: usize,
+    /// The current episode has not been reported yet.
+    episode_unreported: bool,
+    converged: bool,
+}
+
+/// Turns commands into progress; see the crate docs. Owns all its data (`Send`).
+pub struct LiveSolver {
+    problem: Option<Problem>,
+    clock: fn() -> f64,
+}
+
+impl Default for LiveSolver {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl LiveSolver {
+    /// An idle solver with no problem, timing with [`crate::now_ms`].
+    pub fn new() -> Self {
+        Self {
+            problem: None,
+            clock: crate::now_ms,
+        }
+    }
+
+    /// Whether [`LiveSolver::pump`] has nothing to do until the next command.
+    pub fn is_idle(&self) -> bool {
+        self.problem
+            .as_ref()
+            .is_none_or(|p| p.converged && p.pending.is_none())
+    }
+
+    /// Applies one command. Setups answer at once with [`Event::Ready`] or
+    /// [`Event::Failed`] (after the factorization, which may take a while); other
+    /// commands answer only on failure.
+    pub fn handle(&mut self, command: Command) -> Option<Event> {
+        match command {
+            Command::Setup(setup) => Some(self.setup(*setup)),
+            Command::Transforms(transforms) => {
+                if let Some(p) = self.problem.as_mut() {
+                    p.pending = Some(transforms);
+                }
+                None
+            }
+            Command::Positions { epoch, positions } => {
+                let p = self.problem.as_mut()?;
+                p.epoch = epoch;
+                if positions.len() != p.cur_pos.len() {
+                    p.converged = true;
+                    return Some(Event::Failed {
+                        epoch,
+                        message: format!(
+                            "new shape has {} vertices, the problem {}",
+                            positions.len(),
+                            p.cur_pos.len()
+                        ),
+                    });
+                }
+                p.cur_pos = positions;
+                p.start_episode();
+                None
+            }
+            Command::Initialise { epoch, init } => {
+                let p = self.problem.as_mut()?;
+                p.epoch = epoch;
+                p.cur_pos = p.solver.init_positions(init);
+                p.start_episode();
+                None
+            }
+            Command::Limits {
+                max_iterations,
+                tolerance,
+            } => {
+                if let Some(p) = self.problem.as_mut() {
+                    p.max_iterations = max_iterations;
+                    p.tolerance = tolerance;
+                    p.converged = false;
+                }
+                None
+            }
+            Command::Clear => {
+                self.problem = None;
+                None
+            }
+        }
+    }
+
+    fn setup(&mut self, setup: Setup) -> Event {
+        self.problem = None;
+        let Setup {
+            epoch,
+            rest_pos,
+            triangles,
+            constraints,
+            options,
+            cur_pos,
+            energy_floor,
+        } = setup;
+        let started = (self.clock)();
+        let mut solver = match ArapSolver::new(&rest_pos, &triangles, &constraints, &options) {
+            Ok(solver) => solver,
+            Err(err) => {
+                return Event::Failed {
+                    epoch,
+                    message: format!("solver: {err}"),
+                };
+            }
+        };
+        solver.set_clock(self.clock);
+        let factor_ms = (self.clock)() - started;
+        if cur_pos.len() != rest_pos.len() {
+            return Event::Failed {
+                epoch,
+                message: format!(
+                    "starting shape has {} vertices, the mesh {}",
+                    cur_pos.len(),
+                    rest_pos.len()
+                ),
+            };
+        }
+        let ready = Ready {
+            epoch,
+            setup_ms: solver.setup_ms(),
+            factor_ms,
+            free_vertices: solver.free_vertex_count(),
+            unconstrained: solver
+                .unconstrained_components()
+                .iter()
+                .map(|c| (c.vertices.len(), c.vertices.first().copied().unwrap_or(0)))
+                .collect(),
+        };
+        let mut problem = Problem {
+            epoch,
+            solver,
+            cur_pos,
+            pending: None,
+            max_iterations: options.max_iterations,
+            tolerance: options.tolerance,
+            energy_floor,
+            episode_iterations: 0,
+            episode_unreported: true,
+            converged: false,
+        };
+        problem.start_episode();
+        self.problem = Some(problem);
+        Event::Ready(ready)
+    }
+
+    /// Applies the latest transforms, then runs iterations until the episode converges
+    /// or `budget_ms` has passed (at least one iteration). Returns `None` when idle.
+    pub fn pump(&mut self, budget_ms: f64) -> Option<Event> {
+        let clock = self.clock;
+        let p = self.problem.as_mut()?;
+        if let Some(transforms) = p.pending.take() {
+            if let Err(err) = p.solver.set_handle_transforms(&transforms) {
+                p.converged = true;
+                return Some(Event::Failed {
+                    epoch: p.epoch,
+                    message: format!("handle: {err}"),
+                });
+            }
+            p.start_episode();
+        }
+        if p.converged {
+            return None;
+        }
+        let started = clock();
+        let episode_started = std::mem::take(&mut p.episode_unreported);
+        let mut energies = Vec::new();
+        let mut last = None;
+        loop {
+            let stats = match p.solver.step(&mut p.cur_pos) {
+                Ok(stats) => stats,
+                Err(err) => {
+                    p.converged = true;
+                    return Some(Event::Failed {
+                        epoch: p.epoch,
+                        message: format!("solver step: {err}"),
+                    });
+                }
+            };
+            if p.episode_iterations == 0 {
+                energies.push(stats.energy_before);
+            }
+            p.episode_iterations += 1;
+            energies.push(stats.energy);
+            last = Some(stats);
+            let change = (stats.energy_before - stats.energy).abs();
+            if change <= p.tolerance * stats.energy.abs()
+                || stats.energy <= p.energy_floor
+                || p.episode_iterations >= p.max_iterations
+            {
+                p.converged = true;
+                break;
+            }
+            if clock() - started >= budget_ms {
+                break;
+            }
+        }
+        let last = last?;
+        Some(Event::Progress(Box::new(Progress {
+            epoch: p.epoch,
+            episode_started,
+            energies,
+            last,
+            episode_iterations: p.episode_iterations,
+            converged: p.converged,
+            positions: p.cur_pos.clone(),
+        })))
+    }
+}
+
+impl Problem {
+    fn start_episode(&mut self) {
+        self.episode_iterations = 0;
+        self.episode_unreported = true;
+        self.converged = false;
+    }
+}

@@ -1,0 +1,115 @@
+//! Commands to the live solver and the events it answers with.
+//!
+//! Every command that replaces the shape (a new problem, new positions, a fresh
+//! initialisation) carries an `epoch` chosen by the sender; events carry the epoch of the
+//! shape they belong to, so the receiver can drop progress that was computed for a shape
+//! it has since replaced. Handle moves keep the epoch: they warm-start from the shape.
+
+use cactus_arap::{ConstraintSet, Init, IterationStats, RigidTransform, SolverOptions};
+
+/// A new problem: mesh, constraints and options. Building it factorizes the system.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    /// The shape epoch this problem starts.
+    pub epoch: u64,
+    /// n × 3 rest positions, model units.
+    pub rest_pos: Vec<[f64; 3]>,
+    /// m × 3 vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// Static anchors and handles, with the handles' current transforms.
+    pub constraints: ConstraintSet,
+    /// Energy, weights, initialisation, iteration cap and tolerance.
+    pub options: SolverOptions,
+    /// n × 3 starting shape (the editor's current shape: a warm start).
+    pub cur_pos: Vec<[f64; 3]>,
+    /// Energies at or below this count as converged (rounding noise of a rigid pose,
+    /// model units²).
+    pub energy_floor: f64,
+}
+
+/// What the live solver is told to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Replace the problem (factorizes; answered by [`Event::Ready`] or
+    /// [`Event::Failed`]).
+    Setup(Box<Setup>),
+    /// New handle transforms, one per handle in order; iterations resume warm-started.
+    Transforms(Vec<RigidTransform>),
+    /// Replace the shape (n × 3) and iterate from it.
+    Positions {
+        /// The new shape epoch.
+        epoch: u64,
+        /// n × 3 positions, model units.
+        positions: Vec<[f64; 3]>,
+    },
+    /// Restart from the configured initialisation (`rest` or `laplacian`).
+    Initialise {
+        /// The new shape epoch.
+        epoch: u64,
+        /// Which starting shape.
+        init: Init,
+    },
+    /// New stopping rule; iterations resume if it is stricter than the one met.
+    Limits {
+        /// Iterations per episode (an episode starts at every change of the problem).
+        max_iterations: usize,
+        /// Relative energy change at which an episode has converged.
+        tolerance: f64,
+    },
+    /// Drop the problem (no constraints, or a new mesh); the solver goes idle.
+    Clear,
+}
+
+/// The factorization of a [`Setup`] is done.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ready {
+    /// The epoch of the setup.
+    pub epoch: u64,
+    /// Weights and matrix assembly, ms.
+    pub setup_ms: f64,
+    /// Setup plus factorization, ms (what the editor shows as "factorization").
+    pub factor_ms: f64,
+    /// Free vertices (unknowns of the global solve).
+    pub free_vertices: usize,
+    /// Mesh components with no constrained vertex, which stay at rest: one entry per
+    /// component with its vertex count and smallest vertex index.
+    pub unconstrained: Vec<(usize, u32)>,
+}
+
+/// Iterations run since the last progress event, with the shape they produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    /// The shape epoch the positions belong to.
+    pub epoch: u64,
+    /// A new episode (constraints moved or the shape was replaced) started with these
+    /// iterations: the energy plot puts a marker before them.
+    pub episode_started: bool,
+    /// Energies to append to the history: the starting energy first when an episode
+    /// started, then one per iteration (model units²).
+    pub energies: Vec<f64>,
+    /// Statistics of the last iteration.
+    pub last: IterationStats,
+    /// Iterations run in this episode so far.
+    pub episode_iterations: usize,
+    /// The episode met its tolerance (or the iteration cap): no more progress until the
+    /// next command.
+    pub converged: bool,
+    /// n × 3 current shape, model units.
+    pub positions: Vec<[f64; 3]>,
+}
+
+/// What the live solver reports.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// A setup was factorized.
+    Ready(Ready),
+    /// A setup or an iteration failed; the solver is idle until the next setup.
+    Failed {
+        /// The epoch of the shape at the failure.
+        epoch: u64,
+        /// A one-line message for the user.
+        message: String,
+    },
+    /// Iterations ran.
+    Progress(Box<Progress>),
+}

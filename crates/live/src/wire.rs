@@ -1,0 +1,351 @@
+//! A flat encoding of [`Command`]s and [`Event`]s for `postMessage`: a small JSON header
+//! plus one `f64` and one `u32` array, which a Web Worker can transfer without copying.
+//!
+//! Every float travels in `f64s` (bit-exact); the header holds only kinds, counts,
+//! epochs and messages. Decoding checks every count against the arrays and never panics.
+
+use cactus_arap::{
+    ConstraintSet, EnergyKind, Handle, Init, IterationStats, RigidTransform, SolverOptions,
+    WeightKind,
+};
+use serde_json::{Value, json};
+
+use crate::message::{Command, Event, Progress, Ready, Setup};
+
+/// One encoded message.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Wire {
+    /// JSON header: `{"kind": …, counts…}`.
+    pub meta: String,
+    /// Every float of the message, in a fixed order per kind.
+    pub f64s: Vec<f64>,
+    /// Every index of the message, in a fixed order per kind.
+    pub u32s: Vec<u32>,
+}
+
+/// Floats per encoded rigid transform: 9 rotation, 3 translation, 1 has-pivot flag,
+/// 3 pivot.
+const TRANSFORM_LEN: usize = 16;
+
+impl Wire {
+    /// Encodes a command.
+    pub fn from_command(command: &Command) -> Self {
+        let mut w = Wire::default();
+        let meta = match command {
+            Command::Setup(s) => {
+                put_points(&mut w.f64s, &s.rest_pos);
+                put_points(&mut w.f64s, &s.cur_pos);
+                w.f64s.push(s.energy_floor);
+                w.f64s.push(s.options.tolerance);
+                for h in &s.constraints.handles {
+                    put_transform(&mut w.f64s, &h.transform);
+                }
+                w.u32s.extend(s.triangles.iter().flatten());
+                w.u32s.extend(&s.constraints.static_vertices);
+                for h in &s.constraints.handles {
+                    w.u32s.extend(&h.vertices);
+                }
+                json!({
+                    "kind": "setup",
+                    "epoch": s.epoch,
+                    "vertices": s.rest_pos.len(),
+                    "triangles": s.triangles.len(),
+                    "static": s.constraints.static_vertices.len(),
+                    "handles": s.constraints.handles.iter().map(|h| h.vertices.len()).collect::<Vec<_>>(),
+                    "energy": s.options.energy,
+                    "weights": s.options.weights,
+                    "init": s.options.init,
+                    "max_iterations": s.options.max_iterations,
+                })
+            }
+            Command::Transforms(ts) => {
+                for t in ts {
+                    put_transform(&mut w.f64s, t);
+                }
+                json!({"kind": "transforms", "count": ts.len()})
+            }
+            Command::Positions { epoch, positions } => {
+                put_points(&mut w.f64s, positions);
+                json!({"kind": "positions", "epoch": epoch})
+            }
+            Command::Initialise { epoch, init } => {
+                json!({"kind": "initialise", "epoch": epoch, "init": init})
+            }
+            Command::Limits {
+                max_iterations,
+                tolerance,
+            } => {
+                w.f64s.push(*tolerance);
+                json!({"kind": "limits", "max_iterations": max_iterations})
+            }
+            Command::Clear => json!({"kind": "clear"}),
+        };
+        w.meta = meta.to_string();
+        w
+    }
+
+    /// Decodes a command; errors name what is inconsistent.
+    pub fn to_command(&self) -> Result<Command, String> {
+        let meta: Value =
+            serde_json::from_str(&self.meta).map_err(|e| format!("bad message header: {e}"))?;
+        let mut f = Reader::new(&self.f64s);
+        let mut u = Reader::new(&self.u32s);
+        let command = match kind(&meta)? {
+            "setup" => {
+                let n = count(&meta, "vertices")?;
+                let m = count(&meta, "triangles")?;
+                let k = count(&meta, "static")?;
+                let handle_lens: Vec<usize> = meta
+                    .get("handles")
+                    .and_then(Value::as_array)
+                    .ok_or("setup without handle sizes")?
+                    .iter()
+                    .map(|v| v.as_u64().map(|x| x as usize).ok_or("bad handle size"))
+                    .collect::<Result<_, _>>()?;
+                let rest_pos = points(f.take(3 * n)?);
+                let cur_pos = points(f.take(3 * n)?);
+                let energy_floor = f.one()?;
+                let tolerance = f.one()?;
+                let mut transforms = Vec::with_capacity(handle_lens.len());
+                for _ in &handle_lens {
+                    transforms.push(transform(f.take(TRANSFORM_LEN)?));
+                }
+                let triangles = u
+                    .take(3 * m)?
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect();
+                let static_vertices = u.take(k)?.to_vec();
+                let mut handles = Vec::with_capacity(handle_lens.len());
+                for (len, transform) in handle_lens.iter().zip(transforms) {
+                    handles.push(Handle {
+                        vertices: u.take(*len)?.to_vec(),
+                        transform,
+                    });
+                }
+                let options = SolverOptions {
+                    energy: enum_field::<EnergyKind>(&meta, "energy")?,
+                    weights: enum_field::<WeightKind>(&meta, "weights")?,
+                    init: enum_field::<Init>(&meta, "init")?,
+                    max_iterations: count(&meta, "max_iterations")?,
+                    tolerance,
+                };
+                Command::Setup(Box::new(Setup {
+                    epoch: epoch(&meta)?,
+                    rest_pos,
+                    triangles,
+                    constraints: ConstraintSet {
+                        static_vertices,
+                        handles,
+                    },
+                    options,
+                    cur_pos,
+                    energy_floor,
+                }))
+            }
+            "transforms" => {
+                let c = count(&meta, "count")?;
+                let mut ts = Vec::with_capacity(c.min(self.f64s.len()));
+                for _ in 0..c {
+                    ts.push(transform(f.take(TRANSFORM_LEN)?));
+                }
+                Command::Transforms(ts)
+            }
+            "positions" => Command::Positions {
+                epoch: epoch(&meta)?,
+                positions: points(f.rest()),
+            },
+            "initialise" => Command::Initialise {
+                epoch: epoch(&meta)?,
+                init: enum_field::<Init>(&meta, "init")?,
+            },
+            "limits" => Command::Limits {
+                max_iterations: count(&meta, "max_iterations")?,
+                tolerance: f.one()?,
+            },
+            "clear" => Command::Clear,
+            other => return Err(format!("unknown command `{other}`")),
+        };
+        Ok(command)
+    }
+
+    /// Encodes an event.
+    pub fn from_event(event: &Event) -> Self {
+        let mut w = Wire::default();
+        let meta = match event {
+            Event::Ready(r) => {
+                w.f64s.extend([r.setup_ms, r.factor_ms]);
+                for &(len, first) in &r.unconstrained {
+                    w.u32s.extend([len as u32, first]);
+                }
+                json!({"kind": "ready", "epoch": r.epoch, "free": r.free_vertices})
+            }
+            Event::Failed { epoch, message } => {
+                json!({"kind": "failed", "epoch": epoch, "message": message})
+            }
+            Event::Progress(p) => {
+                let s = &p.last;
+                w.f64s
+                    .extend([s.energy_before, s.energy, s.rms_edge_error, s.ms]);
+                w.f64s.extend(&p.energies);
+                put_points(&mut w.f64s, &p.positions);
+                json!({
+                    "kind": "progress",
+                    "epoch": p.epoch,
+                    "started": p.episode_started,
+                    "episode_iterations": p.episode_iterations,
+                    "converged": p.converged,
+                    "energies": p.energies.len(),
+                })
+            }
+        };
+        w.meta = meta.to_string();
+        w
+    }
+
+    /// Decodes an event; errors name what is inconsistent.
+    pub fn to_event(&self) -> Result<Event, String> {
+        let meta: Value =
+            serde_json::from_str(&self.meta).map_err(|e| format!("bad message header: {e}"))?;
+        let mut f = Reader::new(&self.f64s);
+        let event = match kind(&meta)? {
+            "ready" => {
+                let [setup_ms, factor_ms] = [f.one()?, f.one()?];
+                Event::Ready(Ready {
+                    epoch: epoch(&meta)?,
+                    setup_ms,
+                    factor_ms,
+                    free_vertices: count(&meta, "free")?,
+                    unconstrained: self
+                        .u32s
+                        .chunks_exact(2)
+                        .map(|c| (c[0] as usize, c[1]))
+                        .collect(),
+                })
+            }
+            "failed" => Event::Failed {
+                epoch: epoch(&meta)?,
+                message: meta
+                    .get("message")
+                    .and_then(Value::as_str)
+                    .unwrap_or("unknown solver failure")
+                    .to_string(),
+            },
+            "progress" => {
+                let s = f.take(4)?;
+                let last = IterationStats {
+                    energy_before: s[0],
+                    energy: s[1],
+                    rms_edge_error: s[2],
+                    ms: s[3],
+                };
+                let energies = f.take(count(&meta, "energies")?)?.to_vec();
+                Event::Progress(Box::new(Progress {
+                    epoch: epoch(&meta)?,
+                    episode_started: flag(&meta, "started")?,
+                    energies,
+                    last,
+                    episode_iterations: count(&meta, "episode_iterations")?,
+                    converged: flag(&meta, "converged")?,
+                    positions: points(f.rest()),
+                }))
+            }
+            other => return Err(format!("unknown event `{other}`")),
+        };
+        Ok(event)
+    }
+}
+
+/// Reads consecutive slices of an array, failing (not panicking) past its end.
+struct Reader<'a, T> {
+    data: &'a [T],
+    at: usize,
+}
+
+impl<'a, T: Copy> Reader<'a, T> {
+    fn new(data: &'a [T]) -> Self {
+        Self { data, at: 0 }
+    }
+
+    fn take(&mut self, len: usize) -> Result<&'a [T], String> {
+        let end = self
+            .at
+            .checked_add(len)
+            .filter(|&e| e <= self.data.len())
+            .ok_or_else(|| {
+                format!(
+                    "message too short: needs {len} more values at {}, has {}",
+                    self.at,
+                    self.data.len()
+                )
+            })?;
+        let out = &self.data[self.at..end];
+        self.at = end;
+        Ok(out)
+    }
+
+    fn one(&mut self) -> Result<T, String> {
+        Ok(self.take(1)?[0])
+    }
+
+    fn rest(&mut self) -> &'a [T] {
+        let out = &self.data[self.at..];
+        self.at = self.data.len();
+        out
+    }
+}
+
+fn put_points(out: &mut Vec<f64>, points: &[[f64; 3]]) {
+    out.extend(points.iter().flatten());
+}
+
+fn points(flat: &[f64]) -> Vec<[f64; 3]> {
+    flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+fn put_transform(out: &mut Vec<f64>, t: &RigidTransform) {
+    out.extend(t.rotation.iter().flatten());
+    out.extend(t.translation);
+    out.push(if t.pivot.is_some() { 1.0 } else { 0.0 });
+    out.extend(t.pivot.unwrap_or([0.0; 3]));
+}
+
+fn transform(f: &[f64]) -> RigidTransform {
+    RigidTransform {
+        rotation: [[f[0], f[1], f[2]], [f[3], f[4], f[5]], [f[6], f[7], f[8]]],
+        translation: [f[9], f[10], f[11]],
+        pivot: (f[12] != 0.0).then_some([f[13], f[14], f[15]]),
+    }
+}
+
+fn kind(meta: &Value) -> Result<&str, String> {
+    meta.get("kind")
+        .and_then(Value::as_str)
+        .ok_or_else(|| "message without a kind".to_string())
+}
+
+fn count(meta: &Value, key: &str) -> Result<usize, String> {
+    meta.get(key)
+        .and_then(Value::as_u64)
+        .and_then(|v| usize::try_from(v).ok())
+        .ok_or_else(|| format!("message without `{key}`"))
+}
+
+fn epoch(meta: &Value) -> Result<u64, String> {
+    meta.get("epoch")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| "message without `epoch`".to_string())
+}
+
+fn flag(meta: &Value, key: &str) -> Result<bool, String> {
+    meta.get(key)
+        .and_then(Value::as_bool)
+        .ok_or_else(|| format!("message without `{key}`"))
+}
+
+fn enum_field<T: serde::de::DeserializeOwned>(meta: &Value, key: &str) -> Result<T, String> {
+    let v = meta
+        .get(key)
+        .ok_or_else(|| format!("message without `{key}`"))?;
+    serde_json::from_value(v.clone()).map_err(|e| format!("bad `{key}`: {e}"))
+}

@@ -1,0 +1,215 @@
+//! The live solver as the editor drives it: setups, coalesced handle moves, epochs,
+//! failures; results must equal driving `ArapSolver` by hand.
+
+use cactus_arap::{ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions};
+use cactus_live::{Command, Event, LiveSolver, Progress, Setup};
+
+fn bar_setup(epoch: u64) -> Setup {
+    let demo = cactus_mesh::demo::build("bar").expect("bar demo");
+    Setup {
+        epoch,
+        cur_pos: demo.mesh.positions.clone(),
+        rest_pos: demo.mesh.positions,
+        triangles: demo.mesh.triangles,
+        constraints: ConstraintSet {
+            static_vertices: demo.static_vertices,
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform::IDENTITY,
+            }],
+        },
+        options: SolverOptions {
+            max_iterations: 500,
+            tolerance: 1e-9,
+            ..SolverOptions::default()
+        },
+        energy_floor: 1e-20,
+    }
+}
+
+fn moved() -> RigidTransform {
+    RigidTransform {
+        rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 25.0).expect("axis"),
+        translation: [0.1, 0.3, -0.05],
+        pivot: None,
+    }
+}
+
+/// Pumps until idle; returns every progress event.
+fn run_to_idle(live: &mut LiveSolver) -> Vec<Progress> {
+    let mut out = Vec::new();
+    for _ in 0..10_000 {
+        match live.pump(1.0) {
+            Some(Event::Progress(p)) => out.push(*p),
+            Some(other) => panic!("unexpected event {other:?}"),
+            None => break,
+        }
+    }
+    assert!(live.is_idle(), "did not go idle");
+    out
+}
+
+#[test]
+fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
+    let setup = bar_setup(1);
+    let mut live = LiveSolver::new();
+    match live.handle(Command::Setup(Box::new(setup.clone()))) {
+        Some(Event::Ready(r)) => {
+            assert_eq!(r.epoch, 1);
+            assert!(r.free_vertices > 0 && r.factor_ms >= 0.0);
+        }
+        other => panic!("expected ready, got {other:?}"),
+    }
+    // At rest with identity handles the first episode converges at once.
+    run_to_idle(&mut live);
+    assert!(live.handle(Command::Transforms(vec![moved()])).is_none());
+    assert!(!live.is_idle());
+    let progress = run_to_idle(&mut live);
+    assert!(progress.len() > 1, "several slices expected");
+    assert!(progress[0].episode_started);
+    assert!(progress[1..].iter().all(|p| !p.episode_started));
+    let last = progress.last().expect("progress");
+    assert!(last.converged);
+
+    // The same iterations by hand.
+    let mut solver = ArapSolver::new(
+        &setup.rest_pos,
+        &setup.triangles,
+        &setup.constraints,
+        &setup.options,
+    )
+    .expect("solver");
+    let mut cur = setup.cur_pos.clone();
+    // The first episode (identity) ran until converged; replay it.
+    let mut iterations = 0;
+    loop {
+        let s = solver.step(&mut cur).expect("step");
+        iterations += 1;
+        if (s.energy_before - s.energy).abs() <= 1e-9 * s.energy.abs() || s.energy <= 1e-20 {
+            break;
+        }
+    }
+    assert!(iterations >= 1);
+    solver.set_handle_transforms(&[moved()]).expect("move");
+    let mut energies = Vec::new();
+    for it in 0..last.episode_iterations {
+        let s = solver.step(&mut cur).expect("step");
+        if it == 0 {
+            energies.push(s.energy_before);
+        }
+        energies.push(s.energy);
+    }
+    let live_energies: Vec<f64> = progress.iter().flat_map(|p| p.energies.clone()).collect();
+    assert_eq!(live_energies, energies);
+    assert_eq!(last.positions, cur, "bitwise the same shape");
+    // Energy never rises within the episode.
+    for w in live_energies.windows(2) {
+        assert!(w[1] <= w[0] * (1.0 + 1e-12), "energy rose: {w:?}");
+    }
+}
+
+#[test]
+fn handle_moves_between_pumps_coalesce_to_the_latest() {
+    let mut a = LiveSolver::new();
+    let mut b = LiveSolver::new();
+    for live in [&mut a, &mut b] {
+        live.handle(Command::Setup(Box::new(bar_setup(0))));
+    }
+    let far = RigidTransform::from_translation([5.0, 0.0, 0.0]);
+    a.handle(Command::Transforms(vec![far]));
+    a.handle(Command::Transforms(vec![moved()]));
+    b.handle(Command::Transforms(vec![moved()]));
+    let pa = run_to_idle(&mut a);
+    let pb = run_to_idle(&mut b);
+    assert_eq!(
+        pa.last().map(|p| &p.positions),
+        pb.last().map(|p| &p.positions)
+    );
+}
+
+#[test]
+fn shape_commands_carry_their_epoch_and_restart_an_episode() {
+    let setup = bar_setup(3);
+    let rest = setup.rest_pos.clone();
+    let mut live = LiveSolver::new();
+    live.handle(Command::Setup(Box::new(setup)));
+    live.handle(Command::Transforms(vec![moved()]));
+    let first = run_to_idle(&mut live);
+    assert!(first.iter().all(|p| p.epoch == 3));
+    live.handle(Command::Positions {
+        epoch: 4,
+        positions: rest.clone(),
+    });
+    let second = run_to_idle(&mut live);
+    assert!(second[0].episode_started && second.iter().all(|p| p.epoch == 4));
+    // From rest with the handle moved, the shape converges to the same pose again.
+    let (a, b) = (
+        &first.last().expect("a").positions,
+        &second.last().expect("b").positions,
+    );
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-3, "same pose expected, differs by {diff}");
+
+    live.handle(Command::Initialise {
+        epoch: 5,
+        init: Init::Laplacian,
+    });
+    let third = run_to_idle(&mut live);
+    assert!(third[0].episode_started && third.iter().all(|p| p.epoch == 5));
+
+    // A shape of the wrong size fails and leaves the solver idle.
+    match live.handle(Command::Positions {
+        epoch: 6,
+        positions: rest[..10].to_vec(),
+    }) {
+        Some(Event::Failed { epoch: 6, message }) => assert!(message.contains("vertices")),
+        other => panic!("expected failure, got {other:?}"),
+    }
+    assert!(live.is_idle());
+}
+
+#[test]
+fn bad_setups_and_bad_transforms_fail_with_messages_and_stay_idle() {
+    let mut setup = bar_setup(9);
+    setup.constraints = ConstraintSet::default();
+    let mut live = LiveSolver::new();
+    match live.handle(Command::Setup(Box::new(setup))) {
+        Some(Event::Failed { epoch: 9, message }) => assert!(message.starts_with("solver:")),
+        other => panic!("expected failure, got {other:?}"),
+    }
+    assert!(live.is_idle() && live.pump(10.0).is_none());
+
+    live.handle(Command::Setup(Box::new(bar_setup(10))));
+    run_to_idle(&mut live);
+    let nan = RigidTransform::from_translation([f64::NAN, 0.0, 0.0]);
+    live.handle(Command::Transforms(vec![nan]));
+    match live.pump(10.0) {
+        Some(Event::Failed { epoch: 10, message }) => assert!(message.starts_with("handle:")),
+        other => panic!("expected failure, got {other:?}"),
+    }
+    assert!(live.is_idle());
+    live.handle(Command::Clear);
+    assert!(live.pump(10.0).is_none());
+}
+
+#[test]
+fn a_stricter_limit_resumes_a_converged_episode() {
+    let mut setup = bar_setup(1);
+    setup.options.tolerance = 1e-2;
+    let mut live = LiveSolver::new();
+    live.handle(Command::Setup(Box::new(setup)));
+    live.handle(Command::Transforms(vec![moved()]));
+    let loose = run_to_idle(&mut live);
+    live.handle(Command::Limits {
+        max_iterations: 500,
+        tolerance: 1e-10,
+    });
+    let strict = run_to_idle(&mut live);
+    let (a, b) = (loose.last().expect("a"), strict.last().expect("b"));
+    assert!(b.episode_iterations > a.episode_iterations);
+    assert!(b.last.energy <= a.last.energy);
+}
