@@ -11,7 +11,11 @@
 //! - [`viewport`]: the 3D view widget: camera input and the paint callback.
 //! - [`gpu`]: the wgpu paint callback and its GPU resources.
 //! - [`backend`]: which graphics backend we got (`webgpu`, `webgl2`, `vulkan`, …).
-//! - [`session`]: the live solve (factorize once per anchor set, budgeted warm steps).
+//! - [`session`]: the live solve as the editor sees it (refactorize once per anchor set,
+//!   energy history, status), talking to the solver only by messages.
+//! - [`engine`]: where the solver runs: [`engine::InlineEngine`] (UI thread) or
+//!   [`thread_engine::ThreadEngine`] (native worker thread); the web shell adds a Web
+//!   Worker.
 //! - [`selection`]: painting anchors and handles (pure edits of the constraint set).
 //! - [`gizmo`]: the translate/rotate gizmo on the active handle.
 //! - [`undo`]: undo/redo of selection and handle edits.
@@ -23,6 +27,7 @@ pub mod app;
 pub mod backend;
 pub mod document;
 pub mod editor;
+pub mod engine;
 pub mod energy_plot;
 pub mod files;
 pub mod gizmo;
@@ -30,6 +35,8 @@ pub mod gpu;
 mod panels;
 pub mod selection;
 pub mod session;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod thread_engine;
 mod tools;
 pub mod undo;
 pub mod viewport;
@@ -53,9 +60,16 @@ pub fn run_native() -> Result<(), String> {
         "Cactus",
         options,
         Box::new(|cc| {
-            CactusApp::new(cc)
-                .map(|app| Box::new(app) as Box<dyn eframe::App>)
-                .map_err(|e| e.into())
+            let app = CactusApp::new(cc)?;
+            // Solve on a worker thread so the window never waits for the solver.
+            let ctx = cc.egui_ctx.clone();
+            match thread_engine::ThreadEngine::spawn(move || ctx.request_repaint()) {
+                Ok(engine) => app
+                    .handle()
+                    .with(|e| e.session.set_engine(Box::new(engine))),
+                Err(err) => log::warn!("no solver thread ({err}); solving on the UI thread"),
+            }
+            Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
     )
     .map_err(|e| e.to_string())

@@ -1,11 +1,15 @@
-//! The live ARAP solve: constraints being edited, the solver's lifecycle (factorize once
-//! per constrained set, warm-started steps within a per-frame time budget), and the
-//! energy history the plot shows.
+//! The live ARAP solve as the editor sees it: the constraints being edited, when to
+//! refactorize (once per constrained set), the energy history the plot shows, and the
+//! status the panels show. The solver itself runs behind a [`SolveEngine`] (inline,
+//! a worker thread or a Web Worker) and is only talked to through messages.
 
-use cactus_arap::{ArapSolver, ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_live::{Command, Event, Progress, Ready, Setup};
 
 use crate::document::Document;
+use crate::engine::{InlineEngine, SolveEngine};
 
+pub use cactus_live::now_ms;
 /// Default time budget of solver iterations per frame, ms.
 pub const DEFAULT_BUDGET_MS: f64 = 8.0;
 /// Energy history points kept for the plot.
@@ -83,7 +87,7 @@ pub struct Session {
     pub options: SolverOptions,
     /// Index into `constraints.handles` of the handle the gizmo is on.
     pub active_handle: Option<usize>,
-    /// Per-frame budget for iterations, ms.
+    /// Per-frame budget for iterations when the solver runs inline, ms.
     pub budget_ms: f64,
     /// Energy history for the plot.
     pub history: EnergyHistory,
@@ -91,13 +95,17 @@ pub struct Session {
     pub status: SolveStatus,
     /// While true (a brush stroke is in progress) the solver is not refactorized.
     pub hold: bool,
-    solver: Option<ArapSolver>,
+    engine: Box<dyn SolveEngine>,
+    /// The problem the engine holds (or is factorizing), if any.
     key: Option<FactorKey>,
+    /// Transforms and stopping rule last sent to the engine.
     applied: Vec<RigidTransform>,
-    episode_iterations: usize,
+    limits: (usize, f64),
+    /// Epoch of the shape the engine iterates; progress of older shapes is dropped.
+    epoch: u64,
+    /// Epoch of the last setup sent.
+    setup_epoch: u64,
     rest_version: u64,
-    /// Energies below this are rounding noise of a rigid pose (model units²).
-    energy_floor: f64,
 }
 
 impl Default for Session {
@@ -113,25 +121,15 @@ impl Default for Session {
                 ..Default::default()
             },
             hold: false,
-            solver: None,
+            engine: Box::new(InlineEngine::default()),
             key: None,
             applied: Vec::new(),
-            episode_iterations: 0,
+            limits: (0, 0.0),
+            epoch: 0,
+            setup_epoch: 0,
             rest_version: 0,
-            energy_floor: 0.0,
         }
     }
-}
-
-/// Milliseconds on a monotonic clock, native and web.
-pub fn now_ms() -> f64 {
-    use std::sync::OnceLock;
-    static START: OnceLock<web_time::Instant> = OnceLock::new();
-    START
-        .get_or_init(web_time::Instant::now)
-        .elapsed()
-        .as_secs_f64()
-        * 1e3
 }
 
 impl Session {
@@ -150,19 +148,36 @@ impl Session {
         }
     }
 
+    /// Moves the solver to `engine` (the shells install a worker); the next tick sets the
+    /// problem up there.
+    pub fn set_engine(&mut self, engine: Box<dyn SolveEngine>) {
+        self.engine.send(Command::Clear);
+        self.engine = engine;
+        self.key = None;
+        self.status.preparing = false;
+    }
+
+    /// Where the solver runs (`inline`, `worker thread`, `web worker`).
+    pub fn engine_name(&self) -> &'static str {
+        self.engine.name()
+    }
+
     /// The rest shape changed ("apply as rest"): the next tick refactorizes.
     pub fn rest_changed(&mut self) {
         self.rest_version += 1;
     }
 
-    /// Whether the solver has work to do (the caller keeps repainting while true).
+    /// Whether the UI must run another frame for the solver: something is still to be
+    /// sent, or an inline solver has iterations to run. (Worker engines wake the UI when
+    /// they report.)
     pub fn busy(&self) -> bool {
-        !self.hold
-            && !self.constraints.is_empty()
-            && (self.status.preparing
-                || !self.status.converged
-                || self.key.as_ref() != Some(&self.current_key())
-                || self.applied != self.transforms())
+        if self.hold || self.constraints.is_empty() {
+            return false;
+        }
+        self.key.as_ref() != Some(&self.current_key())
+            || self.applied != self.transforms()
+            || self.limits != self.current_limits()
+            || (self.engine.is_inline() && (self.status.preparing || !self.status.converged))
     }
 
     fn transforms(&self) -> Vec<RigidTransform> {
@@ -171,6 +186,10 @@ impl Session {
             .iter()
             .map(|h| h.transform)
             .collect()
+    }
+
+    fn current_limits(&self) -> (usize, f64) {
+        (self.options.max_iterations, self.options.tolerance)
     }
 
     /// The pivot of handle `h` in rest space: its own, or the centroid of its rest
@@ -183,29 +202,42 @@ impl Session {
         centroid(&doc.rest_pos, &handle.vertices)
     }
 
-    /// Drops the solver (a new mesh was loaded).
+    /// Drops the problem (a new mesh was loaded); keeps options, budget and engine.
     pub fn reset_for_new_mesh(&mut self) {
+        let engine = std::mem::replace(&mut self.engine, Box::new(InlineEngine::default()));
+        let epoch = self.epoch + 1;
         *self = Self {
             options: self.options,
             budget_ms: self.budget_ms,
+            engine,
+            epoch,
+            setup_epoch: epoch,
             ..Default::default()
         };
+        self.engine.send(Command::Clear);
     }
 
-    /// Runs the solver for up to the frame budget. Returns true if `doc.cur_pos` changed.
+    /// Sends what changed to the solver and applies what it reported (inline: runs it
+    /// for up to the frame budget). Returns true if `doc.cur_pos` changed.
     pub fn tick(&mut self, doc: &mut Document) -> bool {
         if self.hold {
-            return false;
+            let events = self.engine.poll(None);
+            return self.apply_events(doc, events);
         }
         if self.constraints.is_empty() {
-            self.solver = None;
-            self.key = None;
+            if self.key.take().is_some() {
+                self.new_epoch();
+                self.setup_epoch = self.epoch;
+                self.engine.send(Command::Clear);
+            }
+            self.status.preparing = false;
             self.status.message = Some(
                 "Paint static anchors (key 1) and a handle (key 2), then drag the gizmo."
                     .to_string(),
             );
             self.status.converged = true;
-            return false;
+            let events = self.engine.poll(None);
+            return self.apply_events(doc, events);
         }
         let key = self.current_key();
         if self.key.as_ref() != Some(&key) {
@@ -214,98 +246,68 @@ impl Session {
                 self.status.preparing = true;
                 return false;
             }
-            self.status.preparing = false;
             self.key = Some(key);
-            let started = now_ms();
-            match ArapSolver::new(
-                &doc.rest_pos,
-                &doc.triangles,
-                &self.constraints,
-                &self.options,
-            ) {
-                Ok(mut solver) => {
-                    solver.set_clock(now_ms);
-                    let diag = crate::document::bounds_f32(doc.cur_pos_f32())
-                        .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
-                    self.energy_floor = 1e-12 * diag * diag;
-                    self.status.factor_ms = now_ms() - started;
-                    self.status.message = solver.unconstrained_components().first().map(|c| {
-                        format!(
-                            "{} part(s) of the mesh have no anchor and stay at rest \
-                             (e.g. {} vertices starting at vertex {}).",
-                            solver.unconstrained_components().len(),
-                            c.vertices.len(),
-                            c.vertices.first().copied().unwrap_or(0)
-                        )
-                    });
-                    self.solver = Some(solver);
-                    self.applied = self.transforms();
-                    self.start_episode();
-                }
-                Err(err) => {
-                    self.solver = None;
-                    self.status.message = Some(format!("solver: {err}"));
-                    self.status.converged = true;
-                    return false;
-                }
-            }
+            self.send_setup(doc);
         }
-        let Some(solver) = self.solver.as_mut() else {
-            return false;
-        };
-        let transforms: Vec<RigidTransform> = self
-            .constraints
-            .handles
-            .iter()
-            .map(|h| h.transform)
-            .collect();
+        let transforms = self.transforms();
         if transforms != self.applied {
-            if let Err(err) = solver.set_handle_transforms(&transforms) {
-                self.status.message = Some(format!("handle: {err}"));
-                self.status.converged = true;
-                return false;
-            }
+            self.engine.send(Command::Transforms(transforms.clone()));
             self.applied = transforms;
-            self.start_episode();
+            self.status.converged = false;
         }
-        if self.status.converged {
-            return false;
+        let limits = self.current_limits();
+        if limits != self.limits {
+            self.engine.send(Command::Limits {
+                max_iterations: limits.0,
+                tolerance: limits.1,
+            });
+            self.limits = limits;
+            self.status.converged = false;
         }
-        let Some(solver) = self.solver.as_mut() else {
-            return false;
-        };
-        let started = now_ms();
+        let events = self.engine.poll(Some(self.budget_ms));
+        self.apply_events(doc, events)
+    }
+
+    fn send_setup(&mut self, doc: &Document) {
+        let diag = crate::document::bounds_f32(doc.cur_pos_f32())
+            .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
+        self.new_epoch();
+        self.setup_epoch = self.epoch;
+        self.applied = self.transforms();
+        self.limits = self.current_limits();
+        self.status.preparing = true;
+        self.status.converged = false;
+        self.engine.send(Command::Setup(Box::new(Setup {
+            epoch: self.epoch,
+            rest_pos: doc.rest_pos.clone(),
+            triangles: doc.triangles.to_vec(),
+            constraints: self.constraints.clone(),
+            options: self.options,
+            cur_pos: doc.cur_pos.clone(),
+            energy_floor: 1e-12 * diag * diag,
+        })));
+    }
+
+    fn new_epoch(&mut self) -> u64 {
+        self.epoch += 1;
+        self.epoch
+    }
+
+    fn apply_events(&mut self, doc: &mut Document, events: Vec<Event>) -> bool {
         let mut changed = false;
-        loop {
-            match solver.step(&mut doc.cur_pos) {
-                Ok(stats) => {
-                    changed = true;
-                    if self.episode_iterations == 0 {
-                        self.history.push(stats.energy_before);
-                    }
-                    self.episode_iterations += 1;
-                    self.status.total_iterations += 1;
-                    self.status.iterations = self.episode_iterations;
-                    self.history.push(stats.energy);
-                    self.status.last_iteration_ms = stats.ms;
-                    self.status.rms_edge_error = stats.rms_edge_error;
-                    let de = (stats.energy_before - stats.energy).abs();
-                    if de <= self.options.tolerance * stats.energy.abs()
-                        || stats.energy <= self.energy_floor
-                        || self.episode_iterations >= self.options.max_iterations
-                    {
-                        self.status.converged = true;
-                        break;
-                    }
-                }
-                Err(err) => {
-                    self.status.message = Some(format!("solver step: {err}"));
+        for event in events {
+            match event {
+                Event::Ready(ready) if ready.epoch == self.setup_epoch => self.on_ready(&ready),
+                Event::Failed { epoch, message } if epoch >= self.setup_epoch => {
+                    self.status.preparing = false;
                     self.status.converged = true;
-                    break;
+                    self.status.message = Some(message);
                 }
-            }
-            if now_ms() - started >= self.budget_ms {
-                break;
+                Event::Progress(p) if p.epoch == self.epoch => {
+                    changed |= self.on_progress(doc, *p);
+                }
+                // Stale: computed for a shape or problem that has since been replaced.
+                _ => {}
             }
         }
         if changed {
@@ -314,15 +316,40 @@ impl Session {
         changed
     }
 
-    fn start_episode(&mut self) {
-        self.history.mark();
-        self.episode_iterations = 0;
-        self.status.iterations = 0;
-        self.status.converged = false;
+    fn on_ready(&mut self, ready: &Ready) {
+        self.status.preparing = false;
+        self.status.factor_ms = ready.factor_ms;
+        self.status.message = ready.unconstrained.first().map(|&(count, first)| {
+            format!(
+                "{} part(s) of the mesh have no anchor and stay at rest \
+                 (e.g. {count} vertices starting at vertex {first}).",
+                ready.unconstrained.len()
+            )
+        });
+    }
+
+    fn on_progress(&mut self, doc: &mut Document, p: Progress) -> bool {
+        if p.positions.len() != doc.cur_pos.len() {
+            return false;
+        }
+        if p.episode_started {
+            self.history.mark();
+        }
+        let iterations = p.energies.len() - usize::from(p.episode_started);
+        for &e in &p.energies {
+            self.history.push(e);
+        }
+        self.status.total_iterations += iterations as u64;
+        self.status.iterations = p.episode_iterations;
+        self.status.converged = p.converged;
+        self.status.last_iteration_ms = p.last.ms;
+        self.status.rms_edge_error = p.last.rms_edge_error;
+        doc.cur_pos = p.positions;
+        true
     }
 
     /// Puts every handle back to the identity transform and the shape back to rest
-    /// (or to the configured initialisation once the solver runs).
+    /// (the solver then iterates from there).
     pub fn reset_pose(&mut self, doc: &mut Document) {
         for h in &mut self.constraints.handles {
             h.transform.rotation = RigidTransform::IDENTITY.rotation;
@@ -330,18 +357,28 @@ impl Session {
         }
         doc.cur_pos.clone_from(&doc.rest_pos);
         doc.positions_changed();
-        self.applied.clear();
+        self.applied = self.transforms();
+        self.engine.send(Command::Transforms(self.applied.clone()));
+        let epoch = self.new_epoch();
+        self.engine.send(Command::Positions {
+            epoch,
+            positions: doc.rest_pos.clone(),
+        });
         self.status.converged = false;
     }
 
-    /// Sets the shape from the configured initialisation (`rest` or `laplacian`), used
-    /// when the user asks for a fresh solve.
-    pub fn initialise(&mut self, doc: &mut Document) {
-        if let Some(solver) = self.solver.as_mut() {
-            doc.cur_pos = solver.init_positions(self.options.init);
-            doc.positions_changed();
-            self.start_episode();
+    /// Restarts from the configured initialisation (`rest` or `laplacian`), used when the
+    /// user asks for a fresh solve. The shape arrives with the next progress.
+    pub fn initialise(&mut self, _doc: &mut Document) {
+        if self.key.is_none() {
+            return;
         }
+        let epoch = self.new_epoch();
+        self.engine.send(Command::Initialise {
+            epoch,
+            init: self.options.init,
+        });
+        self.status.converged = false;
     }
 
     /// Adds a handle over `vertices` and makes it active; returns its index.

@@ -187,8 +187,7 @@ impl LiveSolver {
         let started = clock();
         let episode_started = std::mem::take(&mut p.episode_unreported);
         let mut energies = Vec::new();
-        let mut last = None;
-        loop {
+        let last = loop {
             let stats = match p.solver.step(&mut p.cur_pos) {
                 Ok(stats) => stats,
                 Err(err) => {
@@ -204,20 +203,18 @@ impl LiveSolver {
             }
             p.episode_iterations += 1;
             energies.push(stats.energy);
-            last = Some(stats);
             let change = (stats.energy_before - stats.energy).abs();
             if change <= p.tolerance * stats.energy.abs()
                 || stats.energy <= p.energy_floor
                 || p.episode_iterations >= p.max_iterations
             {
                 p.converged = true;
-                break;
+                break stats;
             }
             if clock() - started >= budget_ms {
-                break;
+                break stats;
             }
-        }
-        let last = last?;
+        };
         Some(Event::Progress(Box::new(Progress {
             epoch: p.epoch,
             episode_started,

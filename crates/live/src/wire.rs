@@ -110,11 +110,7 @@ impl Wire {
                 for _ in &handle_lens {
                     transforms.push(transform(f.take(TRANSFORM_LEN)?));
                 }
-                let triangles = u
-                    .take(3 * m)?
-                    .chunks_exact(3)
-                    .map(|t| [t[0], t[1], t[2]])
-                    .collect();
+                let triangles = u.take(3 * m)?.as_chunks::<3>().0.to_vec();
                 let static_vertices = u.take(k)?.to_vec();
                 let mut handles = Vec::with_capacity(handle_lens.len());
                 for (len, transform) in handle_lens.iter().zip(transforms) {
@@ -218,7 +214,9 @@ impl Wire {
                     free_vertices: count(&meta, "free")?,
                     unconstrained: self
                         .u32s
-                        .chunks_exact(2)
+                        .as_chunks::<2>()
+                        .0
+                        .iter()
                         .map(|c| (c[0] as usize, c[1]))
                         .collect(),
                 })
@@ -300,7 +298,7 @@ fn put_points(out: &mut Vec<f64>, points: &[[f64; 3]]) {
 }
 
 fn points(flat: &[f64]) -> Vec<[f64; 3]> {
-    flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()
+    flat.as_chunks::<3>().0.to_vec()
 }
 
 fn put_transform(out: &mut Vec<f64>, t: &RigidTransform) {

@@ -10,7 +10,7 @@ use cactus_live::{Command, Event, Progress, Ready, Setup};
 
 fn odd(i: usize) -> f64 {
     // Values whose decimal forms would not round-trip through a naive printer.
-    (i as f64 + 0.1) / 3.0 * if i % 2 == 0 { 1e-7 } else { -1e5 }
+    (i as f64 + 0.1) / 3.0 * if i.is_multiple_of(2) { 1e-7 } else { -1e5 }
 }
 
 fn commands() -> Vec<Command> {

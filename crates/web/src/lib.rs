@@ -2,7 +2,10 @@
 //!
 //! `start(canvas_id)` runs the editor on a canvas (WebGPU where the browser has it, else
 //! WebGL2) and, once the first frame is on screen, defines `window.cactus`: a handle for
-//! tests and embedding pages (see [`api`]). Native builds compile this crate empty.
+//! tests and embedding pages (see [`api`]). The solver runs in a Web Worker
+//! (`solver-worker.js`, which loads this same module and calls `worker_main`), so the
+//! main thread only draws; `?solver=inline` in the page URL keeps it on the main thread.
+//! Native builds compile this crate empty.
 
 #[cfg(target_arch = "wasm32")]
 pub mod api;
@@ -14,4 +17,16 @@ mod platform;
 mod start;
 
 #[cfg(target_arch = "wasm32")]
+mod wire_js;
+
+#[cfg(target_arch = "wasm32")]
+mod worker;
+
+#[cfg(target_arch = "wasm32")]
+mod worker_engine;
+
+#[cfg(target_arch = "wasm32")]
 pub use start::start;
+
+#[cfg(target_arch = "wasm32")]
+pub use worker::worker_main;

@@ -8,6 +8,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::api::CactusApi;
 use crate::platform::WebPlatform;
+use crate::worker_engine::WorkerEngine;
 
 /// How long to wait for the first rendered frame before giving up, ms.
 const FIRST_FRAME_TIMEOUT_MS: f64 = 30_000.0;
@@ -42,6 +43,7 @@ pub async fn start(canvas_id: String) -> Result<(), JsValue> {
                     handle: Rc::clone(&slot_in),
                 };
                 handle.with(|e| e.set_platform(Box::new(platform)));
+                install_worker(&handle, &cc.egui_ctx);
                 *slot_in.borrow_mut() = Some(handle);
                 Ok(Box::new(app) as Box<dyn eframe::App>)
             }),
@@ -74,6 +76,23 @@ pub async fn start(canvas_id: String) -> Result<(), JsValue> {
     let api = CactusApi::new(handle, canvas, runner);
     js_sys::Reflect::set(&window, &"cactus".into(), &JsValue::from(api))?;
     Ok(())
+}
+
+/// Moves the solver into a Web Worker unless the page URL asks for `solver=inline`;
+/// when no worker starts, the solver stays on the main thread and says so.
+fn install_worker(handle: &EditorHandle, ctx: &egui::Context) {
+    let inline = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .is_some_and(|q| q.contains("solver=inline"));
+    if inline {
+        log::info!("solver: inline (main thread), as the URL asks");
+        return;
+    }
+    let ctx = ctx.clone();
+    match WorkerEngine::start(move || ctx.request_repaint()) {
+        Ok(engine) => handle.with(|e| e.session.set_engine(Box::new(engine))),
+        Err(err) => log::warn!("no solver worker ({err:?}); solving on the main thread"),
+    }
 }
 
 async fn sleep_ms(window: &web_sys::Window, ms: i32) -> Result<(), JsValue> {

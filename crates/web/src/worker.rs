@@ -1,0 +1,102 @@
+//! The solver's Web Worker: runs a [`LiveSolver`] on commands from the page and posts
+//! its events back. Iterations run in slices, one task each, so that new commands (a
+//! moved handle) are read between slices.
+
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
+
+use cactus_live::wire::Wire;
+use cactus_live::{Event, LiveSolver};
+use wasm_bindgen::prelude::*;
+
+use crate::wire_js;
+
+/// How long the worker iterates before it posts the shape, ms.
+pub const SLICE_MS: f64 = 12.0;
+
+struct Worker {
+    scope: web_sys::DedicatedWorkerGlobalScope,
+    live: RefCell<LiveSolver>,
+    /// Schedules the next slice (a message to ourselves: runs after pending commands).
+    tick_port: web_sys::MessagePort,
+    scheduled: Cell<bool>,
+}
+
+impl Worker {
+    fn post(&self, event: &Event) {
+        let result = wire_js::to_js(&Wire::from_event(event))
+            .and_then(|(msg, transfer)| self.scope.post_message_with_transfer(&msg, &transfer));
+        if let Err(err) = result {
+            log::error!("solver worker could not post: {err:?}");
+        }
+    }
+
+    fn on_command(&self, data: &JsValue) {
+        let command = wire_js::from_js(data).and_then(|w| w.to_command());
+        match command {
+            Ok(command) => {
+                let event = self.live.borrow_mut().handle(command);
+                if let Some(event) = event {
+                    self.post(&event);
+                }
+            }
+            Err(message) => self.post(&Event::Failed {
+                epoch: u64::MAX,
+                message: format!("bad message to the solver worker: {message}"),
+            }),
+        }
+        self.schedule();
+    }
+
+    fn schedule(&self) {
+        if !self.scheduled.get() && !self.live.borrow().is_idle() {
+            self.scheduled.set(true);
+            if self.tick_port.post_message(&JsValue::NULL).is_err() {
+                self.scheduled.set(false);
+            }
+        }
+    }
+
+    fn on_tick(&self) {
+        self.scheduled.set(false);
+        let event = self.live.borrow_mut().pump(SLICE_MS);
+        if let Some(event) = event {
+            self.post(&event);
+        }
+        self.schedule();
+    }
+}
+
+/// Entry point of `solver-worker.js`: handles the messages it queued while the wasm
+/// loaded, then every later one.
+#[wasm_bindgen]
+pub fn worker_main(queued: js_sys::Array) -> Result<(), JsValue> {
+    let scope: web_sys::DedicatedWorkerGlobalScope = js_sys::global().dyn_into()?;
+    let channel = web_sys::MessageChannel::new()?;
+    let worker = Rc::new(Worker {
+        scope,
+        live: RefCell::new(LiveSolver::new()),
+        tick_port: channel.port1(),
+        scheduled: Cell::new(false),
+    });
+
+    let w = Rc::clone(&worker);
+    let on_tick = Closure::<dyn FnMut(_)>::new(move |_: web_sys::MessageEvent| w.on_tick());
+    channel
+        .port2()
+        .set_onmessage(Some(on_tick.as_ref().unchecked_ref()));
+    on_tick.forget();
+
+    let w = Rc::clone(&worker);
+    let on_message =
+        Closure::<dyn FnMut(_)>::new(move |e: web_sys::MessageEvent| w.on_command(&e.data()));
+    worker
+        .scope
+        .set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+    on_message.forget();
+
+    for data in queued.iter() {
+        worker.on_command(&data);
+    }
+    Ok(())
+}
