@@ -1,5 +1,6 @@
 //! The global step's matrix over the free vertices and its sparse Cholesky factorization
-//! (faer, supernodal or simplicial as faer picks, AMD fill-reducing ordering).
+//! (faer, supernodal or simplicial as faer picks, AMD fill-reducing ordering), and this
+//! crate's triangular solves over it (three right-hand sides at once).
 
 use std::mem::MaybeUninit;
 
@@ -9,7 +10,7 @@ use faer::dyn_stack::StackReq;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    factorize_symbolic_cholesky, supernodal::SymbolicSupernodalCholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
@@ -30,7 +31,12 @@ fn scale(v: Row, d: f64) -> Row {
 /// three right-hand sides at a time without allocating.
 pub struct Factor {
     symbolic: SymbolicCholesky<u32>,
+    /// Factor values: faer's simplicial layout, or for a supernodal factor the packed
+    /// layout of [`repack`].
     values: Vec<f64>,
+    /// faer's own values (reference solves in tests).
+    #[cfg(test)]
+    faer_values: Vec<f64>,
     #[cfg(test)]
     scratch: Vec<MaybeUninit<u8>>,
     tmp: Vec<Row>,
@@ -130,6 +136,11 @@ impl Factor {
         }
         drop(buf);
         #[cfg(test)]
+        let faer_values = values.clone();
+        if let SymbolicCholeskyRaw::Supernodal(sym) = symbolic.raw() {
+            repack(&mut values, sym);
+        }
+        #[cfg(test)]
         let scratch = {
             let sreq: StackReq = symbolic.solve_in_place_scratch::<f64>(3, Par::Seq);
             vec![MaybeUninit::<u8>::uninit(); sreq.unaligned_bytes_required()]
@@ -143,6 +154,8 @@ impl Factor {
         Ok(Self {
             symbolic,
             values,
+            #[cfg(test)]
+            faer_values,
             #[cfg(test)]
             scratch,
             tmp: vec![[0.0; 4]; max_pattern.unwrap_or(0)],
@@ -166,7 +179,10 @@ impl Factor {
 
     /// Solves `L_ff x = b` for three right-hand sides at once, in place, with `x` given
     /// in factor order (row `p` is free row `permutation()[p]`), shape `nrows × 3`.
-    /// Reads the factor once per triangular pass (rows interleaved).
+    /// Reads the factor once per triangular pass (rows interleaved). A supernodal factor
+    /// is read in the packed layout of [`repack`], one sequential stream per group of
+    /// columns with software prefetches ahead of it; supernodes of at most [`GROUP`]
+    /// columns update their pattern rows of `x` directly.
     /// Uses AVX2 (one 4-lane operation per row update) when the CPU has it; no FMA, so
     /// the results are bitwise those of the portable path.
     pub fn solve3_permuted(&mut self, x: &mut [Row]) {
@@ -249,52 +265,91 @@ impl Factor {
                     let ncols = end[s] as usize - start;
                     let r0 = cp_row[s] as usize;
                     let pattern = &row_idx[r0..r0 + nnz[s] as usize];
-                    let nrows = ncols + pattern.len();
                     let vals = &vals[cp_val[s] as usize..cp_val[s + 1] as usize];
-                    (start, ncols, nrows, pattern, vals)
+                    (start, ncols, pattern, vals)
                 };
                 let tmp = &mut self.tmp;
                 for s in 0..ns {
-                    let (start, ncols, nrows, pattern, l) = block(s);
-                    let tmp = &mut tmp[..pattern.len()];
-                    tmp.iter_mut().for_each(|t| *t = [0.0; 4]);
-                    let top = &mut x[start..start + ncols];
+                    let (start, ncols, pattern, l) = block(s);
+                    let nrows = ncols + pattern.len();
+                    let (top, after) = x[start..].split_at_mut(ncols);
+                    if ncols <= GROUP {
+                        // One group: update the pattern rows of x directly.
+                        let mut below = Scattered {
+                            pattern,
+                            x: after,
+                            base: start + ncols,
+                        };
+                        match ncols {
+                            4 => forward_group::<4, _>(l, ncols, 0, top, &mut below),
+                            3 => forward_group::<3, _>(l, ncols, 0, top, &mut below),
+                            2 => forward_group::<2, _>(l, ncols, 0, top, &mut below),
+                            _ => forward_group::<1, _>(l, ncols, 0, top, &mut below),
+                        }
+                        continue;
+                    }
+                    let mut below = Packed(&mut tmp[..pattern.len()]);
+                    below.0.iter_mut().for_each(|t| *t = [0.0; 4]);
                     let mut jb = 0;
+                    let mut off = 0;
                     while jb < ncols {
                         let bs = (ncols - jb).min(GROUP);
+                        let len = bs * (nrows - jb);
+                        let g = &l[off..off + len];
                         match bs {
-                            4 => forward_group::<4>(l, nrows, ncols, jb, top, tmp),
-                            3 => forward_group::<3>(l, nrows, ncols, jb, top, tmp),
-                            2 => forward_group::<2>(l, nrows, ncols, jb, top, tmp),
-                            _ => forward_group::<1>(l, nrows, ncols, jb, top, tmp),
+                            4 => forward_group::<4, _>(g, ncols, jb, top, &mut below),
+                            3 => forward_group::<3, _>(g, ncols, jb, top, &mut below),
+                            2 => forward_group::<2, _>(g, ncols, jb, top, &mut below),
+                            _ => forward_group::<1, _>(g, ncols, jb, top, &mut below),
                         }
+                        off += len;
                         jb += bs;
                     }
-                    for (&r, t) in pattern.iter().zip(tmp.iter()) {
-                        let xr = &mut x[r as usize];
+                    let base = start + ncols;
+                    for (&r, t) in pattern.iter().zip(below.0.iter()) {
+                        let xr = &mut after[r as usize - base];
                         for d in 0..4 {
                             xr[d] -= t[d];
                         }
                     }
                 }
                 for s in (0..ns).rev() {
-                    let (start, ncols, nrows, pattern, l) = block(s);
-                    let tmp = &mut tmp[..pattern.len()];
-                    for (&r, t) in pattern.iter().zip(tmp.iter_mut()) {
-                        *t = x[r as usize];
-                    }
-                    let top = &mut x[start..start + ncols];
-                    let mut je = ncols;
-                    while je > 0 {
-                        let bs = je.min(GROUP);
-                        let jb = je - bs;
-                        match bs {
-                            4 => backward_group::<4>(l, nrows, ncols, jb, top, tmp),
-                            3 => backward_group::<3>(l, nrows, ncols, jb, top, tmp),
-                            2 => backward_group::<2>(l, nrows, ncols, jb, top, tmp),
-                            _ => backward_group::<1>(l, nrows, ncols, jb, top, tmp),
+                    let (start, ncols, pattern, l) = block(s);
+                    let nrows = ncols + pattern.len();
+                    let (top, after) = x[start..].split_at_mut(ncols);
+                    let base = start + ncols;
+                    if ncols <= GROUP {
+                        let below = Scattered {
+                            pattern,
+                            x: after,
+                            base,
+                        };
+                        match ncols {
+                            4 => backward_group::<4, _>(l, ncols, 0, top, &below),
+                            3 => backward_group::<3, _>(l, ncols, 0, top, &below),
+                            2 => backward_group::<2, _>(l, ncols, 0, top, &below),
+                            _ => backward_group::<1, _>(l, ncols, 0, top, &below),
                         }
-                        je = jb;
+                        continue;
+                    }
+                    let below = Packed(&mut tmp[..pattern.len()]);
+                    for (&r, t) in pattern.iter().zip(below.0.iter_mut()) {
+                        *t = after[r as usize - base];
+                    }
+                    let ng = ncols.div_ceil(GROUP);
+                    for gi in (0..ng).rev() {
+                        let jb = gi * GROUP;
+                        let bs = (ncols - jb).min(GROUP);
+                        // The groups before `gi` are full: Σ_{q<gi} GROUP·(nrows − GROUP·q).
+                        let off =
+                            GROUP * gi * nrows - GROUP * GROUP * gi * gi.saturating_sub(1) / 2;
+                        let g = &l[off..off + bs * (nrows - jb)];
+                        match bs {
+                            4 => backward_group::<4, _>(g, ncols, jb, top, &below),
+                            3 => backward_group::<3, _>(g, ncols, jb, top, &below),
+                            2 => backward_group::<2, _>(g, ncols, jb, top, &below),
+                            _ => backward_group::<1, _>(g, ncols, jb, top, &below),
+                        }
                     }
                 }
             }
@@ -310,7 +365,7 @@ impl Factor {
         if self.nrows == 0 {
             return;
         }
-        let llt = LltRef::new(&self.symbolic, &self.values);
+        let llt = LltRef::new(&self.symbolic, &self.faer_values);
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
     }
 }
@@ -318,103 +373,216 @@ impl Factor {
 /// Columns of a supernode processed together by the triangular solves.
 const GROUP: usize = 4;
 
-/// Forward solve of columns `jb..jb+B` of a supernode block `l` (column-major,
-/// `nrows × ncols`; rows `0..ncols` are the diagonal block, the rest the pattern rows):
-/// solves the group's diagonal part in `top`, then subtracts its contribution from the
-/// rows below, in `top` (diagonal rows) and accumulates it into `tmp` (pattern rows).
-#[inline(always)]
-fn forward_group<const B: usize>(
-    l: &[f64],
-    nrows: usize,
-    ncols: usize,
-    jb: usize,
-    top: &mut [Row],
-    tmp: &mut [Row],
-) {
-    let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
-    let mut xg = [[0.0; 4]; B];
-    for k in 0..B {
-        let mut v = top[jb + k];
-        for (q, xq) in xg.iter().enumerate().take(k) {
-            let lv = cols[q][jb + k];
-            for d in 0..4 {
-                v[d] -= lv * xq[d];
-            }
-        }
-        let d = 1.0 / cols[k][jb + k];
-        xg[k] = scale(v, d);
-        top[jb + k] = xg[k];
+/// The rows of a supernode below its diagonal block (its pattern rows), as the
+/// triangular-solve kernels see them.
+trait BelowRows {
+    /// Value of pattern row `p` (backward solve).
+    fn get(&self, p: usize) -> Row;
+    /// Applies a forward contribution `acc` (`L_pk · x_k` summed over a group) to pattern
+    /// row `p`.
+    fn update(&mut self, p: usize, acc: Row);
+}
+
+/// Pattern rows gathered into a contiguous buffer; forward contributions are accumulated
+/// (and subtracted from x afterwards).
+struct Packed<'a>(&'a mut [Row]);
+
+impl BelowRows for Packed<'_> {
+    #[inline(always)]
+    fn get(&self, p: usize) -> Row {
+        self.0[p]
     }
-    for i in jb + B..ncols {
-        let mut acc = [0.0; 4];
-        for k in 0..B {
-            let lv = cols[k][i];
-            for d in 0..4 {
-                acc[d] += lv * xg[k][d];
-            }
-        }
-        let t = &mut top[i];
+    #[inline(always)]
+    fn update(&mut self, p: usize, acc: Row) {
+        let t = &mut self.0[p];
         for d in 0..4 {
-            t[d] -= acc[d];
-        }
-    }
-    for (p, t) in tmp.iter_mut().enumerate() {
-        let i = ncols + p;
-        for k in 0..B {
-            let lv = cols[k][i];
-            for d in 0..4 {
-                t[d] += lv * xg[k][d];
-            }
+            t[d] += acc[d];
         }
     }
 }
 
-/// Backward (transposed) solve of columns `jb..jb+B` of a supernode block, the rows
-/// below the group being final already (`top` rows after the group, `tmp` = the pattern
-/// rows' values).
+/// Pattern rows read and written in place in x (`x[0]` is row `base`).
+struct Scattered<'a> {
+    pattern: &'a [u32],
+    x: &'a mut [Row],
+    base: usize,
+}
+
+impl BelowRows for Scattered<'_> {
+    #[inline(always)]
+    fn get(&self, p: usize) -> Row {
+        self.x[self.pattern[p] as usize - self.base]
+    }
+    #[inline(always)]
+    fn update(&mut self, p: usize, acc: Row) {
+        let t = &mut self.x[self.pattern[p] as usize - self.base];
+        for d in 0..4 {
+            t[d] -= acc[d];
+        }
+    }
+}
+
+/// Hints the cache to fetch the line at `p` (no-op off x86-64).
 #[inline(always)]
-fn backward_group<const B: usize>(
-    l: &[f64],
-    nrows: usize,
+fn prefetch(p: *const f64) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching never faults, whatever the address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// Distance of the software prefetches ahead of the rows being read, in `f64`s.
+const AHEAD: usize = 128;
+
+/// `Σ_k row[k] · xg[k]` (row of a packed group times the group's solution rows).
+#[inline(always)]
+fn row_times<const B: usize>(row: &[f64; B], xg: &[Row; B]) -> Row {
+    let mut acc = scale(xg[0], row[0]);
+    for k in 1..B {
+        let lv = row[k];
+        for d in 0..4 {
+            acc[d] += lv * xg[k][d];
+        }
+    }
+    acc
+}
+
+/// Forward solve of the columns `jb..jb+B` of a supernode. `g` is the group in the packed
+/// layout (see [`repack`]): rows `jb..nrows`, `B` consecutive entries each. Solves the
+/// group's diagonal part in `top`, subtracts its contribution from the later diagonal
+/// rows (in `top`) and applies it to the pattern rows (`below`).
+#[inline(always)]
+fn forward_group<const B: usize, P: BelowRows>(
+    g: &[f64],
     ncols: usize,
     jb: usize,
     top: &mut [Row],
-    tmp: &[Row],
+    below: &mut P,
 ) {
-    let cols: [&[f64]; B] = std::array::from_fn(|k| &l[(jb + k) * nrows..(jb + k + 1) * nrows]);
-    let mut acc = [[0.0; 4]; B];
-    for i in jb + B..ncols {
-        let y = top[i];
-        for k in 0..B {
-            let lv = cols[k][i];
+    let (diag, rest) = g.split_at(B * B);
+    let mut xg = [[0.0; 4]; B];
+    for k in 0..B {
+        let row = &diag[k * B..k * B + B];
+        let mut v = top[jb + k];
+        for (q, xq) in xg.iter().enumerate().take(k) {
+            let lv = row[q];
             for d in 0..4 {
-                acc[k][d] += lv * y[d];
+                v[d] -= lv * xq[d];
             }
+        }
+        xg[k] = scale(v, 1.0 / row[k]);
+        top[jb + k] = xg[k];
+    }
+    let (in_top, in_below) = rest.split_at(B * (ncols - jb - B));
+    for (row, t) in in_top.as_chunks::<B>().0.iter().zip(&mut top[jb + B..]) {
+        prefetch(row.as_ptr().wrapping_add(AHEAD));
+        let acc = row_times::<B>(row, &xg);
+        for d in 0..4 {
+            t[d] -= acc[d];
         }
     }
-    for (p, y) in tmp.iter().enumerate() {
-        let i = ncols + p;
+    for (p, row) in in_below.as_chunks::<B>().0.iter().enumerate() {
+        prefetch(row.as_ptr().wrapping_add(AHEAD));
+        below.update(p, row_times::<B>(row, &xg));
+    }
+}
+
+/// Backward (transposed) solve of the columns `jb..jb+B` of a supernode (packed group
+/// `g`), the rows below the group being final already (`top` rows after the group,
+/// `below` the pattern rows). Two interleaved sets of partial sums keep the dependency
+/// chains short.
+#[inline(always)]
+fn backward_group<const B: usize, P: BelowRows>(
+    g: &[f64],
+    ncols: usize,
+    jb: usize,
+    top: &mut [Row],
+    below: &P,
+) {
+    let (diag, rest) = g.split_at(B * B);
+    let (in_top, in_below) = rest.split_at(B * (ncols - jb - B));
+    let mut acc = [[[0.0; 4]; B]; 2];
+    let add = |acc: &mut [Row; B], row: &[f64], y: Row| {
         for k in 0..B {
-            let lv = cols[k][i];
+            let lv = row[k];
             for d in 0..4 {
                 acc[k][d] += lv * y[d];
             }
         }
+    };
+    let ytop = &top[jb + B..ncols];
+    let mut pairs = in_top.chunks_exact(2 * B);
+    let mut i = 0;
+    for pair in &mut pairs {
+        prefetch(pair.as_ptr().wrapping_add(AHEAD));
+        prefetch(pair.as_ptr().wrapping_sub(AHEAD));
+        add(&mut acc[0], &pair[..B], ytop[i]);
+        add(&mut acc[1], &pair[B..], ytop[i + 1]);
+        i += 2;
+    }
+    if !pairs.remainder().is_empty() {
+        add(&mut acc[0], pairs.remainder(), ytop[i]);
+    }
+    let mut pairs = in_below.chunks_exact(2 * B);
+    let mut p = 0;
+    for pair in &mut pairs {
+        prefetch(pair.as_ptr().wrapping_add(AHEAD));
+        prefetch(pair.as_ptr().wrapping_sub(AHEAD));
+        add(&mut acc[0], &pair[..B], below.get(p));
+        add(&mut acc[1], &pair[B..], below.get(p + 1));
+        p += 2;
+    }
+    if !pairs.remainder().is_empty() {
+        add(&mut acc[0], pairs.remainder(), below.get(p));
     }
     for k in (0..B).rev() {
         let mut v = top[jb + k];
         for d in 0..4 {
-            v[d] -= acc[k][d];
+            v[d] -= acc[0][k][d] + acc[1][k][d];
         }
         for q in k + 1..B {
-            let lv = cols[k][jb + q];
+            let lv = diag[q * B + k];
             let xq = top[jb + q];
             for d in 0..4 {
                 v[d] -= lv * xq[d];
             }
         }
-        let d = 1.0 / cols[k][jb + k];
-        top[jb + k] = scale(v, d);
+        top[jb + k] = scale(v, 1.0 / diag[k * B + k]);
+    }
+}
+
+/// Rewrites every supernode's values in place from faer's column-major
+/// `nrows × ncols` block into the layout of the triangular-solve kernels: for each
+/// group of [`GROUP`] columns `jb..jb+B` in turn, rows `jb..nrows` with the group's `B`
+/// entries of each row consecutive (one sequential stream per group). Entries above the
+/// diagonal are dropped; the packed block is no larger than the original one.
+fn repack(values: &mut [f64], sym: &SymbolicSupernodalCholesky<u32>) {
+    let begin = sym.supernode_begin();
+    let end = sym.supernode_end();
+    let cp_val = sym.col_ptr_for_val();
+    let nnz = sym.nnz_per_super();
+    let mut buf: Vec<f64> = Vec::new();
+    for s in 0..sym.n_supernodes() {
+        let ncols = (end[s] - begin[s]) as usize;
+        let nrows = ncols + nnz[s] as usize;
+        let block = &mut values[cp_val[s] as usize..cp_val[s + 1] as usize];
+        buf.clear();
+        buf.extend_from_slice(block);
+        let mut o = 0;
+        let mut jb = 0;
+        while jb < ncols {
+            let bs = (ncols - jb).min(GROUP);
+            for i in jb..nrows {
+                for k in 0..bs {
+                    block[o] = buf[(jb + k) * nrows + i];
+                    o += 1;
+                }
+            }
+            jb += bs;
+        }
     }
 }
 
