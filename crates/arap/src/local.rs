@@ -131,14 +131,7 @@ pub fn spokes(
                 let mut cur_sq = 0.0;
                 if lane < count {
                     let i = start + lane;
-                    let pi = rest_pos[i];
-                    let ci = cur_pos[i];
-                    let r = adj.range(i);
-                    for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
-                        let pj = rest_pos[j as usize];
-                        let cj = cur_pos[j as usize];
-                        accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
-                    }
+                    spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
                     q[lane] = cur_sq + rest.rest_sq[i];
                 } else {
                     q[lane] = 0.0;
@@ -152,6 +145,28 @@ pub fn spokes(
         energy
     });
     partials.iter().sum()
+}
+
+/// Adds vertex i's spokes `Σ_j w_ij e'_ij e_ijᵀ` to `acc` and `Σ_j w_ij ‖e'_ij‖²` to
+/// `cur_sq`.
+#[inline(always)]
+fn spokes_cell(
+    rest_pos: &[[f64; 3]],
+    cur_pos: &[[f64; 3]],
+    adj: &Csr,
+    w: &[f64],
+    i: usize,
+    acc: &mut [f64; 9],
+    cur_sq: &mut f64,
+) {
+    let pi = rest_pos[i];
+    let ci = cur_pos[i];
+    let r = adj.range(i);
+    for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
+        let pj = rest_pos[j as usize];
+        let cj = cur_pos[j as usize];
+        accumulate_edge(acc, cur_sq, wk, pi, pj, ci, cj);
+    }
 }
 
 /// Adds one weighted edge to a vertex's covariance `acc` (row-major 3x3, Σ w·d·eᵀ with
@@ -179,49 +194,74 @@ fn accumulate_edge(
     *cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
 }
 
+/// The two corners after corner `k` of a triangle: the ends of the edge opposite `k`.
+const NEXT: [usize; 3] = [1, 2, 0];
+/// See [`NEXT`].
+const PREV: [usize; 3] = [2, 0, 1];
+
 /// Rest-shape data of the spokes-and-rims local step.
 #[derive(Clone, Debug, Default)]
 pub struct RimsRest {
-    /// `Σ_{t∋i} Σ_k h_t,k ‖e_k‖²` per vertex, length n.
+    /// `Σ_{t∋i} Σ_k h_t,k ‖e_k‖²` per vertex, length n, computed as the spokes'
+    /// `Σ_j w_ij ‖e_ij‖²` plus each incident triangle's rim `h_t,i ‖e_opp‖²`.
     pub rest_sq: Vec<f64>,
 }
 
 impl RimsRest {
-    /// Precomputes the rest terms from the per-triangle weights `h` (m × 3) and the
-    /// vertex→triangle incidence `vt`.
-    pub fn new(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]], h: &[[f64; 3]], vt: &Csr) -> Self {
-        let per_tri: Vec<f64> = triangles
+    /// Precomputes the rest terms from the adjacency weights `w` (`w_ij = Σ_{t∋ij} h`),
+    /// the per-triangle weights `h` (m × 3) and the corner incidence `corners` (see
+    /// [`crate::topology::vertex_corners`]).
+    pub fn new(
+        rest_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        triangles: &[[u32; 3]],
+        h: &[[f64; 3]],
+        corners: &Csr,
+    ) -> Self {
+        let spokes = SpokesRest::new(rest_pos, adj, w);
+        let rest_sq = spokes
+            .rest_sq
             .iter()
-            .zip(h)
-            .map(|(tri, ht)| {
-                (0..3)
-                    .map(|k| {
-                        let a = rest_pos[tri[(k + 1) % 3] as usize];
-                        let b = rest_pos[tri[(k + 2) % 3] as usize];
+            .enumerate()
+            .map(|(i, &s)| {
+                let rims: f64 = corners
+                    .row(i)
+                    .iter()
+                    .map(|&c| {
+                        let (t, k) = (c as usize / 3, c as usize % 3);
+                        let tri = triangles[t];
+                        let a = rest_pos[tri[NEXT[k]] as usize];
+                        let b = rest_pos[tri[PREV[k]] as usize];
                         let e = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-                        ht[k] * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+                        h[t][k] * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
                     })
-                    .sum()
+                    .sum();
+                s + rims
             })
-            .collect();
-        let rest_sq = (0..rest_pos.len())
-            .map(|v| vt.row(v).iter().map(|&t| per_tri[t as usize]).sum())
             .collect();
         Self { rest_sq }
     }
 }
 
 /// Spokes-and-rims local step: `M_i = Σ_{t∋i} Σ_k h_t,k e'_k e_kᵀ` over the three edges of
-/// every triangle incident to i (recomputed per vertex, no per-triangle storage),
-/// `rot[i]` its best rotation, and returns the energy
+/// every triangle incident to i, `rot[i]` its best rotation, and returns the energy
 /// `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`.
+///
+/// The two edges of a triangle at i are spokes: summed over the triangles they are the
+/// spokes term with the adjacency weights `w_ij = Σ_{t∋ij} h_t,ij` (one accumulation per
+/// neighbour instead of two); then each incident triangle adds its rim, the edge opposite
+/// i (`corners`, see [`crate::topology::vertex_corners`]; triangles with a repeated vertex
+/// have no rim). No per-triangle storage.
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
     rest_pos: &[[f64; 3]],
     cur_pos: &[[f64; 3]],
+    adj: &Csr,
+    w: &[f64],
     triangles: &[[u32; 3]],
     h: &[[f64; 3]],
-    vt: &Csr,
+    corners: &Csr,
     rest: &RimsRest,
     rot: &mut [[f64; 9]],
     partials: &mut [f64],
@@ -239,16 +279,15 @@ pub fn spokes_and_rims(
                 let mut cur_sq = 0.0;
                 if lane < count {
                     let i = start + lane;
-                    for &t in vt.row(i) {
-                        let tri = triangles[t as usize];
-                        let ht = h[t as usize];
-                        for k in 0..3 {
-                            let a = tri[(k + 1) % 3] as usize;
-                            let bb = tri[(k + 2) % 3] as usize;
-                            let (pa, pb) = (rest_pos[a], rest_pos[bb]);
-                            let (ca, cb) = (cur_pos[a], cur_pos[bb]);
-                            accumulate_edge(&mut acc, &mut cur_sq, ht[k], pa, pb, ca, cb);
-                        }
+                    spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
+                    for &cn in corners.row(i) {
+                        let (t, k) = (cn as usize / 3, cn as usize % 3);
+                        let tri = triangles[t];
+                        let a = tri[NEXT[k]] as usize;
+                        let bb = tri[PREV[k]] as usize;
+                        let (pa, pb) = (rest_pos[a], rest_pos[bb]);
+                        let (ca, cb) = (cur_pos[a], cur_pos[bb]);
+                        accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
                     }
                     q[lane] = cur_sq + rest.rest_sq[i];
                 } else {

@@ -66,7 +66,7 @@ enum EnergyData {
     },
     Rims {
         h: Vec<[f64; 3]>,
-        vt: Csr,
+        corners: Csr,
         rest: RimsRest,
         rhs: RimsRhs,
     },
@@ -342,11 +342,15 @@ impl ArapSolver {
             }
         } else {
             let h = wts.triangle;
-            let vt = topology::vertex_triangles(n, triangles);
-            let rest = RimsRest::new(rest_pos, triangles, &h, &vt);
+            let corners = topology::vertex_corners(n, triangles).ok_or_else(|| {
+                ArapError::FactorizationFailed {
+                    detail: "too many triangles for 32-bit corner indices".into(),
+                }
+            })?;
+            let rest = RimsRest::new(rest_pos, &adj, &w, triangles, &h, &corners);
             EnergyData::Rims {
                 h,
-                vt,
+                corners,
                 rest,
                 rhs: RimsRhs,
             }
@@ -605,12 +609,16 @@ impl ArapSolver {
                 &mut self.rot,
                 &mut self.partials,
             ),
-            EnergyData::Rims { h, vt, rest, .. } => local::spokes_and_rims(
+            EnergyData::Rims {
+                h, corners, rest, ..
+            } => local::spokes_and_rims(
                 &self.rest_pos,
                 cur_pos,
+                &self.adj,
+                &self.w,
                 &self.triangles,
                 h,
-                vt,
+                corners,
                 rest,
                 &mut self.rot,
                 &mut self.partials,
