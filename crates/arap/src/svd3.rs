@@ -22,13 +22,14 @@ use std::ops::{Add, Mul, Neg, Sub};
 pub const JACOBI_SWEEPS: usize = 4;
 
 /// Width of [`Wide`]: 16 lanes natively (two independent AVX-512 dependency chains per
-/// operation, which hides the latency of the square roots and divisions), 8 on wasm32.
+/// operation, which hides the latency of the square roots and divisions), 4 on wasm32
+/// (two SIMD128 registers per value: wider blocks spill more than they hide there).
 /// The width changes no result bit: every operation is per lane.
 #[cfg(not(target_arch = "wasm32"))]
 pub const WIDTH: usize = 16;
 /// Width of [`Wide`] (see the native definition).
 #[cfg(target_arch = "wasm32")]
-pub const WIDTH: usize = 8;
+pub const WIDTH: usize = 4;
 
 /// Number of matrices processed together by [`rotations_block`].
 pub const LANES: usize = 32;
