@@ -1,17 +1,21 @@
 // Benchmark (not a test): solver iterations per second and the longest main-thread stall
 // while the gizmo is dragged on the ~50k-vertex `blob` demo in headless Chromium.
 //
-//   cargo xtask build-web && node web/bench/drag-bench.mjs [webgpu|webgl2] [demo]
+//   cargo xtask build-web && node web/bench/drag-bench.mjs [webgpu|webgl2|both] [demo] [query]
+//
+// `query` is appended to the page URL: `?solver=inline` keeps the solver on the main
+// thread (the default runs it in a Web Worker), for comparison.
 //
 // Prints one JSON line per backend.
 import { startServer, openEditor } from '../tests/harness.mjs';
 
-const backends = process.argv[2] ? [process.argv[2]] : ['webgpu', 'webgl2'];
+const backends = process.argv[2] && process.argv[2] !== 'both' ? [process.argv[2]] : ['webgpu', 'webgl2'];
 const demo = process.argv[3] ?? 'blob';
+const query = process.argv[4] ?? '';
 const server = await startServer(8193);
 try {
   for (const backend of backends) {
-    const { page, close } = await openEditor(server.url, backend);
+    const { page, close } = await openEditor(server.url + query, backend);
     try {
       await page.evaluate((d) => window.cactus.loadDemo(d), demo);
       // Protocol of the solver benchmarks: bottom 10% of the longest axis static, top 10% handle.
@@ -75,7 +79,7 @@ try {
       const stats = await page.evaluate(() => window.cactus.stats());
       const solver = await page.evaluate(() => window.cactus.solverState());
       console.log(JSON.stringify({
-        backend, demo, vertices: stats.vertices, setup_to_converged_ms: setupMs, factor_ms: factorMs,
+        backend, demo, solver: solver.engine, vertices: stats.vertices, setup_to_converged_ms: setupMs, factor_ms: factorMs,
         drag_ms: t1 - t0, iterations_during_drag: e1 - e0,
         iterations_per_second: (e1 - e0) / ((t1 - t0) / 1000),
         last_iteration_ms: solver.lastIterationMs,

@@ -34,6 +34,8 @@ for (const backend of ['webgpu', 'webgl2']) {
   test(`deform under ${backend}: paint anchors and a handle, drag the gizmo`, { timeout: 300_000 }, async () => {
     const { page, consoleErrors, close } = await openEditor(server.url, backend);
     try {
+      // The solver runs in a Web Worker, not on the page's main thread.
+      assert.equal(await page.evaluate(() => window.cactus.solverState().engine), 'web worker');
       await page.evaluate(() => window.cactus.loadDemo('bar'));
       await page.evaluate(() => window.cactus.setScene({ static: [], handles: [] }));
       await waitFrames(page);

@@ -165,6 +165,7 @@ impl Editor {
             "rmsEdgeError": s.rms_edge_error,
             "preparing": s.preparing,
             "message": s.message,
+            "engine": self.session.engine_name(),
         })
     }
 

@@ -18,7 +18,11 @@ pub struct ViewportResources {
 impl ViewportResources {
     /// Creates the pipelines for a host pass of `target_format` (egui's framebuffer).
     pub fn new(render_state: &egui_wgpu::RenderState) -> Self {
-        let samples = ViewportRenderer::best_sample_count(&render_state.adapter);
+        let samples = if is_software_browser_adapter(&render_state.adapter.get_info()) {
+            1
+        } else {
+            ViewportRenderer::best_sample_count(&render_state.adapter)
+        };
         Self {
             renderer: ViewportRenderer::new(
                 &render_state.device,
@@ -135,4 +139,16 @@ impl egui_wgpu::CallbackTrait for ViewportFrame {
             res.renderer.paint(render_pass);
         }
     }
+}
+
+/// A browser rendering in software (SwiftShader, llvmpipe): it rasterises on the CPU that
+/// also runs the page and the solver, so 4× MSAA would cost most of each frame. Native
+/// software adapters (lavapipe in tests) keep MSAA so that pictures match.
+fn is_software_browser_adapter(info: &wgpu::AdapterInfo) -> bool {
+    let name = info.name.to_ascii_lowercase();
+    cfg!(target_arch = "wasm32")
+        && (info.device_type == wgpu::DeviceType::Cpu
+            || ["swiftshader", "llvmpipe", "software"]
+                .iter()
+                .any(|s| name.contains(s)))
 }

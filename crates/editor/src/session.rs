@@ -329,9 +329,6 @@ impl Session {
     }
 
     fn on_progress(&mut self, doc: &mut Document, p: Progress) -> bool {
-        if p.positions.len() != doc.cur_pos.len() {
-            return false;
-        }
         if p.episode_started {
             self.history.mark();
         }
@@ -344,6 +341,10 @@ impl Session {
         self.status.converged = p.converged;
         self.status.last_iteration_ms = p.last.ms;
         self.status.rms_edge_error = p.last.rms_edge_error;
+        // Progress merged by a worker's outbox carries only the latest shape.
+        if p.positions.len() != doc.cur_pos.len() {
+            return false;
+        }
         doc.cur_pos = p.positions;
         true
     }

@@ -12,15 +12,19 @@
 //!
 //! - [`message`]: the command and event types.
 //! - [`live_solver`]: the state machine that turns commands into progress.
+//! - [`outbox`]: flow control, so a solver running ahead sends one merged progress per
+//!   acknowledgement.
 //! - [`wire`]: a flat encoding of both (a small JSON header plus `f64`/`u32` arrays),
 //!   for `postMessage` with transferable buffers.
 
 pub mod live_solver;
 pub mod message;
+pub mod outbox;
 pub mod wire;
 
 pub use live_solver::LiveSolver;
 pub use message::{Command, Event, Progress, Ready, Setup};
+pub use outbox::Outbox;
 
 /// Milliseconds on a monotonic clock (native, browser main thread and Web Workers).
 pub fn now_ms() -> f64 {

@@ -102,6 +102,7 @@ impl LiveSolver {
                 self.problem = None;
                 None
             }
+            Command::Ack => None,
         }
     }
 

@@ -58,6 +58,9 @@ pub enum Command {
     },
     /// Drop the problem (no constraints, or a new mesh); the solver goes idle.
     Clear,
+    /// Flow control, not a solver change: the receiver has applied the events sent so
+    /// far (see [`crate::Outbox`]).
+    Ack,
 }
 
 /// The factorization of a [`Setup`] is done.

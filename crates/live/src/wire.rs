@@ -79,6 +79,7 @@ impl Wire {
                 json!({"kind": "limits", "max_iterations": max_iterations})
             }
             Command::Clear => json!({"kind": "clear"}),
+            Command::Ack => json!({"kind": "ack"}),
         };
         w.meta = meta.to_string();
         w
@@ -160,6 +161,7 @@ impl Wire {
                 tolerance: f.one()?,
             },
             "clear" => Command::Clear,
+            "ack" => Command::Ack,
             other => return Err(format!("unknown command `{other}`")),
         };
         Ok(command)

@@ -62,6 +62,7 @@ fn commands() -> Vec<Command> {
             tolerance: odd(11),
         },
         Command::Clear,
+        Command::Ack,
     ]
 }
 

@@ -1,12 +1,13 @@
 //! The solver's Web Worker: runs a [`LiveSolver`] on commands from the page and posts
 //! its events back. Iterations run in slices, one task each, so that new commands (a
-//! moved handle) are read between slices.
+//! moved handle) are read between slices. Progress goes through an [`Outbox`]: one
+//! merged message per acknowledgement from the page, however far the solver runs ahead.
 
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use cactus_live::wire::Wire;
-use cactus_live::{Event, LiveSolver};
+use cactus_live::{Command, Event, LiveSolver, Outbox};
 use wasm_bindgen::prelude::*;
 
 use crate::wire_js;
@@ -14,15 +15,37 @@ use crate::wire_js;
 /// How long the worker iterates before it posts the shape, ms.
 pub const SLICE_MS: f64 = 12.0;
 
+/// Slices the worker runs past the last one the page acknowledged. A page that draws
+/// slowly (software rendering on the same CPU) then gets the CPU back instead of
+/// competing with a solver whose results it cannot show yet.
+pub const MAX_SLICES_AHEAD: u32 = 4;
+
 struct Worker {
     scope: web_sys::DedicatedWorkerGlobalScope,
     live: RefCell<LiveSolver>,
+    outbox: RefCell<Outbox>,
     /// Schedules the next slice (a message to ourselves: runs after pending commands).
     tick_port: web_sys::MessagePort,
     scheduled: Cell<bool>,
+    /// Slices run since the page last acknowledged.
+    ahead: Cell<u32>,
 }
 
 impl Worker {
+    /// Queues an event and posts whatever the outbox lets through.
+    fn send(&self, event: Option<Event>) {
+        let events = {
+            let mut outbox = self.outbox.borrow_mut();
+            if let Some(event) = event {
+                outbox.push(event);
+            }
+            outbox.take()
+        };
+        for event in &events {
+            self.post(event);
+        }
+    }
+
     fn post(&self, event: &Event) {
         let result = wire_js::to_js(&Wire::from_event(event))
             .and_then(|(msg, transfer)| self.scope.post_message_with_transfer(&msg, &transfer));
@@ -34,11 +57,14 @@ impl Worker {
     fn on_command(&self, data: &JsValue) {
         let command = wire_js::from_js(data).and_then(|w| w.to_command());
         match command {
+            Ok(Command::Ack) => {
+                self.ahead.set(0);
+                self.outbox.borrow_mut().ack();
+                self.send(None);
+            }
             Ok(command) => {
                 let event = self.live.borrow_mut().handle(command);
-                if let Some(event) = event {
-                    self.post(&event);
-                }
+                self.send(event);
             }
             Err(message) => self.post(&Event::Failed {
                 epoch: u64::MAX,
@@ -49,7 +75,10 @@ impl Worker {
     }
 
     fn schedule(&self) {
-        if !self.scheduled.get() && !self.live.borrow().is_idle() {
+        if !self.scheduled.get()
+            && self.ahead.get() < MAX_SLICES_AHEAD
+            && !self.live.borrow().is_idle()
+        {
             self.scheduled.set(true);
             if self.tick_port.post_message(&JsValue::NULL).is_err() {
                 self.scheduled.set(false);
@@ -60,9 +89,10 @@ impl Worker {
     fn on_tick(&self) {
         self.scheduled.set(false);
         let event = self.live.borrow_mut().pump(SLICE_MS);
-        if let Some(event) = event {
-            self.post(&event);
+        if matches!(event, Some(Event::Progress(_))) {
+            self.ahead.set(self.ahead.get() + 1);
         }
+        self.send(event);
         self.schedule();
     }
 }
@@ -76,8 +106,10 @@ pub fn worker_main(queued: js_sys::Array) -> Result<(), JsValue> {
     let worker = Rc::new(Worker {
         scope,
         live: RefCell::new(LiveSolver::new()),
+        outbox: RefCell::new(Outbox::default()),
         tick_port: channel.port1(),
         scheduled: Cell::new(false),
+        ahead: Cell::new(0),
     });
 
     let w = Rc::clone(&worker);

@@ -82,7 +82,12 @@ impl SolveEngine for WorkerEngine {
     }
 
     fn poll(&mut self, _budget_ms: Option<f64>) -> Vec<Event> {
-        std::mem::take(&mut *self.inbox.borrow_mut())
+        let events = std::mem::take(&mut *self.inbox.borrow_mut());
+        if events.iter().any(|e| matches!(e, Event::Progress(_))) {
+            // Applied once this frame's tick returns: the worker may send the next one.
+            self.send(Command::Ack);
+        }
+        events
     }
 
     fn is_inline(&self) -> bool {
