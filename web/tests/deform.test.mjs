@@ -126,6 +126,13 @@ for (const backend of ['webgpu', 'webgl2']) {
       assert.ok(freeMoved > 10, `${freeMoved} free vertices moved`);
       assert.ok(after.energy.length > before.energy + 2, `energy plot got ${after.energy.length - before.energy} points`);
       assert.ok(after.energy.every(Number.isFinite), 'energies are finite');
+      // Converged means idle: no solver work and no repaints while nothing changes
+      // (reading the counter itself asks for one frame).
+      const idleFrom = await page.evaluate(() => window.cactus.stats().gpuFrames);
+      await page.waitForTimeout(1500);
+      const idleTo = await page.evaluate(() => window.cactus.stats().gpuFrames);
+      assert.ok(idleTo - idleFrom <= 2, `${idleTo - idleFrom} frames drawn while idle`);
+      assert.equal(await page.evaluate(() => window.cactus.solverState().converged), true);
       assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
     } finally {
       await close();

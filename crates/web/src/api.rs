@@ -144,4 +144,25 @@ impl CactusApi {
     pub fn solver_state(&self) -> Result<JsValue, JsValue> {
         json(&self.handle.with(|e| e.solver_state_json()))
     }
+
+    /// The Messages panel, oldest first: `[{level: "info" | "error", text}]` (load and
+    /// parse errors, repairs, solver problems).
+    pub fn messages(&self) -> Result<JsValue, JsValue> {
+        json(&self.handle.with(|e| {
+            serde_json::Value::Array(
+                e.messages
+                    .iter()
+                    .map(|(level, text)| {
+                        serde_json::json!({
+                            "level": match level {
+                                cactus_editor::editor::Level::Info => "info",
+                                cactus_editor::editor::Level::Error => "error",
+                            },
+                            "text": text,
+                        })
+                    })
+                    .collect(),
+            )
+        }))
+    }
 }

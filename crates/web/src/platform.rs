@@ -34,7 +34,12 @@ impl Platform for WebPlatform {
             };
             match bytes {
                 Ok(bytes) => handle.with(|e| e.open_bytes(&name, &bytes)),
-                Err(err) => log::error!("could not read {name}: {err}"),
+                Err(err) => handle.with(|e| {
+                    e.messages.push((
+                        cactus_editor::editor::Level::Error,
+                        format!("could not read the dropped file {name}: {err}"),
+                    ))
+                }),
             }
         });
     }
