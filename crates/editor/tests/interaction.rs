@@ -359,3 +359,62 @@ fn arrow_keys_move_the_active_handle_in_the_view_plane() {
     assert!(h.state().handle().with(|e| e.undo()));
     assert_eq!(handle_translation(&h), before);
 }
+
+/// Steps frames (with short sleeps, for a solver on another thread) until the solve has
+/// nothing left to do.
+fn wait_idle(h: &mut Harness<'static, CactusApp>) {
+    let started = std::time::Instant::now();
+    loop {
+        h.step();
+        let done = h.state().handle().with(|e| {
+            !e.session.busy() && e.session.status.converged && !e.session.status.preparing
+        });
+        if done {
+            return;
+        }
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "the solve did not finish in 60 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
+    let run = |threaded: bool| {
+        let mut h = harness();
+        if threaded {
+            let engine =
+                cactus_editor::thread_engine::ThreadEngine::spawn(|| {}).expect("a solver thread");
+            h.state()
+                .handle()
+                .with(|e| e.session.set_engine(Box::new(engine)));
+        }
+        h.state().handle().with(|e| e.load_demo("bar").unwrap());
+        wait_idle(&mut h);
+        h.state().handle().with(|e| {
+            let t = &mut e.session.constraints.handles[0].transform;
+            t.translation = [0.2, 0.1, -0.05];
+            t.rotation =
+                cactus_arap::RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 20.0)
+                    .unwrap();
+        });
+        wait_idle(&mut h);
+        h.state().handle().with(|e| {
+            let expected = if threaded { "worker thread" } else { "inline" };
+            assert_eq!(e.session.engine_name(), expected);
+            let history = &e.session.history;
+            let start = *history.marks.last().unwrap();
+            assert!(history.energy.len() > start + 2, "iterations ran");
+            (
+                e.doc.as_ref().unwrap().cur_pos.clone(),
+                history.energy[start..].to_vec(),
+            )
+        })
+    };
+    let (inline_pos, inline_energy) = run(false);
+    let (thread_pos, thread_energy) = run(true);
+    assert_eq!(thread_energy, inline_energy, "the same iterations");
+    assert_eq!(thread_pos, inline_pos, "bitwise the same shape");
+}
