@@ -349,6 +349,7 @@ impl Editor {
         }
         self.handle_shortcuts(ui);
         self.handle_dropped_files(ui);
+        self.poll_platform();
         self.menu_bar(ui);
         self.status_bar(ui);
         self.side_panel(ui);

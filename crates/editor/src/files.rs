@@ -1,5 +1,6 @@
 //! Opening, saving and exporting: meshes and SCENE.json, by file picker, drag and drop,
-//! download (web) or a path dialog (native).
+//! download (web) or the system's file dialogs (native, [`crate::native_platform`]), with
+//! a typed-path window as the fallback.
 
 use crate::editor::{Editor, Level};
 
@@ -12,14 +13,35 @@ pub enum FileKind {
     Scene,
 }
 
+/// What a shell's file dialog produced since the last frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlatformEvent {
+    /// The user picked a file; open it like a dropped one.
+    Opened {
+        /// File name (decides scene vs mesh, and names the mesh).
+        name: String,
+        /// The file's bytes.
+        bytes: Vec<u8>,
+    },
+    /// A line for the Messages panel (saved, or why not).
+    Message(Level, String),
+}
+
 /// File dialogs of a shell. The web shell opens the browser's file picker (and later
-/// calls [`Editor::open_bytes`] through its handle) and saves by download.
+/// calls [`Editor::open_bytes`] through its handle) and saves by download; the native
+/// shell opens the system's dialogs on a background thread and reports through
+/// [`Platform::poll`].
 pub trait Platform {
     /// Asks the user for a file of `kind`; the result arrives asynchronously.
     fn request_open(&self, kind: FileKind);
-    /// Offers `bytes` to the user as a file called `name`. Returns a description of
-    /// where it went.
-    fn save(&self, name: &str, bytes: &[u8]) -> Result<String, String>;
+    /// Offers `bytes` to the user as a file called `name`. Returns where it went when it
+    /// is done at once, `None` when the result comes later through [`Platform::poll`].
+    fn save(&self, name: &str, bytes: &[u8]) -> Result<Option<String>, String>;
+    /// Results of dialogs that finished since the last call (the editor polls every
+    /// frame).
+    fn poll(&self) -> Vec<PlatformEvent> {
+        Vec::new()
+    }
     /// Reads a file dropped on the page and opens it (web only: reading is async).
     #[cfg(target_arch = "wasm32")]
     fn read_dropped(&self, file: egui::DroppedFileHandle);
@@ -55,32 +77,42 @@ impl Editor {
     pub(crate) fn request_open(&mut self, kind: FileKind) {
         match &self.platform {
             Some(p) => p.request_open(kind),
-            None => {
-                self.path_dialog = Some(PathDialog {
-                    save: None,
-                    kind,
-                    path: String::new(),
-                })
-            }
+            None => self.open_path_dialog(None, kind),
         }
     }
 
     fn offer_save(&mut self, name: String, bytes: Vec<u8>) -> Result<(), String> {
         match &self.platform {
             Some(p) => {
-                let where_to = p.save(&name, &bytes)?;
-                self.messages
-                    .push((Level::Info, format!("Saved {where_to}")));
+                if let Some(where_to) = p.save(&name, &bytes)? {
+                    self.messages
+                        .push((Level::Info, format!("Saved {where_to}")));
+                }
             }
-            None => {
-                self.path_dialog = Some(PathDialog {
-                    path: name.clone(),
-                    save: Some((name, bytes)),
-                    kind: FileKind::Mesh,
-                })
-            }
+            None => self.open_path_dialog(Some((name, bytes)), FileKind::Mesh),
         }
         Ok(())
+    }
+
+    /// Opens the typed-path window: to save `save` (name, bytes), or to open a file of
+    /// `kind` when `save` is `None`.
+    pub(crate) fn open_path_dialog(&mut self, save: Option<(String, Vec<u8>)>, kind: FileKind) {
+        self.path_dialog = Some(PathDialog {
+            path: save.as_ref().map(|(n, _)| n.clone()).unwrap_or_default(),
+            save,
+            kind,
+        });
+    }
+
+    /// Applies what the shell's dialogs produced since the last frame.
+    pub(crate) fn poll_platform(&mut self) {
+        let events = self.platform.as_ref().map(|p| p.poll()).unwrap_or_default();
+        for event in events {
+            match event {
+                PlatformEvent::Opened { name, bytes } => self.open_bytes(&name, &bytes),
+                PlatformEvent::Message(level, text) => self.messages.push((level, text)),
+            }
+        }
     }
 
     /// The deformed mesh (current positions, input vertex order) as a file of `format`.
@@ -104,12 +136,14 @@ impl Editor {
         Ok((format!("{stem}-deformed.{ext}"), bytes))
     }
 
-    pub(crate) fn export_mesh(&mut self, format: cactus_mesh::Format) -> Result<(), String> {
+    /// File → Export: offers the deformed mesh as a file of `format` (download or dialog).
+    pub fn export_mesh(&mut self, format: cactus_mesh::Format) -> Result<(), String> {
         let (name, bytes) = self.export_bytes(format)?;
         self.offer_save(name, bytes)
     }
 
-    pub(crate) fn save_scene(&mut self) -> Result<(), String> {
+    /// File → Save scene: offers the SCENE.json of the current edits.
+    pub fn save_scene(&mut self) -> Result<(), String> {
         let json = self.scene().to_json_pretty();
         self.offer_save("scene.json".to_string(), json.into_bytes())
     }

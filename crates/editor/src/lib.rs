@@ -21,6 +21,7 @@
 //! - [`undo`]: undo/redo of selection and handle edits.
 //! - [`energy_plot`]: the energy-per-iteration plot.
 //! - [`files`]: open, save, export, drag and drop; the shell's [`files::Platform`].
+//! - `native_platform`: the native window's system file dialogs (rfd).
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
 
 pub mod app;
@@ -32,6 +33,8 @@ pub mod engine;
 pub mod files;
 pub mod gizmo;
 pub mod gpu;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod native_platform;
 mod panels;
 pub mod selection;
 pub mod session;
@@ -61,6 +64,9 @@ pub fn run_native() -> Result<(), String> {
         options,
         Box::new(|cc| {
             let app = CactusApp::new(cc)?;
+            let ctx = cc.egui_ctx.clone();
+            let platform = native_platform::NativePlatform::new(move || ctx.request_repaint());
+            app.handle().with(|e| e.set_platform(Box::new(platform)));
             // Solve on a worker thread so the window never waits for the solver.
             let ctx = cc.egui_ctx.clone();
             match thread_engine::ThreadEngine::spawn(move || ctx.request_repaint()) {

@@ -50,6 +50,18 @@ impl Editor {
                         self.request_open(FileKind::Scene);
                         ui.close();
                     }
+                    #[cfg(not(target_arch = "wasm32"))]
+                    {
+                        ui.separator();
+                        if ui
+                            .button("Open by path…")
+                            .on_hover_text("type a file path (for desktops without a file dialog)")
+                            .clicked()
+                        {
+                            self.open_path_dialog(None, FileKind::Mesh);
+                            ui.close();
+                        }
+                    }
                 });
                 ui.menu_button("Edit", |ui| {
                     if ui

@@ -4,6 +4,7 @@
 use cactus_editor::CactusApp;
 use cactus_editor::editor::Level;
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 
 fn harness() -> Harness<'static, CactusApp> {
     let mut h = Harness::builder()
@@ -109,4 +110,83 @@ fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
         assert_eq!(e.doc.as_ref().unwrap().cur_pos, before_mesh);
         assert_eq!(e.scene(), before_scene);
     });
+}
+
+/// Shared between the test and the editor's platform.
+type Shared<T> = std::rc::Rc<std::cell::RefCell<Vec<T>>>;
+
+/// A shell whose dialogs answer from a script: what `poll` returns, and what was saved.
+#[derive(Clone, Default)]
+struct ScriptedPlatform {
+    answers: Shared<cactus_editor::files::PlatformEvent>,
+    saved: Shared<(String, Vec<u8>)>,
+    opens: Shared<cactus_editor::FileKind>,
+}
+
+impl cactus_editor::Platform for ScriptedPlatform {
+    fn request_open(&self, kind: cactus_editor::FileKind) {
+        self.opens.borrow_mut().push(kind);
+    }
+    fn save(&self, name: &str, bytes: &[u8]) -> Result<Option<String>, String> {
+        self.saved
+            .borrow_mut()
+            .push((name.to_string(), bytes.to_vec()));
+        Ok(None)
+    }
+    fn poll(&self) -> Vec<cactus_editor::files::PlatformEvent> {
+        std::mem::take(&mut *self.answers.borrow_mut())
+    }
+}
+
+#[test]
+fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
+    use cactus_editor::files::PlatformEvent;
+    let mut h = harness();
+    let platform = ScriptedPlatform::default();
+    h.state()
+        .handle()
+        .with(|e| e.set_platform(Box::new(platform.clone())));
+
+    // File → Open mesh… asks the shell; its answer (a picked file) opens a frame later.
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label("Open mesh…").click();
+    h.run_steps(2);
+    assert_eq!(*platform.opens.borrow(), [cactus_editor::FileKind::Mesh]);
+    let tetra = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    platform.answers.borrow_mut().extend([
+        PlatformEvent::Opened {
+            name: "tetra.off".into(),
+            bytes: tetra.as_bytes().to_vec(),
+        },
+        PlatformEvent::Message(Level::Info, "Saved /somewhere/x.obj".into()),
+    ]);
+    h.run_steps(2);
+    h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().expect("a mesh");
+        assert_eq!(doc.name, "tetra.off");
+        assert_eq!(doc.vertex_count(), 4);
+        assert!(
+            e.messages
+                .iter()
+                .any(|(_, m)| m == "Saved /somewhere/x.obj"),
+            "the dialog's message is shown"
+        );
+    });
+
+    // Export hands the bytes to the shell's save dialog (no "Saved" until it answers).
+    let messages_before = h.state().handle().with(|e| e.messages.len());
+    h.state()
+        .handle()
+        .with(|e| e.export_mesh(cactus_mesh::Format::Obj))
+        .expect("export");
+    let saved = platform.saved.borrow().clone();
+    assert_eq!(saved.len(), 1);
+    assert_eq!(saved[0].0, "tetra-deformed.obj");
+    let reloaded = cactus_mesh::load_bytes(&saved[0].0, &saved[0].1).expect("valid OBJ");
+    assert_eq!(reloaded.mesh.positions.len(), 4);
+    assert_eq!(
+        h.state().handle().with(|e| e.messages.len()),
+        messages_before
+    );
 }

@@ -44,9 +44,9 @@ impl Platform for WebPlatform {
         });
     }
 
-    fn save(&self, name: &str, bytes: &[u8]) -> Result<String, String> {
+    fn save(&self, name: &str, bytes: &[u8]) -> Result<Option<String>, String> {
         download(name, bytes).map_err(|e| format!("download of {name} failed: {e:?}"))?;
-        Ok(format!("{name} (download)"))
+        Ok(Some(format!("{name} (download)")))
     }
 }
 
