@@ -6,6 +6,7 @@
 //! and its own partial energy, and partials are summed in chunk order, so the results are
 //! bitwise the same for any thread count.
 
+use crate::rims::{self, Rims};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
 
@@ -194,11 +195,6 @@ fn accumulate_edge(
     *cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
 }
 
-/// The two corners after corner `k` of a triangle: the ends of the edge opposite `k`.
-const NEXT: [usize; 3] = [1, 2, 0];
-/// See [`NEXT`].
-const PREV: [usize; 3] = [2, 0, 1];
-
 /// Rest-shape data of the spokes-and-rims local step.
 #[derive(Clone, Debug, Default)]
 pub struct RimsRest {
@@ -209,35 +205,42 @@ pub struct RimsRest {
 
 impl RimsRest {
     /// Precomputes the rest terms from the adjacency weights `w` (`w_ij = Σ_{t∋ij} h`),
-    /// the per-triangle weights `h` (m × 3) and the corner incidence `corners` (see
-    /// [`crate::topology::vertex_corners`]).
+    /// the rims (see [`crate::rims`]), the triangles and their weights `h` (m × 3).
     pub fn new(
         rest_pos: &[[f64; 3]],
         adj: &Csr,
         w: &[f64],
+        rims: &Rims,
         triangles: &[[u32; 3]],
         h: &[[f64; 3]],
-        corners: &Csr,
     ) -> Self {
         let spokes = SpokesRest::new(rest_pos, adj, w);
+        let sq = |a: [f64; 3], b: [f64; 3]| {
+            let e = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+        };
         let rest_sq = spokes
             .rest_sq
             .iter()
             .enumerate()
             .map(|(i, &s)| {
-                let rims: f64 = corners
-                    .row(i)
-                    .iter()
-                    .map(|&c| {
-                        let (t, k) = (c as usize / 3, c as usize % 3);
-                        let tri = triangles[t];
-                        let a = rest_pos[tri[NEXT[k]] as usize];
-                        let b = rest_pos[tri[PREV[k]] as usize];
-                        let e = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-                        h[t][k] * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
-                    })
-                    .sum();
-                s + rims
+                let r = adj.range(i);
+                let row = &adj.items[r.clone()];
+                let mut acc = s;
+                for ((&a, &nx), &hw) in row.iter().zip(&rims.next[r.clone()]).zip(&rims.weight[r]) {
+                    if nx != rims::NONE {
+                        let b = row[nx as usize];
+                        acc += hw * sq(rest_pos[a as usize], rest_pos[b as usize]);
+                    }
+                }
+                for &c in rims.extra.row(i) {
+                    let (t, k) = (c as usize / 3, c as usize % 3);
+                    let tri = triangles[t];
+                    let a = rest_pos[tri[rims::NEXT[k]] as usize];
+                    let b = rest_pos[tri[rims::PREV[k]] as usize];
+                    acc += h[t][k] * sq(a, b);
+                }
+                acc
             })
             .collect();
         Self { rest_sq }
@@ -251,7 +254,7 @@ impl RimsRest {
 /// The two edges of a triangle at i are spokes: summed over the triangles they are the
 /// spokes term with the adjacency weights `w_ij = Σ_{t∋ij} h_t,ij` (one accumulation per
 /// neighbour instead of two); then each incident triangle adds its rim, the edge opposite
-/// i (`corners`, see [`crate::topology::vertex_corners`]; triangles with a repeated vertex
+/// i, read from the adjacency slots (see [`crate::rims`]; triangles with a repeated vertex
 /// have no rim). No per-triangle storage.
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
@@ -259,9 +262,9 @@ pub fn spokes_and_rims(
     cur_pos: &[[f64; 3]],
     adj: &Csr,
     w: &[f64],
+    rims: &Rims,
     triangles: &[[u32; 3]],
     h: &[[f64; 3]],
-    corners: &Csr,
     rest: &RimsRest,
     rot: &mut [[f64; 9]],
     partials: &mut [f64],
@@ -279,12 +282,30 @@ pub fn spokes_and_rims(
                 let mut cur_sq = 0.0;
                 if lane < count {
                     let i = start + lane;
-                    spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
-                    for &cn in corners.row(i) {
+                    let pi = rest_pos[i];
+                    let ci = cur_pos[i];
+                    let r = adj.range(i);
+                    let row = &adj.items[r.clone()];
+                    let slots = row
+                        .iter()
+                        .zip(&w[r.clone()])
+                        .zip(&rims.next[r.clone()])
+                        .zip(&rims.weight[r]);
+                    for (((&j, &wk), &nx), &hw) in slots {
+                        let pj = rest_pos[j as usize];
+                        let cj = cur_pos[j as usize];
+                        accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
+                        if nx != rims::NONE {
+                            let b = row[nx as usize] as usize;
+                            let (pb, cb) = (rest_pos[b], cur_pos[b]);
+                            accumulate_edge(&mut acc, &mut cur_sq, hw, pj, pb, cj, cb);
+                        }
+                    }
+                    for &cn in rims.extra.row(i) {
                         let (t, k) = (cn as usize / 3, cn as usize % 3);
                         let tri = triangles[t];
-                        let a = tri[NEXT[k]] as usize;
-                        let bb = tri[PREV[k]] as usize;
+                        let a = tri[rims::NEXT[k]] as usize;
+                        let bb = tri[rims::PREV[k]] as usize;
                         let (pa, pb) = (rest_pos[a], rest_pos[bb]);
                         let (ca, cb) = (cur_pos[a], cur_pos[bb]);
                         accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);

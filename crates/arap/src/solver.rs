@@ -8,6 +8,7 @@ use crate::local::{self, RimsRest, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
 use crate::ordering;
 use crate::rhs::{RimsRhs, SpokesRhs};
+use crate::rims::Rims;
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
 use crate::weights;
@@ -66,7 +67,7 @@ enum EnergyData {
     },
     Rims {
         h: Vec<[f64; 3]>,
-        corners: Csr,
+        rims: Rims,
         rest: RimsRest,
         rhs: RimsRhs,
     },
@@ -342,15 +343,14 @@ impl ArapSolver {
             }
         } else {
             let h = wts.triangle;
-            let corners = topology::vertex_corners(n, triangles).ok_or_else(|| {
-                ArapError::FactorizationFailed {
+            let rims =
+                Rims::new(&adj, triangles, &h).ok_or_else(|| ArapError::FactorizationFailed {
                     detail: "too many triangles for 32-bit corner indices".into(),
-                }
-            })?;
-            let rest = RimsRest::new(rest_pos, &adj, &w, triangles, &h, &corners);
+                })?;
+            let rest = RimsRest::new(rest_pos, &adj, &w, &rims, triangles, &h);
             EnergyData::Rims {
                 h,
-                corners,
+                rims,
                 rest,
                 rhs: RimsRhs,
             }
@@ -609,16 +609,14 @@ impl ArapSolver {
                 &mut self.rot,
                 &mut self.partials,
             ),
-            EnergyData::Rims {
-                h, corners, rest, ..
-            } => local::spokes_and_rims(
+            EnergyData::Rims { h, rims, rest, .. } => local::spokes_and_rims(
                 &self.rest_pos,
                 cur_pos,
                 &self.adj,
                 &self.w,
+                rims,
                 &self.triangles,
                 h,
-                corners,
                 rest,
                 &mut self.rot,
                 &mut self.partials,

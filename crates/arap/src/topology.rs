@@ -89,38 +89,6 @@ pub fn vertex_triangles(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
     }
 }
 
-/// Corner incidence of the triangles with three distinct vertices: row v lists
-/// `3 t + k` for every such triangle t whose corner k is v, in increasing order of t.
-/// Triangles with a repeated vertex are left out. `None` when `3 m` does not fit in
-/// `u32`. Indices must be valid (see [`check_triangles`]).
-pub fn vertex_corners(vertex_count: usize, triangles: &[[u32; 3]]) -> Option<Csr> {
-    u32::try_from(triangles.len().checked_mul(3)?).ok()?;
-    let regular = |t: &[u32; 3]| t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-    let mut counts = vec![0usize; vertex_count + 1];
-    for tri in triangles.iter().filter(|t| regular(t)) {
-        for &v in tri {
-            counts[v as usize + 1] += 1;
-        }
-    }
-    for v in 0..vertex_count {
-        counts[v + 1] += counts[v];
-    }
-    let mut fill = counts.clone();
-    let mut items = vec![0u32; counts[vertex_count]];
-    for (t, tri) in triangles.iter().enumerate() {
-        if regular(tri) {
-            for (k, &v) in tri.iter().enumerate() {
-                items[fill[v as usize]] = (3 * t + k) as u32;
-                fill[v as usize] += 1;
-            }
-        }
-    }
-    Some(Csr {
-        offsets: counts,
-        items,
-    })
-}
-
 /// Symmetric vertex adjacency from the triangles' edges: row v lists v's distinct
 /// neighbours in increasing order (no self loops).
 pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]], vt: &Csr) -> Csr {
