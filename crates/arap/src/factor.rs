@@ -34,6 +34,8 @@ pub struct Factor {
     /// Factor values: faer's simplicial layout, or for a supernodal factor the packed
     /// layout of [`repack`].
     values: Vec<f64>,
+    /// Start of each supernode in `values` (supernodal factor only).
+    packed_starts: Vec<usize>,
     /// faer's own values (reference solves in tests).
     #[cfg(test)]
     faer_values: Vec<f64>,
@@ -137,9 +139,10 @@ impl Factor {
         drop(buf);
         #[cfg(test)]
         let faer_values = values.clone();
-        if let SymbolicCholeskyRaw::Supernodal(sym) = symbolic.raw() {
-            repack(&mut values, sym);
-        }
+        let packed_starts = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sym) => repack(&mut values, sym),
+            SymbolicCholeskyRaw::Simplicial(_) => Vec::new(),
+        };
         #[cfg(test)]
         let scratch = {
             let sreq: StackReq = symbolic.solve_in_place_scratch::<f64>(3, Par::Seq);
@@ -154,6 +157,7 @@ impl Factor {
         Ok(Self {
             symbolic,
             values,
+            packed_starts,
             #[cfg(test)]
             faer_values,
             #[cfg(test)]
@@ -256,7 +260,7 @@ impl Factor {
                 let begin = sym.supernode_begin();
                 let end = sym.supernode_end();
                 let cp_row = sym.col_ptr_for_row_idx();
-                let cp_val = sym.col_ptr_for_val();
+                let cp_val = &self.packed_starts;
                 let nnz = sym.nnz_per_super();
                 let row_idx = sym.row_idx();
                 let ns = sym.n_supernodes();
@@ -265,7 +269,7 @@ impl Factor {
                     let ncols = end[s] as usize - start;
                     let r0 = cp_row[s] as usize;
                     let pattern = &row_idx[r0..r0 + nnz[s] as usize];
-                    let vals = &vals[cp_val[s] as usize..cp_val[s + 1] as usize];
+                    let vals = &vals[cp_val[s]..cp_val[s + 1]];
                     (start, ncols, pattern, vals)
                 };
                 let tmp = &mut self.tmp;
@@ -558,32 +562,40 @@ fn backward_group<const B: usize, P: BelowRows>(
 /// `nrows × ncols` block into the layout of the triangular-solve kernels: for each
 /// group of [`GROUP`] columns `jb..jb+B` in turn, rows `jb..nrows` with the group's `B`
 /// entries of each row consecutive (one sequential stream per group). Entries above the
-/// diagonal are dropped; the packed block is no larger than the original one.
-fn repack(values: &mut [f64], sym: &SymbolicSupernodalCholesky<u32>) {
+/// diagonal are dropped and the supernodes are moved together, so `values` shrinks.
+/// Returns where each supernode starts (`n_supernodes + 1` offsets).
+fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<usize> {
     let begin = sym.supernode_begin();
     let end = sym.supernode_end();
     let cp_val = sym.col_ptr_for_val();
     let nnz = sym.nnz_per_super();
+    let mut starts = Vec::with_capacity(sym.n_supernodes() + 1);
     let mut buf: Vec<f64> = Vec::new();
+    let mut o = 0;
     for s in 0..sym.n_supernodes() {
+        starts.push(o);
         let ncols = (end[s] - begin[s]) as usize;
         let nrows = ncols + nnz[s] as usize;
-        let block = &mut values[cp_val[s] as usize..cp_val[s + 1] as usize];
         buf.clear();
-        buf.extend_from_slice(block);
-        let mut o = 0;
+        buf.extend_from_slice(&values[cp_val[s] as usize..cp_val[s + 1] as usize]);
+        // The packed block is never longer than the original one, so writing at
+        // `o <= cp_val[s]` never reaches a later supernode's values.
         let mut jb = 0;
         while jb < ncols {
             let bs = (ncols - jb).min(GROUP);
             for i in jb..nrows {
                 for k in 0..bs {
-                    block[o] = buf[(jb + k) * nrows + i];
+                    values[o] = buf[(jb + k) * nrows + i];
                     o += 1;
                 }
             }
             jb += bs;
         }
     }
+    starts.push(o);
+    values.truncate(o);
+    values.shrink_to_fit();
+    starts
 }
 
 #[cfg(test)]
