@@ -3,10 +3,13 @@
 //
 //   cargo xtask build-web && node web/bench/drag-bench.mjs [webgpu|webgl2|both] [demo] [query]
 //
+// `demo` is a demo name or a mesh file (e.g. ../shared/meshes/real/nefertiti_50k.obj).
 // `query` is appended to the page URL: `?solver=inline` keeps the solver on the main
 // thread (the default runs it in a Web Worker), for comparison.
 //
 // Prints one JSON line per backend.
+import { readFileSync } from 'node:fs';
+import { basename } from 'node:path';
 import { startServer, openEditor } from '../tests/harness.mjs';
 
 const backends = process.argv[2] && process.argv[2] !== 'both' ? [process.argv[2]] : ['webgpu', 'webgl2'];
@@ -17,7 +20,14 @@ try {
   for (const backend of backends) {
     const { page, close } = await openEditor(server.url + query, backend);
     try {
-      await page.evaluate((d) => window.cactus.loadDemo(d), demo);
+      if (/\.(obj|off|ply|stl)(\.gz)?$/i.test(demo)) {
+        const bytes = [...readFileSync(demo)];
+        const loadStart = Date.now();
+        await page.evaluate(([name, b]) => window.cactus.loadMesh(name, new Uint8Array(b)), [basename(demo), bytes]);
+        console.error(`loaded ${basename(demo)} in ${Date.now() - loadStart} ms`);
+      } else {
+        await page.evaluate((d) => window.cactus.loadDemo(d), demo);
+      }
       // Protocol of the solver benchmarks: bottom 10% of the longest axis static, top 10% handle.
       await page.evaluate(() => {
         const p = window.cactus.positions();

@@ -8,7 +8,7 @@ use cactus_arap::{ConstraintSet, Scene, VertexRole};
 
 use crate::backend::BackendInfo;
 use crate::document::{Document, FREE_COLOR};
-use crate::files::{PathDialog, Platform};
+use crate::files::{PathDialog, PendingOpen, Platform};
 use crate::gizmo::{GizmoPoints, GizmoState};
 use crate::selection::Tool;
 use crate::session::{Session, now_ms};
@@ -73,6 +73,7 @@ pub struct Editor {
     pub(crate) pointer: PointerTool,
     pub(crate) platform: Option<Box<dyn Platform>>,
     pub(crate) path_dialog: Option<PathDialog>,
+    pub(crate) pending_open: Option<PendingOpen>,
     pub(crate) gizmo_points: Option<GizmoPoints>,
     colored: Option<(u64, ConstraintSet, Option<usize>)>,
 }
@@ -95,6 +96,7 @@ impl Editor {
             pointer: PointerTool::default(),
             platform: None,
             path_dialog: None,
+            pending_open: None,
             gizmo_points: None,
             colored: None,
         };
@@ -359,6 +361,7 @@ impl Editor {
             self.viewport_ui(ui, rect);
         });
         self.path_dialog_ui(ui);
+        self.pending_open_ui(ui);
 
         // egui may run several passes per frame (a discarded layout pass): solve once per
         // frame, in its first pass.

@@ -57,10 +57,73 @@ pub(crate) struct PathDialog {
     pub(crate) path: String,
 }
 
+/// Files at least this big (bytes) show "Loading…" for a frame before they are parsed,
+/// which blocks the UI thread (about 1.5 s for a million vertices in the browser).
+pub const SHOW_LOADING_BYTES: usize = 4 << 20;
+
+/// A picked or dropped file waiting for its "Loading…" frame to be on screen.
+pub(crate) struct PendingOpen {
+    name: String,
+    bytes: Vec<u8>,
+    /// The loading notice has been drawn once.
+    shown: bool,
+}
+
 impl Editor {
-    /// Opens a file from bytes: a `.json` name is a scene, anything else a mesh. Errors
-    /// are shown in the UI; the current mesh and edits stay.
+    /// Opens a file the user picked or dropped: a `.json` name is a scene, anything else
+    /// a mesh. Big files are parsed a frame later, after a loading notice is on screen.
+    /// Errors are shown in the UI; the current mesh and edits stay.
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
+        if bytes.len() >= SHOW_LOADING_BYTES {
+            self.pending_open = Some(PendingOpen {
+                name: name.to_string(),
+                bytes: bytes.to_vec(),
+                shown: false,
+            });
+            self.ctx.request_repaint();
+            return;
+        }
+        self.open_bytes_now(name, bytes);
+    }
+
+    /// Whether a picked or dropped file is waiting to be parsed (its name, if so).
+    pub fn pending_open(&self) -> Option<&str> {
+        self.pending_open.as_ref().map(|p| p.name.as_str())
+    }
+
+    /// Draws the loading notice, and parses the pending file once the notice has been
+    /// on screen for a frame.
+    pub(crate) fn pending_open_ui(&mut self, ui: &egui::Ui) {
+        let Some(pending) = self.pending_open.as_mut() else {
+            return;
+        };
+        if pending.shown && ui.ctx().current_pass_index() == 0 {
+            if let Some(p) = self.pending_open.take() {
+                self.open_bytes_now(&p.name, &p.bytes);
+            }
+            return;
+        }
+        pending.shown = true;
+        let text = format!(
+            "Loading {} ({:.1} MB)…",
+            pending.name,
+            pending.bytes.len() as f64 / 1e6
+        );
+        egui::Area::new(egui::Id::new("loading_notice"))
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .order(egui::Order::Foreground)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        ui.spinner();
+                        ui.label(text);
+                    });
+                });
+            });
+        ui.ctx().request_repaint();
+    }
+
+    fn open_bytes_now(&mut self, name: &str, bytes: &[u8]) {
         let result = if name.to_ascii_lowercase().ends_with(".json") {
             std::str::from_utf8(bytes)
                 .map_err(|_| format!("{name}: not UTF-8 text"))

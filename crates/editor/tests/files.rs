@@ -190,3 +190,32 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
         messages_before
     );
 }
+
+#[test]
+fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
+    let mut h = harness();
+    let mut text = String::from("OFF\n");
+    while text.len() < cactus_editor::files::SHOW_LOADING_BYTES {
+        text.push_str("# a comment line that pads the file past the loading-notice size\n");
+    }
+    text.push_str("4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    h.state()
+        .handle()
+        .with(|e| e.open_bytes("big.off", text.as_bytes()));
+    h.step();
+    h.state().handle().with(|e| {
+        assert_eq!(e.pending_open(), Some("big.off"));
+        assert_ne!(e.doc.as_ref().map(|d| d.name.as_str()), Some("big.off"));
+    });
+    assert!(
+        h.query_by_label_contains("Loading big.off").is_some(),
+        "the notice is on screen"
+    );
+    h.run_steps(3);
+    h.state().handle().with(|e| {
+        assert_eq!(e.pending_open(), None);
+        let doc = e.doc.as_ref().expect("a mesh");
+        assert_eq!((doc.name.as_str(), doc.vertex_count()), ("big.off", 4));
+    });
+    assert!(h.query_by_label_contains("Loading big.off").is_none());
+}
