@@ -61,7 +61,7 @@ fn run(commands: &Receiver<Command>, events: &Sender<Event>, wake: &dyn Fn()) {
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        for command in pending {
+        for command in cactus_live::coalesce(pending) {
             if let Some(event) = live.handle(command) {
                 if events.send(event).is_err() {
                     return;

@@ -116,3 +116,27 @@ pub enum Event {
     /// Iterations ran.
     Progress(Box<Progress>),
 }
+
+/// Drops the commands that a later one makes moot, for a solver that finds several
+/// queued at once (e.g. after a long factorization): everything before the last
+/// [`Command::Setup`] or [`Command::Clear`] except acknowledgements, which come first.
+/// A burst of anchor edits then costs one factorization, not one per edit.
+pub fn coalesce(commands: Vec<Command>) -> Vec<Command> {
+    let Some(last_reset) = commands
+        .iter()
+        .rposition(|c| matches!(c, Command::Setup(_) | Command::Clear))
+    else {
+        return commands;
+    };
+    let mut out = Vec::with_capacity(commands.len() - last_reset + 1);
+    let mut tail = Vec::new();
+    for (i, command) in commands.into_iter().enumerate() {
+        if i >= last_reset {
+            tail.push(command);
+        } else if matches!(command, Command::Ack) {
+            out.push(command);
+        }
+    }
+    out.extend(tail);
+    out
+}

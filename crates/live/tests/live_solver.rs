@@ -213,3 +213,40 @@ fn a_stricter_limit_resumes_a_converged_episode() {
     assert!(b.episode_iterations > a.episode_iterations);
     assert!(b.last.energy <= a.last.energy);
 }
+
+#[test]
+fn queued_commands_before_the_last_setup_or_clear_are_dropped_but_acks_kept() {
+    use cactus_live::coalesce;
+    let setup = |epoch| Command::Setup(Box::new(bar_setup(epoch)));
+    let epochs = |cs: &[Command]| -> Vec<String> {
+        cs.iter()
+            .map(|c| match c {
+                Command::Setup(s) => format!("setup{}", s.epoch),
+                Command::Transforms(_) => "transforms".into(),
+                Command::Positions { epoch, .. } => format!("positions{epoch}"),
+                Command::Ack => "ack".into(),
+                Command::Clear => "clear".into(),
+                other => format!("{other:?}"),
+            })
+            .collect()
+    };
+    let queued = vec![
+        setup(1),
+        Command::Transforms(vec![moved()]),
+        Command::Ack,
+        setup(2),
+        Command::Transforms(vec![moved()]),
+        Command::Positions {
+            epoch: 3,
+            positions: vec![],
+        },
+    ];
+    assert_eq!(
+        epochs(&coalesce(queued)),
+        ["ack", "setup2", "transforms", "positions3"]
+    );
+    let cleared = vec![setup(1), Command::Ack, Command::Clear, Command::Ack];
+    assert_eq!(epochs(&coalesce(cleared)), ["ack", "clear", "ack"]);
+    let moves = vec![Command::Transforms(vec![moved()]), Command::Ack];
+    assert_eq!(epochs(&coalesce(moves)), ["transforms", "ack"]);
+}

@@ -24,6 +24,8 @@ struct Worker {
     scope: web_sys::DedicatedWorkerGlobalScope,
     live: RefCell<LiveSolver>,
     outbox: RefCell<Outbox>,
+    /// Commands received and not yet applied (applied, coalesced, at the next slice).
+    inbox: RefCell<Vec<Command>>,
     /// Schedules the next slice (a message to ourselves: runs after pending commands).
     tick_port: web_sys::MessagePort,
     scheduled: Cell<bool>,
@@ -62,10 +64,7 @@ impl Worker {
                 self.outbox.borrow_mut().ack();
                 self.send(None);
             }
-            Ok(command) => {
-                let event = self.live.borrow_mut().handle(command);
-                self.send(event);
-            }
+            Ok(command) => self.inbox.borrow_mut().push(command),
             Err(message) => self.post(&Event::Failed {
                 epoch: u64::MAX,
                 message: format!("bad message to the solver worker: {message}"),
@@ -74,11 +73,12 @@ impl Worker {
         self.schedule();
     }
 
+    /// Schedules the next slice when there are commands to apply or iterations to run
+    /// (and the page is not too far behind).
     fn schedule(&self) {
-        if !self.scheduled.get()
-            && self.ahead.get() < MAX_SLICES_AHEAD
-            && !self.live.borrow().is_idle()
-        {
+        let work = !self.inbox.borrow().is_empty()
+            || (self.ahead.get() < MAX_SLICES_AHEAD && !self.live.borrow().is_idle());
+        if work && !self.scheduled.get() {
             self.scheduled.set(true);
             if self.tick_port.post_message(&JsValue::NULL).is_err() {
                 self.scheduled.set(false);
@@ -88,6 +88,14 @@ impl Worker {
 
     fn on_tick(&self) {
         self.scheduled.set(false);
+        let commands = std::mem::take(&mut *self.inbox.borrow_mut());
+        for command in cactus_live::coalesce(commands) {
+            let event = self.live.borrow_mut().handle(command);
+            self.send(event);
+        }
+        if self.ahead.get() >= MAX_SLICES_AHEAD {
+            return;
+        }
         let event = self.live.borrow_mut().pump(SLICE_MS);
         if matches!(event, Some(Event::Progress(_))) {
             self.ahead.set(self.ahead.get() + 1);
@@ -107,6 +115,7 @@ pub fn worker_main(queued: js_sys::Array) -> Result<(), JsValue> {
         scope,
         live: RefCell::new(LiveSolver::new()),
         outbox: RefCell::new(Outbox::default()),
+        inbox: RefCell::new(Vec::new()),
         tick_port: channel.port1(),
         scheduled: Cell::new(false),
         ahead: Cell::new(0),
