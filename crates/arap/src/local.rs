@@ -40,6 +40,34 @@ where
     }
 }
 
+/// [`for_chunks`] over `out` and, alongside, chunks of `per` entries of `side`.
+pub fn for_chunks_with<T: Send, U: Send, F>(
+    out: &mut [T],
+    side: &mut [U],
+    per: usize,
+    partials: &mut [f64],
+    f: F,
+) where
+    F: Fn(usize, &mut [T], &mut [U]) -> f64 + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(CHUNK)
+            .zip(side.par_chunks_mut(per))
+            .zip(partials.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((chunk, s), p))| *p = f(c, chunk, s));
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let chunks = out.chunks_mut(CHUNK).zip(side.chunks_mut(per));
+        for (c, ((chunk, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
+            *p = f(c, chunk, s);
+        }
+    }
+}
+
 /// Runs `f(chunk_index, out_chunk)` over fixed chunks of `out` (parallel with the
 /// `parallel` feature).
 pub fn for_chunks_each<T: Send, F>(out: &mut [T], f: F)
@@ -109,7 +137,10 @@ fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]])
 
 /// Spokes local step: for every vertex i, `M_i = Σ_j w_ij e'_ij e_ijᵀ`
 /// (`e = rest_i − rest_j`, `e' = cur_i − cur_j`), `rot[i] = best rotation of M_i`
-/// (row-major), and returns the energy `Σ_i Σ_j w_ij ‖e'_ij − R_i e_ij‖²`.
+/// (row-major), and returns the energy `Σ_i Σ_j w_ij ‖e'_ij − R_i e_ij‖²`. With
+/// `use_cache`, the blocks of `fixed` keep their rotations and energies (see
+/// [`FixedBlocks`]).
+#[allow(clippy::too_many_arguments)]
 pub fn spokes(
     rest_pos: &[[f64; 3]],
     cur_pos: &[[f64; 3]],
@@ -118,33 +149,104 @@ pub fn spokes(
     rest: &SpokesRest,
     rot: &mut [[f64; 9]],
     partials: &mut [f64],
+    fixed: &mut FixedBlocks,
+    use_cache: bool,
 ) -> f64 {
-    for_chunks(rot, partials, |c, rot_chunk| {
-        let base = c * CHUNK;
-        let mut m: Block = [[0.0; LANES]; 9];
-        let mut q = [0.0; LANES];
-        let mut energy = 0.0;
-        for (b, rot_block) in rot_chunk.chunks_mut(LANES).enumerate() {
-            let start = base + b * LANES;
-            let count = rot_block.len();
-            for lane in 0..LANES {
-                let mut acc = [0.0; 9];
-                let mut cur_sq = 0.0;
-                if lane < count {
-                    let i = start + lane;
-                    spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
-                    q[lane] = cur_sq + rest.rest_sq[i];
-                } else {
-                    q[lane] = 0.0;
-                }
-                for k in 0..9 {
-                    m[k][lane] = acc[k];
-                }
-            }
-            energy += finish_block(&m, &q, count, rot_block);
+    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
+        let mut acc = [0.0; 9];
+        let mut cur_sq = 0.0;
+        spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
+        (acc, cur_sq)
+    })
+}
+
+/// Blocks of [`LANES`] vertices (internal numbering) whose cells hold only constrained
+/// vertices: the vertices and all their neighbours are constrained. While the constraints
+/// stay at their targets such a block's rotations and energy do not change, so the local
+/// step can keep them from the last time it computed them (the same bits).
+#[derive(Clone, Debug, Default)]
+pub struct FixedBlocks {
+    /// Per block: whether it is fixed.
+    pub fixed: Vec<bool>,
+    /// Per block: its energy when last computed (fixed blocks only).
+    pub energy: Vec<f64>,
+}
+
+impl FixedBlocks {
+    /// The fixed blocks of `adj` (n rows) given which vertices are free.
+    pub fn new(adj: &Csr, is_free: impl Fn(usize) -> bool) -> Self {
+        let n = adj.offsets.len().saturating_sub(1);
+        let fixed: Vec<bool> = (0..n.div_ceil(LANES))
+            .map(|b| {
+                (b * LANES..((b + 1) * LANES).min(n))
+                    .all(|i| !is_free(i) && adj.row(i).iter().all(|&j| !is_free(j as usize)))
+            })
+            .collect();
+        Self {
+            energy: vec![0.0; fixed.len()],
+            fixed,
         }
-        energy
-    });
+    }
+}
+
+/// The local step's skeleton, over fixed chunks: `cell(i)` gives vertex i's covariance
+/// and `Σ w·|d|²`; fills `rot` and returns the energy. With `use_cache`, fixed blocks are
+/// skipped (rotations and energies from the last pass); otherwise their energies are
+/// stored.
+fn local_pass<F>(
+    rot: &mut [[f64; 9]],
+    partials: &mut [f64],
+    fixed: &mut FixedBlocks,
+    use_cache: bool,
+    rest_sq: &[f64],
+    cell: F,
+) -> f64
+where
+    F: Fn(usize) -> ([f64; 9], f64) + Sync,
+{
+    const BLOCKS: usize = CHUNK / LANES;
+    let is_fixed = &fixed.fixed;
+    for_chunks_with(
+        rot,
+        &mut fixed.energy,
+        BLOCKS,
+        partials,
+        |c, rot_chunk, cache| {
+            let base = c * CHUNK;
+            let mut m: Block = [[0.0; LANES]; 9];
+            let mut q = [0.0; LANES];
+            let mut energy = 0.0;
+            for (b, (rot_block, cached)) in rot_chunk.chunks_mut(LANES).zip(cache).enumerate() {
+                let fixed_block = is_fixed[c * BLOCKS + b];
+                if fixed_block && use_cache {
+                    energy += *cached;
+                    continue;
+                }
+                let start = base + b * LANES;
+                let count = rot_block.len();
+                for lane in 0..LANES {
+                    let mut acc = [0.0; 9];
+                    if lane < count {
+                        let i = start + lane;
+                        let cur_sq;
+                        (acc, cur_sq) = cell(i);
+                        q[lane] = cur_sq + rest_sq[i];
+                    } else {
+                        q[lane] = 0.0;
+                    }
+                    for k in 0..9 {
+                        m[k][lane] = acc[k];
+                    }
+                }
+                let e = finish_block(&m, &q, count, rot_block);
+                if fixed_block {
+                    *cached = e;
+                }
+                energy += e;
+            }
+            energy
+        },
+    );
     partials.iter().sum()
 }
 
@@ -255,7 +357,7 @@ impl RimsRest {
 /// spokes term with the adjacency weights `w_ij = Σ_{t∋ij} h_t,ij` (one accumulation per
 /// neighbour instead of two); then each incident triangle adds its rim, the edge opposite
 /// i, read from the adjacency slots (see [`crate::rims`]; triangles with a repeated vertex
-/// have no rim). No per-triangle storage.
+/// have no rim). No per-triangle storage. `fixed` and `use_cache` as in [`spokes`].
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
     rest_pos: &[[f64; 3]],
@@ -268,61 +370,42 @@ pub fn spokes_and_rims(
     rest: &RimsRest,
     rot: &mut [[f64; 9]],
     partials: &mut [f64],
+    fixed: &mut FixedBlocks,
+    use_cache: bool,
 ) -> f64 {
-    for_chunks(rot, partials, |c, rot_chunk| {
-        let base = c * CHUNK;
-        let mut m: Block = [[0.0; LANES]; 9];
-        let mut q = [0.0; LANES];
-        let mut energy = 0.0;
-        for (b, rot_block) in rot_chunk.chunks_mut(LANES).enumerate() {
-            let start = base + b * LANES;
-            let count = rot_block.len();
-            for lane in 0..LANES {
-                let mut acc = [0.0; 9];
-                let mut cur_sq = 0.0;
-                if lane < count {
-                    let i = start + lane;
-                    let pi = rest_pos[i];
-                    let ci = cur_pos[i];
-                    let r = adj.range(i);
-                    let row = &adj.items[r.clone()];
-                    let slots = row
-                        .iter()
-                        .zip(&w[r.clone()])
-                        .zip(&rims.next[r.clone()])
-                        .zip(&rims.weight[r]);
-                    for (((&j, &wk), &nx), &hw) in slots {
-                        let pj = rest_pos[j as usize];
-                        let cj = cur_pos[j as usize];
-                        accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
-                        if nx != rims::NONE {
-                            let b = row[nx as usize] as usize;
-                            let (pb, cb) = (rest_pos[b], cur_pos[b]);
-                            accumulate_edge(&mut acc, &mut cur_sq, hw, pj, pb, cj, cb);
-                        }
-                    }
-                    for &cn in rims.extra.row(i) {
-                        let (t, k) = (cn as usize / 3, cn as usize % 3);
-                        let tri = triangles[t];
-                        let a = tri[rims::NEXT[k]] as usize;
-                        let bb = tri[rims::PREV[k]] as usize;
-                        let (pa, pb) = (rest_pos[a], rest_pos[bb]);
-                        let (ca, cb) = (cur_pos[a], cur_pos[bb]);
-                        accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
-                    }
-                    q[lane] = cur_sq + rest.rest_sq[i];
-                } else {
-                    q[lane] = 0.0;
-                }
-                for k in 0..9 {
-                    m[k][lane] = acc[k];
-                }
+    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
+        let mut acc = [0.0; 9];
+        let mut cur_sq = 0.0;
+        let pi = rest_pos[i];
+        let ci = cur_pos[i];
+        let r = adj.range(i);
+        let row = &adj.items[r.clone()];
+        let slots = row
+            .iter()
+            .zip(&w[r.clone()])
+            .zip(&rims.next[r.clone()])
+            .zip(&rims.weight[r]);
+        for (((&j, &wk), &nx), &hw) in slots {
+            let pj = rest_pos[j as usize];
+            let cj = cur_pos[j as usize];
+            accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
+            if nx != rims::NONE {
+                let b = row[nx as usize] as usize;
+                let (pb, cb) = (rest_pos[b], cur_pos[b]);
+                accumulate_edge(&mut acc, &mut cur_sq, hw, pj, pb, cj, cb);
             }
-            energy += finish_block(&m, &q, count, rot_block);
         }
-        energy
-    });
-    partials.iter().sum()
+        for &cn in rims.extra.row(i) {
+            let (t, k) = (cn as usize / 3, cn as usize % 3);
+            let tri = triangles[t];
+            let a = tri[rims::NEXT[k]] as usize;
+            let bb = tri[rims::PREV[k]] as usize;
+            let (pa, pb) = (rest_pos[a], rest_pos[bb]);
+            let (ca, cb) = (cur_pos[a], cur_pos[bb]);
+            accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
+        }
+        (acc, cur_sq)
+    })
 }
 
 /// Relative RMS edge-length error `√(mean(((l − l')/l)²))` over the undirected edges with

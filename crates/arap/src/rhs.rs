@@ -24,21 +24,26 @@ pub struct SpokesRhs {
 }
 
 impl SpokesRhs {
-    /// `b_i = ½ R_i c_i + Σ_j R_j (w_ij/2)(p_i − p_j)` for every vertex (length n), from
-    /// `rot` (row-major per vertex), gathering over each vertex's neighbours in fixed
-    /// chunks (parallel with the `parallel` feature, same bits either way).
+    /// `b_i = ½ R_i c_i + Σ_j R_j (w_ij/2)(p_i − p_j)` for every vertex with `free[i]`
+    /// (the others' rows are left as they are), from `rot` (row-major per vertex),
+    /// gathering over each vertex's neighbours in fixed chunks (parallel with the
+    /// `parallel` feature, same bits either way).
     pub fn assemble(
         &self,
         rest_pos: &[[f64; 3]],
         adj: &Csr,
         w: &[f64],
         rot: &[[f64; 9]],
+        free: &[bool],
         b: &mut [[f64; 3]],
     ) {
         for_chunks_each(b, |c, chunk| {
             let base = c * CHUNK;
             for (o, bi) in chunk.iter_mut().enumerate() {
                 let i = base + o;
+                if !free[i] {
+                    continue;
+                }
                 let pi = rest_pos[i];
                 let mut acc = mat_vec(&rot[i], &self.half_lap[i]);
                 let r = adj.range(i);
@@ -66,18 +71,23 @@ impl SpokesRhs {
 pub struct RimsRhs;
 
 impl RimsRhs {
-    /// `b = Σ …` for every vertex (length n) from `rot`, the per-triangle weights `h`
-    /// (m × 3) and the rest positions.
+    /// `b = Σ …` for every vertex with `free[i]` (length n; the other rows are only
+    /// partly summed) from `rot`, the per-triangle weights `h` (m × 3) and the rest
+    /// positions. Triangles without a free vertex are skipped.
     pub fn assemble(
         &self,
         rest_pos: &[[f64; 3]],
         triangles: &[[u32; 3]],
         h: &[[f64; 3]],
         rot: &[[f64; 9]],
+        free: &[bool],
         b: &mut [[f64; 3]],
     ) {
         b.iter_mut().for_each(|x| *x = [0.0; 3]);
         for (tri, ht) in triangles.iter().zip(h) {
+            if !(free[tri[0] as usize] | free[tri[1] as usize] | free[tri[2] as usize]) {
+                continue;
+            }
             let (r0, r1, r2) = (
                 &rot[tri[0] as usize],
                 &rot[tri[1] as usize],

@@ -4,7 +4,7 @@
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
-use crate::local::{self, RimsRest, SpokesRest};
+use crate::local::{self, FixedBlocks, RimsRest, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
 use crate::ordering;
 use crate::rhs::{RimsRhs, SpokesRhs};
@@ -125,6 +125,12 @@ pub struct ArapSolver {
     fac_vertex: Vec<u32>,
     last_energy: f64,
     rot_valid: bool,
+    /// Blocks whose cells hold only constrained vertices (see [`FixedBlocks`]).
+    fixed: FixedBlocks,
+    /// Whether each vertex (internal numbering) is free.
+    free_mask: Vec<bool>,
+    /// Whether `fixed`'s cached rotations and energies belong to the current targets.
+    fixed_valid: bool,
     setup_ms: f64,
     factor_ms: f64,
     clock: Option<fn() -> f64>,
@@ -356,6 +362,8 @@ impl ArapSolver {
             }
         };
 
+        let fixed = FixedBlocks::new(&adj, |v| roles[v].is_free());
+        let free_mask: Vec<bool> = roles.iter().map(|r| r.is_free()).collect();
         let mut solver = Self {
             options: *options,
             rest_pos: rest_pos.to_vec(),
@@ -386,6 +394,9 @@ impl ArapSolver {
             fac_vertex,
             last_energy: 0.0,
             rot_valid: false,
+            fixed,
+            fixed_valid: false,
+            free_mask,
             setup_ms: match (t0, t1) {
                 (Some(a), Some(b)) => b - a,
                 _ => 0.0,
@@ -537,6 +548,7 @@ impl ArapSolver {
             };
         }
         self.rot_valid = false;
+        self.fixed_valid = false;
         Ok(())
     }
 
@@ -597,7 +609,9 @@ impl ArapSolver {
     }
 
     /// Local step on the internal positions: fills `self.rot` and returns the energy.
-    fn local(&mut self) -> f64 {
+    /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
+    /// pass, which must have seen the constrained vertices at the current targets.
+    fn local(&mut self, use_cache: bool) -> f64 {
         let cur_pos = &self.cur;
         match &mut self.energy {
             EnergyData::Spokes { rest, .. } => local::spokes(
@@ -608,6 +622,8 @@ impl ArapSolver {
                 rest,
                 &mut self.rot,
                 &mut self.partials,
+                &mut self.fixed,
+                use_cache,
             ),
             EnergyData::Rims { h, rims, rest, .. } => local::spokes_and_rims(
                 &self.rest_pos,
@@ -620,8 +636,18 @@ impl ArapSolver {
                 rest,
                 &mut self.rot,
                 &mut self.partials,
+                &mut self.fixed,
+                use_cache,
             ),
         }
+    }
+
+    /// [`ArapSolver::local`] when the constrained vertices are at their targets: uses the
+    /// fixed blocks' cache when valid, and leaves it valid.
+    fn local_at_targets(&mut self) -> f64 {
+        let e = self.local(self.fixed_valid);
+        self.fixed_valid = true;
+        e
     }
 
     /// Global step with the rotations in `self.rot`: solves for the free vertices and
@@ -630,12 +656,22 @@ impl ArapSolver {
     fn global(&mut self) {
         let cur_pos = &mut self.cur;
         match &self.energy {
-            EnergyData::Spokes { rhs, .. } => {
-                rhs.assemble(&self.rest_pos, &self.adj, &self.w, &self.rot, &mut self.b)
-            }
-            EnergyData::Rims { rhs, h, .. } => {
-                rhs.assemble(&self.rest_pos, &self.triangles, h, &self.rot, &mut self.b)
-            }
+            EnergyData::Spokes { rhs, .. } => rhs.assemble(
+                &self.rest_pos,
+                &self.adj,
+                &self.w,
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
+            EnergyData::Rims { rhs, h, .. } => rhs.assemble(
+                &self.rest_pos,
+                &self.triangles,
+                h,
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
         }
         for (p, &v) in self.fac_vertex.iter().enumerate() {
             let mut acc = self.b[v as usize];
@@ -666,6 +702,7 @@ impl ArapSolver {
                 .iter_mut()
                 .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
             self.rot_valid = false;
+            self.fixed_valid = false;
             self.global();
         }
         let mut out = vec![[0.0; 3]; self.cur.len()];
@@ -677,7 +714,10 @@ impl ArapSolver {
     pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
         self.gather(cur_pos)?;
         self.rot_valid = false;
-        Ok(self.local())
+        // The constrained vertices may be anywhere: compute every cell, and forget the
+        // cached fixed blocks (they now hold this shape's rotations).
+        self.fixed_valid = false;
+        Ok(self.local(false))
     }
 
     /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
@@ -691,10 +731,10 @@ impl ArapSolver {
         let energy_before = if self.rot_valid && unchanged {
             self.last_energy
         } else {
-            self.local()
+            self.local_at_targets()
         };
         self.global();
-        let energy = self.local();
+        let energy = self.local_at_targets();
         let rms = local::rms_edge_error(
             &self.cur,
             &self.edges,
@@ -728,7 +768,7 @@ impl ArapSolver {
             self.write_targets();
             self.scatter(cur_pos);
             self.rot_valid = false;
-            report.energy.push(self.local());
+            report.energy.push(self.local_at_targets());
             return Ok(report);
         }
         for it in 0..max_iterations {
