@@ -370,6 +370,9 @@ impl Editor {
         {
             self.session.tick(doc);
         }
+        for notice in self.session.take_notices() {
+            self.messages.push((Level::Error, notice));
+        }
         self.update_colors();
         if self.session.busy() {
             self.ctx.request_repaint();

@@ -322,7 +322,7 @@ impl Editor {
                 .clicked()
                 && let Some(doc) = self.doc.as_mut()
             {
-                self.session.initialise(doc);
+                self.session.initialise();
             }
             if ui
                 .button("Reset pose")

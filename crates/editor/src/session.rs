@@ -4,7 +4,7 @@
 //! a worker thread or a Web Worker) and is only talked to through messages.
 
 use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
-use cactus_live::{Command, Event, Progress, Ready, Setup};
+use cactus_live::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup};
 
 use crate::document::Document;
 use crate::engine::{InlineEngine, SolveEngine};
@@ -106,6 +106,8 @@ pub struct Session {
     /// Epoch of the last setup sent.
     setup_epoch: u64,
     rest_version: u64,
+    /// Lines for the Messages panel, taken by the editor each frame.
+    notices: Vec<String>,
 }
 
 impl Default for Session {
@@ -128,6 +130,7 @@ impl Default for Session {
             epoch: 0,
             setup_epoch: 0,
             rest_version: 0,
+            notices: Vec::new(),
         }
     }
 }
@@ -155,6 +158,11 @@ impl Session {
         self.engine = engine;
         self.key = None;
         self.status.preparing = false;
+    }
+
+    /// Takes the lines meant for the Messages panel (e.g. a worker that failed).
+    pub fn take_notices(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notices)
     }
 
     /// Where the solver runs (`inline`, `worker thread`, `web worker`).
@@ -206,12 +214,14 @@ impl Session {
     pub fn reset_for_new_mesh(&mut self) {
         let engine = std::mem::replace(&mut self.engine, Box::new(InlineEngine::default()));
         let epoch = self.epoch + 1;
+        let notices = std::mem::take(&mut self.notices);
         *self = Self {
             options: self.options,
             budget_ms: self.budget_ms,
             engine,
             epoch,
             setup_epoch: epoch,
+            notices,
             ..Default::default()
         };
         self.engine.send(Command::Clear);
@@ -298,6 +308,17 @@ impl Session {
         for event in events {
             match event {
                 Event::Ready(ready) if ready.epoch == self.setup_epoch => self.on_ready(&ready),
+                Event::Failed { epoch, message }
+                    if epoch == ENGINE_FAILED && !self.engine.is_inline() =>
+                {
+                    // The worker is gone or garbled: solve on this thread from now on.
+                    let from = self.engine.name();
+                    self.set_engine(Box::new(InlineEngine::default()));
+                    self.notices.push(format!(
+                        "{message} (the {from} failed; solving on the UI thread from now on)"
+                    ));
+                    return changed;
+                }
                 Event::Failed { epoch, message } if epoch >= self.setup_epoch => {
                     self.status.preparing = false;
                     self.status.converged = true;
@@ -370,7 +391,7 @@ impl Session {
 
     /// Restarts from the configured initialisation (`rest` or `laplacian`), used when the
     /// user asks for a fresh solve. The shape arrives with the next progress.
-    pub fn initialise(&mut self, _doc: &mut Document) {
+    pub fn initialise(&mut self) {
         if self.key.is_none() {
             return;
         }

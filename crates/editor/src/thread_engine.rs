@@ -89,7 +89,7 @@ impl SolveEngine for ThreadEngine {
         if !self.stopped && matches!(self.events.try_recv(), Err(TryRecvError::Disconnected)) {
             self.stopped = true;
             events.push(Event::Failed {
-                epoch: u64::MAX,
+                epoch: cactus_live::ENGINE_FAILED,
                 message: "the solver thread stopped unexpectedly; save the scene and reload"
                     .to_string(),
             });

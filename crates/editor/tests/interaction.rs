@@ -418,3 +418,56 @@ fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
     assert_eq!(thread_energy, inline_energy, "the same iterations");
     assert_eq!(thread_pos, inline_pos, "bitwise the same shape");
 }
+
+/// An engine whose worker has died: every poll reports the engine failure.
+struct DeadEngine;
+
+impl cactus_editor::engine::SolveEngine for DeadEngine {
+    fn send(&mut self, _command: cactus_live::Command) {}
+    fn poll(&mut self, _budget_ms: Option<f64>) -> Vec<cactus_live::Event> {
+        vec![cactus_live::Event::Failed {
+            epoch: cactus_live::ENGINE_FAILED,
+            message: "the solver worker stopped (test)".into(),
+        }]
+    }
+    fn is_inline(&self) -> bool {
+        false
+    }
+    fn name(&self) -> &'static str {
+        "dead worker"
+    }
+}
+
+#[test]
+fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
+    let mut h = harness();
+    h.state()
+        .handle()
+        .with(|e| e.session.set_engine(Box::new(DeadEngine)));
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        e.session.constraints.handles[0].transform.translation = [0.1, 0.2, 0.0];
+    });
+    wait_idle(&mut h);
+    h.state().handle().with(|e| {
+        assert_eq!(e.session.engine_name(), "inline");
+        assert!(
+            e.messages
+                .iter()
+                .any(|(_, m)| m.contains("the dead worker failed")),
+            "the fallback is announced: {:?}",
+            e.messages
+        );
+        assert!(
+            e.session.status.total_iterations > 0,
+            "the inline solver ran"
+        );
+        let doc = e.doc.as_ref().unwrap();
+        let handle = &e.session.constraints.handles[0];
+        let pivot = e.session.pivot_rest(doc, 0).unwrap();
+        for &v in &handle.vertices {
+            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
+            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
+        }
+    });
+}

@@ -23,7 +23,7 @@ pub mod outbox;
 pub mod wire;
 
 pub use live_solver::LiveSolver;
-pub use message::{Command, Event, Progress, Ready, Setup, coalesce};
+pub use message::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup, coalesce};
 pub use outbox::Outbox;
 
 /// Milliseconds on a monotonic clock (native, browser main thread and Web Workers).

@@ -101,6 +101,11 @@ pub struct Progress {
     pub positions: Vec<[f64; 3]>,
 }
 
+/// The epoch of an [`Event::Failed`] that is about the engine itself rather than one
+/// problem: a worker that stopped, or a message that could not be decoded. Receivers
+/// should stop using that engine.
+pub const ENGINE_FAILED: u64 = u64::MAX;
+
 /// What the live solver reports.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {

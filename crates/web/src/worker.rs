@@ -66,7 +66,7 @@ impl Worker {
             }
             Ok(command) => self.inbox.borrow_mut().push(command),
             Err(message) => self.post(&Event::Failed {
-                epoch: u64::MAX,
+                epoch: cactus_live::ENGINE_FAILED,
                 message: format!("bad message to the solver worker: {message}"),
             }),
         }

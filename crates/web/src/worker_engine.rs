@@ -39,7 +39,7 @@ impl WorkerEngine {
             let event = wire_js::from_js(&e.data())
                 .and_then(|w| w.to_event())
                 .unwrap_or_else(|message| Event::Failed {
-                    epoch: u64::MAX,
+                    epoch: cactus_live::ENGINE_FAILED,
                     message: format!("bad message from the solver worker: {message}"),
                 });
             inbox_in.borrow_mut().push(event);
@@ -51,7 +51,7 @@ impl WorkerEngine {
         let on_error = Closure::<dyn FnMut(_)>::new(move |e: web_sys::ErrorEvent| {
             log::error!("solver worker: {}", e.message());
             inbox_in.borrow_mut().push(Event::Failed {
-                epoch: u64::MAX,
+                epoch: cactus_live::ENGINE_FAILED,
                 message: format!(
                     "the solver worker stopped ({}); save the scene and reload the page",
                     e.message()
@@ -75,7 +75,7 @@ impl SolveEngine for WorkerEngine {
             .and_then(|(msg, transfer)| self.worker.post_message_with_transfer(&msg, &transfer));
         if let Err(err) = result {
             self.inbox.borrow_mut().push(Event::Failed {
-                epoch: u64::MAX,
+                epoch: cactus_live::ENGINE_FAILED,
                 message: format!("could not reach the solver worker: {err:?}"),
             });
         }
