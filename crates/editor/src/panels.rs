@@ -320,7 +320,7 @@ impl Editor {
                 .button("Re-initialise")
                 .on_hover_text("Restart from the chosen initialisation")
                 .clicked()
-                && let Some(doc) = self.doc.as_mut()
+                && self.doc.is_some()
             {
                 self.session.initialise();
             }
