@@ -295,3 +295,62 @@ fn explicit_clock_is_used() {
     let st = s.step(&mut cur).expect("step");
     assert!(st.ms > 0.0 && st.ms % 5.0 == 0.0);
 }
+
+/// The local step keeps the cells of fully constrained regions between steps. Evaluating
+/// another shape (constrained vertices moved) with `energy`, or moving a handle and back,
+/// must not leave stale rotations or energies behind: the iterates stay bitwise those of
+/// a solver that never did either.
+#[test]
+fn energy_queries_and_handle_moves_leave_no_stale_cells() {
+    // A sheet whose lower half is static (many fully constrained cells) and whose top rows
+    // are a handle, bent out of plane.
+    let (nx, ny) = (40, 40);
+    let (mut rest, tris) = grid(nx, ny, 1.0, 1.0, 0);
+    for (v, p) in rest.iter_mut().enumerate() {
+        p[2] = 0.01 * ((v * 7) % 5) as f64;
+    }
+    let static_vertices: Vec<u32> = (0..(nx * ny / 2) as u32).collect();
+    let handle: Vec<u32> = ((nx * (ny - 3)) as u32..(nx * ny) as u32).collect();
+    let mut t = RigidTransform::IDENTITY;
+    t.translation = [0.0, 0.1, 0.3];
+    let cons = ConstraintSet {
+        static_vertices,
+        handles: vec![Handle {
+            vertices: handle,
+            transform: t,
+        }],
+    };
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        let opts = options(energy, WeightKind::CotanClamped);
+        let mut a = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
+        let mut b = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
+        let mut ca = a.init_positions(Init::Rest);
+        let mut cb = b.init_positions(Init::Rest);
+        for it in 0..5 {
+            if it == 1 {
+                // A shape with every vertex moved, constrained ones included.
+                let other: Vec<[f64; 3]> = rest
+                    .iter()
+                    .map(|p| [p[0] * 1.1, p[1] - 0.05, p[2] + 0.2 * p[0] * p[1]])
+                    .collect();
+                a.energy(&other).expect("energy");
+            }
+            if it == 3 {
+                let mut moved = t;
+                moved.translation[1] += 0.3;
+                a.set_handle_transforms(&[moved]).expect("move");
+                let mut tmp = ca.clone();
+                a.step(&mut tmp).expect("step");
+                a.set_handle_transforms(&[t]).expect("move back");
+            }
+            let sa = a.step(&mut ca).expect("step");
+            let sb = b.step(&mut cb).expect("step");
+            assert_eq!(
+                sa.energy.to_bits(),
+                sb.energy.to_bits(),
+                "{energy:?} it {it}"
+            );
+        }
+        assert_eq!(ca, cb, "{energy:?}");
+    }
+}
