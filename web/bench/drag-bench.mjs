@@ -18,7 +18,9 @@ const query = process.argv[4] ?? '';
 const server = await startServer(8193);
 try {
   for (const backend of backends) {
-    const { page, close } = await openEditor(server.url + query, backend);
+    // BENCH_SIZE=WxH picks the window size (default 1280x800).
+    const [width, height] = (process.env.BENCH_SIZE ?? '1280x800').split('x').map(Number);
+    const { page, close } = await openEditor(server.url + query, backend, { width, height });
     try {
       if (/\.(obj|off|ply|stl)(\.gz)?$/i.test(demo)) {
         const bytes = [...readFileSync(demo)];
