@@ -98,6 +98,8 @@ pub struct Session {
     engine: Box<dyn SolveEngine>,
     /// The problem the engine holds (or is factorizing), if any.
     key: Option<FactorKey>,
+    /// The engine has (or is building) a problem: its setup did not fail.
+    problem_live: bool,
     /// Transforms and stopping rule last sent to the engine.
     applied: Vec<RigidTransform>,
     limits: (usize, f64),
@@ -125,6 +127,7 @@ impl Default for Session {
             hold: false,
             engine: Box::new(InlineEngine::default()),
             key: None,
+            problem_live: false,
             applied: Vec::new(),
             limits: (0, 0.0),
             epoch: 0,
@@ -157,6 +160,7 @@ impl Session {
         self.engine.send(Command::Clear);
         self.engine = engine;
         self.key = None;
+        self.problem_live = false;
         self.status.preparing = false;
     }
 
@@ -183,7 +187,7 @@ impl Session {
             return false;
         }
         self.key.as_ref() != Some(&self.current_key())
-            || self.applied != self.transforms()
+            || self.handles_moved()
             || self.limits != self.current_limits()
             || (self.engine.is_inline() && (self.status.preparing || !self.status.converged))
     }
@@ -194,6 +198,25 @@ impl Session {
             .iter()
             .map(|h| h.transform)
             .collect()
+    }
+
+    /// Whether the handles' transforms differ from those last sent, bit for bit (so a
+    /// NaN pose counts as unchanged, not as changed on every frame).
+    fn handles_moved(&self) -> bool {
+        let bits = |t: &RigidTransform| {
+            let pivot = t.pivot.map(|p| p.map(f64::to_bits));
+            (
+                t.rotation.map(|r| r.map(f64::to_bits)),
+                t.translation.map(f64::to_bits),
+                pivot,
+            )
+        };
+        self.applied.len() != self.constraints.handles.len()
+            || self
+                .applied
+                .iter()
+                .zip(&self.constraints.handles)
+                .any(|(a, h)| bits(a) != bits(&h.transform))
     }
 
     fn current_limits(&self) -> (usize, f64) {
@@ -235,6 +258,7 @@ impl Session {
             return self.apply_events(doc, events);
         }
         if self.constraints.is_empty() {
+            self.problem_live = false;
             if self.key.take().is_some() {
                 self.new_epoch();
                 self.setup_epoch = self.epoch;
@@ -250,7 +274,10 @@ impl Session {
             return self.apply_events(doc, events);
         }
         let key = self.current_key();
-        if self.key.as_ref() != Some(&key) {
+        // A setup that failed (e.g. on a non-finite handle pose) is retried once the
+        // handles move again.
+        let retry = !self.problem_live && self.key.is_some() && self.handles_moved();
+        if self.key.as_ref() != Some(&key) || retry {
             if !self.status.preparing {
                 // Show "preparing" for one frame before a possibly long factorization.
                 self.status.preparing = true;
@@ -259,11 +286,11 @@ impl Session {
             self.key = Some(key);
             self.send_setup(doc);
         }
-        let transforms = self.transforms();
-        if transforms != self.applied {
+        if self.handles_moved() {
+            let transforms = self.transforms();
             self.engine.send(Command::Transforms(transforms.clone()));
             self.applied = transforms;
-            self.status.converged = false;
+            self.expect_progress();
         }
         let limits = self.current_limits();
         if limits != self.limits {
@@ -272,7 +299,7 @@ impl Session {
                 tolerance: limits.1,
             });
             self.limits = limits;
-            self.status.converged = false;
+            self.expect_progress();
         }
         let events = self.engine.poll(Some(self.budget_ms));
         self.apply_events(doc, events)
@@ -287,6 +314,7 @@ impl Session {
         self.limits = self.current_limits();
         self.status.preparing = true;
         self.status.converged = false;
+        self.problem_live = true;
         self.engine.send(Command::Setup(Box::new(Setup {
             epoch: self.epoch,
             rest_pos: doc.rest_pos.clone(),
@@ -320,6 +348,7 @@ impl Session {
                     return changed;
                 }
                 Event::Failed { epoch, message } if epoch >= self.setup_epoch => {
+                    self.problem_live = false;
                     self.status.preparing = false;
                     self.status.converged = true;
                     self.status.message = Some(message);
@@ -386,7 +415,7 @@ impl Session {
             epoch,
             positions: doc.rest_pos.clone(),
         });
-        self.status.converged = false;
+        self.expect_progress();
     }
 
     /// Restarts from the configured initialisation (`rest` or `laplacian`), used when the
@@ -400,7 +429,14 @@ impl Session {
             epoch,
             init: self.options.init,
         });
-        self.status.converged = false;
+        self.expect_progress();
+    }
+
+    /// A command was sent that makes a live problem iterate again.
+    fn expect_progress(&mut self) {
+        if self.problem_live {
+            self.status.converged = false;
+        }
     }
 
     /// Adds a handle over `vertices` and makes it active; returns its index.

@@ -312,6 +312,15 @@ impl Editor {
             return;
         };
         let current = self.session.constraints.handles[h].transform;
+        let finite = pivot
+            .iter()
+            .chain(&current.translation)
+            .chain(current.rotation.iter().flatten())
+            .all(|c| c.is_finite());
+        if !finite {
+            // A non-finite pose (the solver refuses it and says so) has no gizmo.
+            return;
+        }
         let diag = self.mesh_diagonal();
         let pointer_free = self.pointer.stroke.is_none() && self.pointer.box_drag.is_none();
         let outcome = self

@@ -471,3 +471,45 @@ fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
         }
     });
 }
+
+#[test]
+fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
+    let mut h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        e.session.constraints.handles[0].transform.translation = [f64::NAN, 0.0, 0.0];
+    });
+    wait_idle(&mut h);
+    h.state().handle().with(|e| {
+        let message = e.session.status.message.clone().unwrap_or_default();
+        assert!(message.starts_with("solver:"), "{message}");
+        assert!(
+            e.doc
+                .as_ref()
+                .unwrap()
+                .cur_pos
+                .iter()
+                .flatten()
+                .all(|c| c.is_finite()),
+            "no NaN reaches the shape"
+        );
+    });
+    // Idle means idle: no more frames are asked for.
+    h.run_steps(3);
+    assert!(!h.state().handle().with(|e| e.session.busy()));
+
+    h.state().handle().with(|e| {
+        e.session.constraints.handles[0].transform.translation = [0.0, 0.3, 0.0];
+    });
+    wait_idle(&mut h);
+    h.state().handle().with(|e| {
+        assert!(e.session.status.iterations > 0, "the solve ran again");
+        let doc = e.doc.as_ref().unwrap();
+        let handle = &e.session.constraints.handles[0];
+        let pivot = e.session.pivot_rest(doc, 0).unwrap();
+        for &v in &handle.vertices {
+            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
+            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
+        }
+    });
+}
