@@ -439,7 +439,7 @@ fn prefetch(p: *const f64) {
 }
 
 /// Distance of the software prefetches ahead of the rows being read, in `f64`s.
-const AHEAD: usize = 128;
+const AHEAD: usize = 512;
 
 /// `Σ_k row[k] · xg[k]` (row of a packed group times the group's solution rows).
 #[inline(always)]
