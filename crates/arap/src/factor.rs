@@ -232,6 +232,8 @@ impl Factor {
                 // Forward: L y = b (column j: diagonal first, then rows below).
                 for j in 0..self.nrows {
                     let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
+                    prefetch(vals.as_ptr().wrapping_add(a + AHEAD));
+                    prefetch(ri.as_ptr().wrapping_add(a + AHEAD).cast());
                     let d = 1.0 / vals[a];
                     let xj = scale(x[j], d);
                     x[j] = xj;
@@ -245,6 +247,8 @@ impl Factor {
                 // Backward: Lᵀ x = y.
                 for j in (0..self.nrows).rev() {
                     let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
+                    prefetch(vals.as_ptr().wrapping_add(a).wrapping_sub(AHEAD));
+                    prefetch(ri.as_ptr().wrapping_add(a).wrapping_sub(AHEAD).cast());
                     let mut acc = x[j];
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
                         let xr = x[r as usize];
