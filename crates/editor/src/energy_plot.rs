@@ -33,19 +33,39 @@ pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
         }
     });
     let energy = &session.history.energy;
-    // log10 of the energy; exact zeros (rigid motions) are drawn at a floor.
-    let floor = energy
+    // log10 of the energy. Energies at the solver's rounding floor (rigid poses, whose
+    // energy is zero up to rounding) are drawn on it, so they do not stretch the axis
+    // over tens of decades of noise.
+    let floor = if session.energy_floor() > 0.0 {
+        session.energy_floor()
+    } else {
+        energy
+            .iter()
+            .copied()
+            .filter(|e| *e > 0.0 && e.is_finite())
+            .fold(f64::INFINITY, f64::min)
+            .min(1.0)
+            * 1e-3
+    };
+    // The y range covers the energies above the floor, so the fall within each episode
+    // is visible; floor values sit on the bottom edge.
+    let (mut lo, mut hi) = energy
         .iter()
-        .copied()
-        .filter(|e| *e > 0.0 && e.is_finite())
-        .fold(f64::INFINITY, f64::min)
-        .min(1.0)
-        * 1e-3;
+        .filter(|e| e.is_finite() && **e > floor)
+        .map(|e| e.log10())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+    if lo > hi {
+        (lo, hi) = (floor.log10(), floor.log10() + 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(0.05);
+    let (y_min, y_max) = (lo - pad, hi + pad);
     let points: Vec<[f64; 2]> = energy
         .iter()
         .enumerate()
         .filter(|(_, e)| e.is_finite())
-        .map(|(i, e)| [i as f64, e.max(floor).log10()])
+        .map(|(i, e)| [i as f64, e.max(floor).log10().max(y_min)])
         .collect();
     egui_plot::Plot::new("energy_plot")
         .height(ui.available_height().max(80.0))
@@ -56,6 +76,7 @@ pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
         .y_axis_label("energy")
         .y_axis_formatter(|mark, _| format!("{:.1e}", 10f64.powf(mark.value)))
         .show(ui, |plot| {
+            plot.set_plot_bounds_y(y_min..=y_max);
             plot.line(
                 egui_plot::Line::new("energy", points).stroke(egui::Stroke::new(
                     1.5,

@@ -110,6 +110,9 @@ pub struct Session {
     rest_version: u64,
     /// Lines for the Messages panel, taken by the editor each frame.
     notices: Vec<String>,
+    /// Energies at or below this are rounding noise of a rigid pose (model units²):
+    /// 1e-12 × the squared bounding-box diagonal.
+    energy_floor: f64,
 }
 
 impl Default for Session {
@@ -134,6 +137,7 @@ impl Default for Session {
             setup_epoch: 0,
             rest_version: 0,
             notices: Vec::new(),
+            energy_floor: 0.0,
         }
     }
 }
@@ -162,6 +166,12 @@ impl Session {
         self.key = None;
         self.problem_live = false;
         self.status.preparing = false;
+    }
+
+    /// Energies at or below this count as zero (rounding noise of a rigid pose, model
+    /// units²); 0 before the first setup.
+    pub fn energy_floor(&self) -> f64 {
+        self.energy_floor
     }
 
     /// Takes the lines meant for the Messages panel (e.g. a worker that failed).
@@ -308,6 +318,7 @@ impl Session {
     fn send_setup(&mut self, doc: &Document) {
         let diag = crate::document::bounds_f32(doc.cur_pos_f32())
             .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
+        self.energy_floor = 1e-12 * diag * diag;
         self.new_epoch();
         self.setup_epoch = self.epoch;
         self.applied = self.transforms();
@@ -322,7 +333,7 @@ impl Session {
             constraints: self.constraints.clone(),
             options: self.options,
             cur_pos: doc.cur_pos.clone(),
-            energy_floor: 1e-12 * diag * diag,
+            energy_floor: self.energy_floor,
         })));
     }
 
