@@ -31,8 +31,10 @@
 //! # Determinism and speed
 //! Internally the vertices are renumbered breadth-first for cache locality (results are
 //! returned in the caller's numbering). The SVD kernel runs on 16 matrices at a time (4 on
-//! wasm32) in struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128 on wasm32)
-//! with the same IEEE operations as the scalar path and no FMA. Native and wasm32 results
+//! wasm32) in struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128
+//! on wasm32) with the same IEEE operations as the scalar path and no FMA. Blocks of cells
+//! whose vertices and neighbours are all constrained are fitted once per set of targets
+//! and kept (the same bits as refitting them). Native and wasm32 results
 //! are bitwise identical where faer picks its simplicial factorization (smaller meshes,
 //! checked up to 43k vertices); with its supernodal factorization, faer's dense kernels
 //! use FMA where the CPU has it, so the factor (and every later iterate) agrees only to
