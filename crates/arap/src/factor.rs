@@ -32,7 +32,8 @@ fn scale(v: Row, d: f64) -> Row {
 pub struct Factor {
     symbolic: SymbolicCholesky<u32>,
     /// Factor values: faer's simplicial layout, or for a supernodal factor the packed
-    /// layout of [`repack`].
+    /// layout of [`repack`]; either way with every diagonal entry replaced by its
+    /// reciprocal (the solves multiply by it: the same bits as dividing `1` by it there).
     values: Vec<f64>,
     /// Start of each supernode in `values` (supernodal factor only).
     packed_starts: Vec<usize>,
@@ -141,7 +142,15 @@ impl Factor {
         let faer_values = values.clone();
         let packed_starts = match symbolic.raw() {
             SymbolicCholeskyRaw::Supernodal(sym) => repack(&mut values, sym),
-            SymbolicCholeskyRaw::Simplicial(_) => Vec::new(),
+            SymbolicCholeskyRaw::Simplicial(sym) => {
+                // The solves only divide by the diagonal (first in each column).
+                let cp = sym.factor().col_ptr();
+                for j in 0..nf {
+                    let d = &mut values[cp[j] as usize];
+                    *d = 1.0 / *d;
+                }
+                Vec::new()
+            }
         };
         #[cfg(test)]
         let scratch = {
@@ -234,8 +243,7 @@ impl Factor {
                     let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
                     prefetch(vals.as_ptr().wrapping_add(a + AHEAD));
                     prefetch(ri.as_ptr().wrapping_add(a + AHEAD).cast());
-                    let d = 1.0 / vals[a];
-                    let xj = scale(x[j], d);
+                    let xj = scale(x[j], vals[a]);
                     x[j] = xj;
                     for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
                         let xr = &mut x[r as usize];
@@ -256,8 +264,7 @@ impl Factor {
                             acc[d] -= lv * xr[d];
                         }
                     }
-                    let d = 1.0 / vals[a];
-                    x[j] = scale(acc, d);
+                    x[j] = scale(acc, vals[a]);
                 }
             }
             SymbolicCholeskyRaw::Supernodal(sym) => {
@@ -481,7 +488,7 @@ fn forward_group<const B: usize, P: BelowRows>(
                 v[d] -= lv * xq[d];
             }
         }
-        xg[k] = scale(v, 1.0 / row[k]);
+        xg[k] = scale(v, row[k]);
         top[jb + k] = xg[k];
     }
     let (in_top, in_below) = rest.split_at(B * (ncols - jb - B));
@@ -558,7 +565,7 @@ fn backward_group<const B: usize, P: BelowRows>(
                 v[d] -= lv * xq[d];
             }
         }
-        top[jb + k] = scale(v, 1.0 / diag[k * B + k]);
+        top[jb + k] = scale(v, diag[k * B + k]);
     }
 }
 
@@ -566,7 +573,8 @@ fn backward_group<const B: usize, P: BelowRows>(
 /// `nrows × ncols` block into the layout of the triangular-solve kernels: for each
 /// group of [`GROUP`] columns `jb..jb+B` in turn, rows `jb..nrows` with the group's `B`
 /// entries of each row consecutive (one sequential stream per group). Entries above the
-/// diagonal are dropped and the supernodes are moved together, so `values` shrinks.
+/// diagonal are dropped, diagonal entries are replaced by their reciprocals, and the
+/// supernodes are moved together, so `values` shrinks.
 /// Returns where each supernode starts (`n_supernodes + 1` offsets).
 fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<usize> {
     let begin = sym.supernode_begin();
@@ -589,7 +597,8 @@ fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<u
             let bs = (ncols - jb).min(GROUP);
             for i in jb..nrows {
                 for k in 0..bs {
-                    values[o] = buf[(jb + k) * nrows + i];
+                    let v = buf[(jb + k) * nrows + i];
+                    values[o] = if i == jb + k { 1.0 / v } else { v };
                     o += 1;
                 }
             }

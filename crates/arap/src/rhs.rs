@@ -103,7 +103,7 @@ impl RimsRhs {
                 if a == bb {
                     continue;
                 }
-                let s = ht[k] / 3.0;
+                let s = ht[k] * (1.0 / 3.0);
                 let (pa, pb) = (rest_pos[a], rest_pos[bb]);
                 let g = [
                     s * (pa[0] - pb[0]),
