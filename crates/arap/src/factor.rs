@@ -588,20 +588,23 @@ fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<u
         starts.push(o);
         let ncols = (end[s] - begin[s]) as usize;
         let nrows = ncols + nnz[s] as usize;
-        buf.clear();
-        buf.extend_from_slice(&values[cp_val[s] as usize..cp_val[s + 1] as usize]);
-        // The packed block is never longer than the original one, so writing at
-        // `o <= cp_val[s]` never reaches a later supernode's values.
+        let base = cp_val[s] as usize;
+        // Output up to group g ends before the source columns of group g + 1 begin
+        // (`o <= base`, and a packed group is no longer than its columns), so only the
+        // current group's columns need a copy.
         let mut jb = 0;
         while jb < ncols {
             let bs = (ncols - jb).min(GROUP);
-            for i in jb..nrows {
-                for k in 0..bs {
-                    let v = buf[(jb + k) * nrows + i];
-                    values[o] = if i == jb + k { 1.0 / v } else { v };
-                    o += 1;
-                }
+            buf.clear();
+            buf.extend_from_slice(&values[base + jb * nrows..base + (jb + bs) * nrows]);
+            let out = &mut values[o..o + bs * (nrows - jb)];
+            match bs {
+                4 => pack_group::<4>(&buf, nrows, jb, out),
+                3 => pack_group::<3>(&buf, nrows, jb, out),
+                2 => pack_group::<2>(&buf, nrows, jb, out),
+                _ => pack_group::<1>(&buf, nrows, jb, out),
             }
+            o += bs * (nrows - jb);
             jb += bs;
         }
     }
@@ -609,6 +612,26 @@ fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<u
     values.truncate(o);
     values.shrink_to_fit();
     starts
+}
+
+/// One group of [`repack`]: the columns `jb..jb+B` of a supernode, given column-major in
+/// `buf` (`B × nrows`), rows `jb..nrows`, into `out` row by row (diagonal entries as
+/// reciprocals).
+fn pack_group<const B: usize>(buf: &[f64], nrows: usize, jb: usize, out: &mut [f64]) {
+    let cols: [&[f64]; B] = std::array::from_fn(|k| &buf[k * nrows..(k + 1) * nrows]);
+    let (diag, below) = out.split_at_mut(B * B);
+    for (q, row) in diag.chunks_exact_mut(B).enumerate() {
+        for (k, x) in row.iter_mut().enumerate() {
+            let v = cols[k][jb + q];
+            *x = if k == q { 1.0 / v } else { v };
+        }
+    }
+    for (p, row) in below.as_chunks_mut::<B>().0.iter_mut().enumerate() {
+        let i = jb + B + p;
+        for k in 0..B {
+            row[k] = cols[k][i];
+        }
+    }
 }
 
 #[cfg(test)]
