@@ -620,7 +620,7 @@ fn repack(values: &mut Vec<f64>, sym: &SymbolicSupernodalCholesky<u32>) -> Vec<u
 fn pack_group<const B: usize>(buf: &[f64], nrows: usize, jb: usize, out: &mut [f64]) {
     let cols: [&[f64]; B] = std::array::from_fn(|k| &buf[k * nrows..(k + 1) * nrows]);
     let (diag, below) = out.split_at_mut(B * B);
-    for (q, row) in diag.chunks_exact_mut(B).enumerate() {
+    for (q, row) in diag.as_chunks_mut::<B>().0.iter_mut().enumerate() {
         for (k, x) in row.iter_mut().enumerate() {
             let v = cols[k][jb + q];
             *x = if k == q { 1.0 / v } else { v };
