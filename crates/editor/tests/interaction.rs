@@ -156,6 +156,17 @@ fn bar_with_handle() -> Harness<'static, CactusApp> {
     h
 }
 
+/// The first handle's vertices sit exactly (bitwise) where its rigid transform puts them.
+fn assert_handle_meets_its_targets(e: &cactus_editor::Editor) {
+    let doc = e.doc.as_ref().unwrap();
+    let handle = &e.session.constraints.handles[0];
+    let pivot = e.session.pivot_rest(doc, 0).unwrap();
+    for &v in &handle.vertices {
+        let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
+        assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
+    }
+}
+
 fn handle_translation(h: &Harness<'static, CactusApp>) -> [f64; 3] {
     h.state()
         .handle()
@@ -204,14 +215,9 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
         }
     }
     h.state().handle().with(|e| {
+        assert_handle_meets_its_targets(e);
         let doc = e.doc.as_ref().unwrap();
         let handle = &e.session.constraints.handles[0];
-        // Handle vertices follow the rigid transform exactly.
-        let pivot = e.session.pivot_rest(doc, 0).unwrap();
-        for &v in &handle.vertices {
-            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
-            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
-        }
         // Free vertices moved.
         let moved = doc
             .cur_pos
@@ -462,13 +468,7 @@ fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
             e.session.status.total_iterations > 0,
             "the inline solver ran"
         );
-        let doc = e.doc.as_ref().unwrap();
-        let handle = &e.session.constraints.handles[0];
-        let pivot = e.session.pivot_rest(doc, 0).unwrap();
-        for &v in &handle.vertices {
-            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
-            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
-        }
+        assert_handle_meets_its_targets(e);
     });
 }
 
@@ -504,12 +504,6 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     wait_idle(&mut h);
     h.state().handle().with(|e| {
         assert!(e.session.status.iterations > 0, "the solve ran again");
-        let doc = e.doc.as_ref().unwrap();
-        let handle = &e.session.constraints.handles[0];
-        let pivot = e.session.pivot_rest(doc, 0).unwrap();
-        for &v in &handle.vertices {
-            let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
-            assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
-        }
+        assert_handle_meets_its_targets(e);
     });
 }
