@@ -77,6 +77,7 @@ pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
         .y_axis_formatter(|mark, _| format!("{:.1e}", 10f64.powf(mark.value)))
         .show(ui, |plot| {
             plot.set_plot_bounds_y(y_min..=y_max);
+            plot.set_plot_bounds_x(0.0..=(energy.len().saturating_sub(1)).max(1) as f64);
             plot.line(
                 egui_plot::Line::new("energy", points).stroke(egui::Stroke::new(
                     1.5,
