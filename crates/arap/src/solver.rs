@@ -570,13 +570,20 @@ impl ArapSolver {
                 got: cur_pos.len(),
             });
         }
+        // Compare first (read only): in the usual warm start nothing changed and nothing
+        // needs writing.
+        let bits = |p: [f64; 3]| p.map(f64::to_bits);
         let mut same = true;
         let mut finite = true;
-        for (c, &o) in self.cur.iter_mut().zip(&self.order) {
+        for (c, &o) in self.cur.iter().zip(&self.order) {
             let v = cur_pos[o as usize];
-            same &= *c == v;
+            same &= bits(*c) == bits(v);
             finite &= v[0].is_finite() & v[1].is_finite() & v[2].is_finite();
-            *c = v;
+        }
+        if !same {
+            for (c, &o) in self.cur.iter_mut().zip(&self.order) {
+                *c = cur_pos[o as usize];
+            }
         }
         if !finite {
             self.rot_valid = false;
