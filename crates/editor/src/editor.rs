@@ -1,5 +1,5 @@
 //! Editor state and the per-frame orchestration. The UI pieces live in their own files:
-//! [`crate::panels`] (menu, side panel, status bar, energy panel), [`crate::tools`]
+//! `panels` (menu, side panel, status bar, energy panel), `tools`
 //! (pointer and keyboard tools in the 3D view), [`crate::files`] (open, save, export).
 
 use std::sync::atomic::Ordering;
