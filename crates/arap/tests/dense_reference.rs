@@ -224,3 +224,31 @@ fn sparse_solver_matches_dense_reference() {
         }
     }
 }
+
+/// Inconsistently oriented triangles put some rims off the adjacency slots (see
+/// `cactus_arap::rims`): the result must not change.
+#[test]
+fn inconsistent_orientation_matches_dense_reference() {
+    let (rest, mut tris) = load("real/decimated-knight.off");
+    for (t, tri) in tris.iter_mut().enumerate() {
+        if t % 7 == 0 {
+            tri.swap(1, 2);
+        }
+    }
+    let cons = benchmark_constraints(&rest, None);
+    let ext = extent(&rest);
+    let opts = SolverOptions {
+        energy: EnergyKind::SpokesAndRims,
+        weights: WeightKind::CotanClamped,
+        ..SolverOptions::default()
+    };
+    let mut s = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
+    let fixed: Vec<(u32, [f64; 3])> = s.targets().collect();
+    let mut cur = s.init_positions(Init::Rest);
+    for _ in 0..5 {
+        s.step(&mut cur).expect("step");
+    }
+    let reference = dense_arap(&rest, &tris, &fixed, EnergyKind::SpokesAndRims, 5);
+    let d = max_dist(&cur, &reference);
+    assert!(d < 1e-9 * ext, "off by {d} (extent {ext})");
+}
