@@ -195,32 +195,44 @@ fn dense_arap(
     x.iter().map(|p| [p[0], p[1], p[2]]).collect()
 }
 
+/// Five iterations of the sparse solver from rest, under the benchmark constraints, agree
+/// with five of the dense reference to 1e-9 × the extent; returns the sparse result.
+fn assert_matches_dense(
+    label: &str,
+    rest: &[[f64; 3]],
+    tris: &[[u32; 3]],
+    energy: EnergyKind,
+) -> Vec<[f64; 3]> {
+    let cons = benchmark_constraints(rest, None);
+    let ext = extent(rest);
+    let opts = SolverOptions {
+        energy,
+        weights: WeightKind::CotanClamped,
+        ..SolverOptions::default()
+    };
+    let mut s = ArapSolver::new(rest, tris, &cons, &opts).expect("setup");
+    let fixed: Vec<(u32, [f64; 3])> = s.targets().collect();
+    let mut cur = s.init_positions(Init::Rest);
+    for _ in 0..5 {
+        s.step(&mut cur).expect("step");
+    }
+    let reference = dense_arap(rest, tris, &fixed, energy, 5);
+    let d = max_dist(&cur, &reference);
+    assert!(
+        d < 1e-9 * ext,
+        "{label} {energy:?}: off by {d} (extent {ext})"
+    );
+    cur
+}
+
 #[test]
 fn sparse_solver_matches_dense_reference() {
     for mesh in ["real/decimated-knight.off", "real/armadillo_1k.off"] {
         let (rest, tris) = load(mesh);
-        let cons = benchmark_constraints(&rest, None);
-        let ext = extent(&rest);
         for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            let opts = SolverOptions {
-                energy,
-                weights: WeightKind::CotanClamped,
-                ..SolverOptions::default()
-            };
-            let mut s = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
-            let fixed: Vec<(u32, [f64; 3])> = s.targets().collect();
-            let mut cur = s.init_positions(Init::Rest);
-            for _ in 0..5 {
-                s.step(&mut cur).expect("step");
-            }
-            let reference = dense_arap(&rest, &tris, &fixed, energy, 5);
-            let d = max_dist(&cur, &reference);
-            assert!(
-                d < 1e-9 * ext,
-                "{mesh} {energy:?}: off by {d} (extent {ext})"
-            );
+            let cur = assert_matches_dense(mesh, &rest, &tris, energy);
             // And the deformation is not trivial.
-            assert!(max_dist(&cur, &rest) > 0.05 * ext);
+            assert!(max_dist(&cur, &rest) > 0.05 * extent(&rest));
         }
     }
 }
@@ -235,20 +247,10 @@ fn inconsistent_orientation_matches_dense_reference() {
             tri.swap(1, 2);
         }
     }
-    let cons = benchmark_constraints(&rest, None);
-    let ext = extent(&rest);
-    let opts = SolverOptions {
-        energy: EnergyKind::SpokesAndRims,
-        weights: WeightKind::CotanClamped,
-        ..SolverOptions::default()
-    };
-    let mut s = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
-    let fixed: Vec<(u32, [f64; 3])> = s.targets().collect();
-    let mut cur = s.init_positions(Init::Rest);
-    for _ in 0..5 {
-        s.step(&mut cur).expect("step");
-    }
-    let reference = dense_arap(&rest, &tris, &fixed, EnergyKind::SpokesAndRims, 5);
-    let d = max_dist(&cur, &reference);
-    assert!(d < 1e-9 * ext, "off by {d} (extent {ext})");
+    assert_matches_dense(
+        "knight, every 7th triangle flipped",
+        &rest,
+        &tris,
+        EnergyKind::SpokesAndRims,
+    );
 }
