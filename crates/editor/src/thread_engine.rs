@@ -1,8 +1,7 @@
 //! The live solver on a native worker thread, so a long factorization or a slow
 //! iteration never blocks the window.
 
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender, TryRecvError};
-use std::time::Duration;
+use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
 
 use cactus_live::{Command, Event, LiveSolver};
 
@@ -41,19 +40,13 @@ fn run(commands: &Receiver<Command>, events: &Sender<Event>, wake: &dyn Fn()) {
     let mut live = LiveSolver::new();
     loop {
         // Idle: block for the next command. Busy: take whatever arrived, then iterate.
-        let first = if live.is_idle() {
+        let mut pending = Vec::new();
+        if live.is_idle() {
             match commands.recv() {
-                Ok(c) => Some(c),
+                Ok(c) => pending.push(c),
                 Err(_) => return,
             }
-        } else {
-            match commands.recv_timeout(Duration::ZERO) {
-                Ok(c) => Some(c),
-                Err(RecvTimeoutError::Timeout) => None,
-                Err(RecvTimeoutError::Disconnected) => return,
-            }
-        };
-        let mut pending: Vec<Command> = first.into_iter().collect();
+        }
         loop {
             match commands.try_recv() {
                 Ok(c) => pending.push(c),

@@ -117,6 +117,17 @@ impl LiveSolver {
             cur_pos,
             energy_floor,
         } = setup;
+        // Checked before the (possibly long) factorization it would waste.
+        if cur_pos.len() != rest_pos.len() {
+            return Event::Failed {
+                epoch,
+                message: format!(
+                    "starting shape has {} vertices, the mesh {}",
+                    cur_pos.len(),
+                    rest_pos.len()
+                ),
+            };
+        }
         let started = (self.clock)();
         let mut solver = match ArapSolver::new(&rest_pos, &triangles, &constraints, &options) {
             Ok(solver) => solver,
@@ -129,16 +140,6 @@ impl LiveSolver {
         };
         solver.set_clock(self.clock);
         let factor_ms = (self.clock)() - started;
-        if cur_pos.len() != rest_pos.len() {
-            return Event::Failed {
-                epoch,
-                message: format!(
-                    "starting shape has {} vertices, the mesh {}",
-                    cur_pos.len(),
-                    rest_pos.len()
-                ),
-            };
-        }
         let ready = Ready {
             epoch,
             setup_ms: solver.setup_ms(),
