@@ -104,15 +104,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut solver = ArapSolver::new(&mesh.positions, &mesh.triangles, &constraints, &options)
         .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
     let total_setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
-    let mut cur = solver.init_positions(Init::Rest);
+    // The editor's loop: iterations on the solver's own shape, read out when drawn.
+    solver.init_positions(Init::Rest);
     let cpu0 = cpu_time_ms();
     let mut ms = Vec::with_capacity(iterations);
     let mut energies = Vec::with_capacity(iterations + 1);
     for it in 0..iterations {
         let t = Instant::now();
-        let st = solver
-            .step(&mut cur)
-            .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
+        let st = solver.iterate();
         ms.push(t.elapsed().as_secs_f64() * 1e3);
         if it == 0 {
             energies.push(st.energy_before);

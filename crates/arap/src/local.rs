@@ -18,37 +18,17 @@ pub fn chunk_count(len: usize) -> usize {
     len.div_ceil(CHUNK)
 }
 
-/// Runs `f(chunk_index, out_chunk) -> partial` over fixed chunks of `out`, storing the
-/// partials in `partials` (length `chunk_count(out.len())`).
-pub fn for_chunks<T: Send, F>(out: &mut [T], partials: &mut [f64], f: F)
-where
-    F: Fn(usize, &mut [T]) -> f64 + Sync + Send,
-{
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        out.par_chunks_mut(CHUNK)
-            .zip(partials.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (chunk, p))| *p = f(c, chunk));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        for (c, (chunk, p)) in out.chunks_mut(CHUNK).zip(partials.iter_mut()).enumerate() {
-            *p = f(c, chunk);
-        }
-    }
-}
-
-/// [`for_chunks`] over `out` and, alongside, chunks of `per` entries of `side`.
-pub fn for_chunks_with<T: Send, U: Send, F>(
+/// Runs `f(chunk_index, out_chunk, side_chunk) -> partial` over fixed chunks of `out`
+/// and, alongside, chunks of `per` entries of `side`, storing the partials in `partials`
+/// (length `chunk_count(out.len())`).
+pub fn for_chunks_with<T: Send, U: Send, P: Send, F>(
     out: &mut [T],
     side: &mut [U],
     per: usize,
-    partials: &mut [f64],
+    partials: &mut [P],
     f: F,
 ) where
-    F: Fn(usize, &mut [T], &mut [U]) -> f64 + Sync + Send,
+    F: Fn(usize, &mut [T], &mut [U]) -> P + Sync + Send,
 {
     #[cfg(feature = "parallel")]
     {
@@ -147,16 +127,17 @@ pub fn spokes(
     adj: &Csr,
     w: &[f64],
     rest: &SpokesRest,
+    edges: &EdgeLengths,
     rot: &mut [[f64; 9]],
-    partials: &mut [f64],
+    partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-) -> f64 {
+) -> LocalSums {
     local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
         spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
-        (acc, cur_sq)
+        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
     })
 }
 
@@ -168,8 +149,96 @@ pub fn spokes(
 pub struct FixedBlocks {
     /// Per block: whether it is fixed.
     pub fixed: Vec<bool>,
-    /// Per block: its energy when last computed (fixed blocks only).
-    pub energy: Vec<f64>,
+    /// Per block: its [`LocalSums`] when last computed (fixed blocks only).
+    pub sums: Vec<LocalSums>,
+}
+
+/// What one local pass adds up besides the rotations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LocalSums {
+    /// The energy `Σ_i Σ_j w_ij ‖e'_ij − R_i e_ij‖²` (or its spokes-and-rims form).
+    pub energy: f64,
+    /// `Σ ((l − l′)/l)²` over the undirected edges with non-zero rest length (see
+    /// [`EdgeLengths`]).
+    pub edge_error_sum: f64,
+}
+
+impl std::ops::Add for LocalSums {
+    type Output = LocalSums;
+    fn add(self, o: LocalSums) -> LocalSums {
+        LocalSums {
+            energy: self.energy + o.energy,
+            edge_error_sum: self.edge_error_sum + o.edge_error_sum,
+        }
+    }
+}
+
+/// Rest lengths for the relative RMS edge-length error `√(mean(((l − l′)/l)²))`, laid
+/// out along the adjacency so that the local pass, which already reads every
+/// neighbour's position, adds it up on the way: each undirected edge `i < j` belongs to
+/// the row of `i`, where it is one of the entries `j > i`, the end of the sorted row.
+#[derive(Clone, Debug, Default)]
+pub struct EdgeLengths {
+    /// Per vertex i, the start of its edges `i < j` in `inv_len`; length n + 1.
+    pub start: Vec<usize>,
+    /// `1 / l` per undirected edge (0 for a zero-length edge), in row order.
+    pub inv_len: Vec<f64>,
+    /// Number of edges with non-zero rest length.
+    pub nonzero: usize,
+}
+
+impl EdgeLengths {
+    /// The rest lengths of the edges of `adj` (rows sorted, n rows) at `rest_pos`.
+    pub fn new(rest_pos: &[[f64; 3]], adj: &Csr) -> Self {
+        let n = adj.offsets.len().saturating_sub(1);
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        let mut inv_len = Vec::with_capacity(adj.items.len() / 2);
+        for i in 0..n {
+            let pi = rest_pos[i];
+            for &j in adj.row(i).iter().filter(|&&j| j as usize > i) {
+                let pj = rest_pos[j as usize];
+                let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
+                let l = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+                inv_len.push(if l > 0.0 { 1.0 / l } else { 0.0 });
+            }
+            start.push(inv_len.len());
+        }
+        let nonzero = inv_len.iter().filter(|&&x| x > 0.0).count();
+        Self {
+            start,
+            inv_len,
+            nonzero,
+        }
+    }
+
+    /// `Σ ((l − l′)/l)²` over vertex i's edges `i < j` at `cur_pos`.
+    #[inline(always)]
+    pub fn vertex_sum(&self, cur_pos: &[[f64; 3]], adj: &Csr, i: usize) -> f64 {
+        let inv = &self.inv_len[self.start[i]..self.start[i + 1]];
+        let row = adj.row(i);
+        let upper = &row[row.len() - inv.len()..];
+        let ci = cur_pos[i];
+        let mut sum = 0.0;
+        for (&j, &inv) in upper.iter().zip(inv) {
+            let cj = cur_pos[j as usize];
+            let d = [ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let r = 1.0 - l * inv;
+            sum += if inv > 0.0 { r * r } else { 0.0 };
+        }
+        sum
+    }
+
+    /// The relative RMS edge-length error from a total of [`EdgeLengths::vertex_sum`]
+    /// (0 for a mesh without edges of non-zero length).
+    pub fn rms(&self, edge_error_sum: f64) -> f64 {
+        if self.nonzero == 0 {
+            0.0
+        } else {
+            (edge_error_sum / self.nonzero as f64).sqrt()
+        }
+    }
 }
 
 impl FixedBlocks {
@@ -183,54 +252,56 @@ impl FixedBlocks {
             })
             .collect();
         Self {
-            energy: vec![0.0; fixed.len()],
+            sums: vec![LocalSums::default(); fixed.len()],
             fixed,
         }
     }
 }
 
-/// The local step's skeleton, over fixed chunks: `cell(i)` gives vertex i's covariance
-/// and `Σ w·|d|²`; fills `rot` and returns the energy. With `use_cache`, fixed blocks are
-/// skipped (rotations and energies from the last pass); otherwise their energies are
-/// stored.
+/// The local step's skeleton, over fixed chunks: `cell(i)` gives vertex i's covariance,
+/// `Σ w·|d|²` and its edge-length error sum; fills `rot` and returns the sums. With
+/// `use_cache`, fixed blocks are skipped (rotations and sums from the last pass);
+/// otherwise their sums are stored.
 fn local_pass<F>(
     rot: &mut [[f64; 9]],
-    partials: &mut [f64],
+    partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
     rest_sq: &[f64],
     cell: F,
-) -> f64
+) -> LocalSums
 where
-    F: Fn(usize) -> ([f64; 9], f64) + Sync,
+    F: Fn(usize) -> ([f64; 9], f64, f64) + Sync,
 {
     const BLOCKS: usize = CHUNK / LANES;
     let is_fixed = &fixed.fixed;
     for_chunks_with(
         rot,
-        &mut fixed.energy,
+        &mut fixed.sums,
         BLOCKS,
         partials,
         |c, rot_chunk, cache| {
             let base = c * CHUNK;
             let mut m: Block = [[0.0; LANES]; 9];
             let mut q = [0.0; LANES];
-            let mut energy = 0.0;
+            let mut sums = LocalSums::default();
             for (b, (rot_block, cached)) in rot_chunk.chunks_mut(LANES).zip(cache).enumerate() {
                 let fixed_block = is_fixed[c * BLOCKS + b];
                 if fixed_block && use_cache {
-                    energy += *cached;
+                    sums = sums + *cached;
                     continue;
                 }
                 let start = base + b * LANES;
                 let count = rot_block.len();
+                let mut edge_error_sum = 0.0;
                 for lane in 0..LANES {
                     let mut acc = [0.0; 9];
                     if lane < count {
                         let i = start + lane;
-                        let cur_sq;
-                        (acc, cur_sq) = cell(i);
+                        let (cur_sq, edge_sum);
+                        (acc, cur_sq, edge_sum) = cell(i);
                         q[lane] = cur_sq + rest_sq[i];
+                        edge_error_sum += edge_sum;
                     } else {
                         q[lane] = 0.0;
                     }
@@ -238,16 +309,19 @@ where
                         m[k][lane] = acc[k];
                     }
                 }
-                let e = finish_block(&m, &q, count, rot_block);
+                let block = LocalSums {
+                    energy: finish_block(&m, &q, count, rot_block),
+                    edge_error_sum,
+                };
                 if fixed_block {
-                    *cached = e;
+                    *cached = block;
                 }
-                energy += e;
+                sums = sums + block;
             }
-            energy
+            sums
         },
     );
-    partials.iter().sum()
+    partials.iter().fold(LocalSums::default(), |a, &b| a + b)
 }
 
 /// Adds vertex i's spokes `Σ_j w_ij e'_ij e_ijᵀ` to `acc` and `Σ_j w_ij ‖e'_ij‖²` to
@@ -368,11 +442,12 @@ pub fn spokes_and_rims(
     triangles: &[[u32; 3]],
     h: &[[f64; 3]],
     rest: &RimsRest,
+    edges: &EdgeLengths,
     rot: &mut [[f64; 9]],
-    partials: &mut [f64],
+    partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-) -> f64 {
+) -> LocalSums {
     local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
@@ -404,36 +479,6 @@ pub fn spokes_and_rims(
             let (ca, cb) = (cur_pos[a], cur_pos[bb]);
             accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
         }
-        (acc, cur_sq)
+        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
     })
-}
-
-/// Relative RMS edge-length error `√(mean(((l − l')/l)²))` over the undirected edges with
-/// non-zero rest length. `inv_rest_len[e]` is `1/l` (0 for zero-length edges), `count`
-/// the number of edges with non-zero length, `partials` one slot per chunk of edges.
-pub fn rms_edge_error(
-    cur_pos: &[[f64; 3]],
-    edges: &[[u32; 2]],
-    inv_rest_len: &[f64],
-    count: usize,
-    partials: &mut [f64],
-) -> f64 {
-    if count == 0 {
-        return 0.0;
-    }
-    let mut dummy: Vec<()> = vec![(); edges.len()];
-    for_chunks(&mut dummy, partials, |c, chunk| {
-        let range = c * CHUNK..c * CHUNK + chunk.len();
-        let mut sum = 0.0;
-        for (e, &inv) in edges[range.clone()].iter().zip(&inv_rest_len[range]) {
-            let a = cur_pos[e[0] as usize];
-            let b = cur_pos[e[1] as usize];
-            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let r = 1.0 - l * inv;
-            sum += if inv > 0.0 { r * r } else { 0.0 };
-        }
-        sum
-    });
-    (partials.iter().sum::<f64>() / count as f64).sqrt()
 }

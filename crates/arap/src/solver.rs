@@ -4,7 +4,7 @@
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
-use crate::local::{self, FixedBlocks, RimsRest, SpokesRest};
+use crate::local::{self, EdgeLengths, FixedBlocks, LocalSums, RimsRest, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
 use crate::ordering;
 use crate::rhs::{RimsRhs, SpokesRhs};
@@ -112,14 +112,16 @@ pub struct ArapSolver {
     w: Vec<f64>,
     coupling: Csr,
     coupling_w: Vec<f64>,
-    edges: Vec<[u32; 2]>,
-    inv_rest_len: Vec<f64>,
-    nonzero_edges: usize,
-    edge_partials: Vec<f64>,
+    /// `Σ_c w_fc target_c` per free row (factor order): the constrained vertices' part
+    /// of the right-hand side, which changes only with the targets.
+    coupling_rhs: Vec<[f64; 3]>,
+    /// Whether `coupling_rhs` is stale (the targets changed since it was computed).
+    coupling_stale: bool,
+    edges: EdgeLengths,
     energy: EnergyData,
     factor: Factor,
     rot: Vec<[f64; 9]>,
-    partials: Vec<f64>,
+    partials: Vec<LocalSums>,
     b: Vec<[f64; 3]>,
     x: Vec<crate::factor::Row>,
     fac_vertex: Vec<u32>,
@@ -319,28 +321,19 @@ impl ArapSolver {
             coupling.offsets.push(coupling.items.len());
         }
 
-        let mut edges = Vec::with_capacity(adj.items.len() / 2);
-        let mut inv_rest_len = Vec::with_capacity(adj.items.len() / 2);
+        let edges = EdgeLengths::new(rest_pos, &adj);
         let mut half_lap = vec![[0.0; 3]; n];
         let spokes = options.energy == EnergyKind::Spokes;
-        for i in 0..n {
-            for k in adj.range(i) {
-                let j = adj.items[k] as usize;
-                let e = weights::sub(rest_pos[i], rest_pos[j]);
-                if spokes {
+        if spokes {
+            for i in 0..n {
+                for k in adj.range(i) {
+                    let e = weights::sub(rest_pos[i], rest_pos[adj.items[k] as usize]);
                     for d in 0..3 {
                         half_lap[i][d] += 0.5 * w[k] * e[d];
                     }
                 }
-                if j > i {
-                    edges.push([i as u32, j as u32]);
-                    let l = weights::dot(e, e).sqrt();
-                    inv_rest_len.push(if l > 0.0 { 1.0 / l } else { 0.0 });
-                }
             }
         }
-        let edge_partials = vec![0.0; local::chunk_count(edges.len())];
-        let nonzero_edges = inv_rest_len.iter().filter(|&&x| x > 0.0).count();
 
         let energy = if spokes {
             EnergyData::Spokes {
@@ -381,14 +374,13 @@ impl ArapSolver {
             w,
             coupling,
             coupling_w,
+            coupling_rhs: vec![[0.0; 3]; nf],
+            coupling_stale: true,
             edges,
-            inv_rest_len,
-            nonzero_edges,
-            edge_partials,
             energy,
             factor,
             rot: vec![[0.0; 9]; n],
-            partials: vec![0.0; local::chunk_count(n)],
+            partials: vec![LocalSums::default(); local::chunk_count(n)],
             b: vec![[0.0; 3]; n],
             x: vec![[0.0; 4]; nf],
             fac_vertex,
@@ -549,21 +541,37 @@ impl ArapSolver {
         }
         self.rot_valid = false;
         self.fixed_valid = false;
+        self.coupling_stale = true;
         Ok(())
     }
 
-    /// Writes the constrained vertices' targets into the internal positions.
+    /// Writes the constrained vertices' targets into the internal positions, and brings
+    /// the constant part of the right-hand side up to date with them.
     fn write_targets(&mut self) {
         for (&v, t) in self.constrained.iter().zip(&self.targets) {
             self.cur[v as usize] = *t;
         }
+        if self.coupling_stale {
+            for (p, out) in self.coupling_rhs.iter_mut().enumerate() {
+                let mut acc = [0.0; 3];
+                for k in self.coupling.range(p) {
+                    let c = self.cur[self.coupling.items[k] as usize];
+                    let wk = self.coupling_w[k];
+                    for d in 0..3 {
+                        acc[d] += wk * c[d];
+                    }
+                }
+                *out = acc;
+            }
+            self.coupling_stale = false;
+        }
     }
 
-    /// Copies `cur_pos` (input numbering) into the internal positions; returns whether
-    /// they were already equal to it (bitwise as floats).
-    /// Fails (leaving the internal state marked stale) on a wrong length or a non-finite
+    /// Copies `cur_pos` (input numbering) into the internal positions; the fitted
+    /// rotations stay valid only if they were already equal to it (bitwise as floats).
+    /// Fails (leaving the current shape as it was) on a wrong length or a non-finite
     /// position.
-    fn gather(&mut self, cur_pos: &[[f64; 3]]) -> Result<bool, ArapError> {
+    fn gather(&mut self, cur_pos: &[[f64; 3]]) -> Result<(), ArapError> {
         if cur_pos.len() != self.rest_pos.len() {
             return Err(ArapError::PositionCountMismatch {
                 expected: self.rest_pos.len(),
@@ -580,16 +588,17 @@ impl ArapSolver {
             same &= bits(*c) == bits(v);
             finite &= v[0].is_finite() & v[1].is_finite() & v[2].is_finite();
         }
+        if !finite {
+            // Leaves the current shape as it was.
+            self.check_positions(cur_pos)?;
+        }
         if !same {
             for (c, &o) in self.cur.iter_mut().zip(&self.order) {
                 *c = cur_pos[o as usize];
             }
-        }
-        if !finite {
             self.rot_valid = false;
-            self.check_positions(cur_pos)?;
         }
-        Ok(same)
+        Ok(())
     }
 
     /// Copies the internal positions out to `cur_pos` (input numbering).
@@ -615,10 +624,11 @@ impl ArapSolver {
         Ok(())
     }
 
-    /// Local step on the internal positions: fills `self.rot` and returns the energy.
+    /// Local step on the internal positions: fills `self.rot` and returns the energy and
+    /// the edge-length error sum.
     /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
     /// pass, which must have seen the constrained vertices at the current targets.
-    fn local(&mut self, use_cache: bool) -> f64 {
+    fn local(&mut self, use_cache: bool) -> LocalSums {
         let cur_pos = &self.cur;
         match &mut self.energy {
             EnergyData::Spokes { rest, .. } => local::spokes(
@@ -627,6 +637,7 @@ impl ArapSolver {
                 &self.adj,
                 &self.w,
                 rest,
+                &self.edges,
                 &mut self.rot,
                 &mut self.partials,
                 &mut self.fixed,
@@ -641,6 +652,7 @@ impl ArapSolver {
                 &self.triangles,
                 h,
                 rest,
+                &self.edges,
                 &mut self.rot,
                 &mut self.partials,
                 &mut self.fixed,
@@ -651,10 +663,10 @@ impl ArapSolver {
 
     /// [`ArapSolver::local`] when the constrained vertices are at their targets: uses the
     /// fixed blocks' cache when valid, and leaves it valid.
-    fn local_at_targets(&mut self) -> f64 {
-        let e = self.local(self.fixed_valid);
+    fn local_at_targets(&mut self) -> LocalSums {
+        let sums = self.local(self.fixed_valid);
         self.fixed_valid = true;
-        e
+        sums
     }
 
     /// Global step with the rotations in `self.rot`: solves for the free vertices and
@@ -680,16 +692,14 @@ impl ArapSolver {
                 &mut self.b,
             ),
         }
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            let mut acc = self.b[v as usize];
-            for k in self.coupling.range(p) {
-                let c = cur_pos[self.coupling.items[k] as usize];
-                let wk = self.coupling_w[k];
-                for d in 0..3 {
-                    acc[d] += wk * c[d];
-                }
-            }
-            self.x[p] = [acc[0], acc[1], acc[2], 0.0];
+        let rows = self
+            .x
+            .iter_mut()
+            .zip(&self.fac_vertex)
+            .zip(&self.coupling_rhs);
+        for ((x, &v), k) in rows {
+            let b = self.b[v as usize];
+            *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
         }
         self.factor.solve3_permuted(&mut self.x);
         for (p, &v) in self.fac_vertex.iter().enumerate() {
@@ -704,6 +714,7 @@ impl ArapSolver {
     pub fn init_positions(&mut self, init: Init) -> Vec<[f64; 3]> {
         self.cur.copy_from_slice(&self.rest_pos);
         self.write_targets();
+        self.rot_valid = false;
         if init == Init::Laplacian {
             self.rot
                 .iter_mut()
@@ -724,40 +735,74 @@ impl ArapSolver {
         // The constrained vertices may be anywhere: compute every cell, and forget the
         // cached fixed blocks (they now hold this shape's rotations).
         self.fixed_valid = false;
-        Ok(self.local(false))
+        Ok(self.local(false).energy)
     }
 
-    /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
-    /// place). Constrained vertices are first set to their targets.
-    pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
+    /// One local + global iteration on the solver's own current shape (the one set by
+    /// [`ArapSolver::init_positions`], [`ArapSolver::set_positions`] or the previous
+    /// iteration), with the constrained vertices at their targets. This is the loop of an
+    /// interactive session: read the shape out with [`ArapSolver::positions_into`] only
+    /// when it is needed.
+    pub fn iterate(&mut self) -> IterationStats {
         let t0 = self.now();
-        // The internal positions hold the previous step's output; rotations fitted to it
-        // are reused when neither the shape nor the targets changed since.
-        let unchanged = self.gather(cur_pos)?;
         self.write_targets();
-        let energy_before = if self.rot_valid && unchanged {
+        // Rotations fitted to the current shape are reused when neither the shape nor
+        // the targets changed since they were fitted.
+        let energy_before = if self.rot_valid {
             self.last_energy
         } else {
-            self.local_at_targets()
+            self.local_at_targets().energy
         };
         self.global();
-        let energy = self.local_at_targets();
-        let rms = local::rms_edge_error(
-            &self.cur,
-            &self.edges,
-            &self.inv_rest_len,
-            self.nonzero_edges,
-            &mut self.edge_partials,
-        );
-        self.scatter(cur_pos);
+        let sums = self.local_at_targets();
+        let (energy, rms) = (sums.energy, self.edges.rms(sums.edge_error_sum));
         self.last_energy = energy;
         self.rot_valid = true;
-        Ok(IterationStats {
+        IterationStats {
             energy_before,
             energy,
             rms_edge_error: rms,
             ms: self.now() - t0,
-        })
+        }
+    }
+
+    /// Replaces the solver's current shape with `cur_pos` (n × 3, input numbering), for
+    /// [`ArapSolver::iterate`] to start from. Fails on a wrong length or a non-finite
+    /// position.
+    pub fn set_positions(&mut self, cur_pos: &[[f64; 3]]) -> Result<(), ArapError> {
+        self.gather(cur_pos)
+    }
+
+    /// Writes the solver's current shape (n × 3, input numbering) into `cur_pos`.
+    /// Fails only on a wrong length.
+    pub fn positions_into(&self, cur_pos: &mut [[f64; 3]]) -> Result<(), ArapError> {
+        if cur_pos.len() != self.rest_pos.len() {
+            return Err(ArapError::PositionCountMismatch {
+                expected: self.rest_pos.len(),
+                got: cur_pos.len(),
+            });
+        }
+        self.scatter(cur_pos);
+        Ok(())
+    }
+
+    /// The solver's current shape, n × 3 (input numbering).
+    pub fn positions(&self) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; self.rest_pos.len()];
+        self.scatter(&mut out);
+        out
+    }
+
+    /// One local + global iteration, warm-started from `cur_pos` (n × 3, updated in
+    /// place): [`ArapSolver::set_positions`], [`ArapSolver::iterate`], then the result
+    /// written back. Constrained vertices are first set to their targets.
+    pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
+        let t0 = self.now();
+        self.gather(cur_pos)?;
+        let mut stats = self.iterate();
+        self.scatter(cur_pos);
+        stats.ms = self.now() - t0;
+        Ok(stats)
     }
 
     /// Runs [`ArapSolver::step`] until `max_iterations` or until
@@ -775,11 +820,12 @@ impl ArapSolver {
             self.write_targets();
             self.scatter(cur_pos);
             self.rot_valid = false;
-            report.energy.push(self.local_at_targets());
+            report.energy.push(self.local_at_targets().energy);
             return Ok(report);
         }
+        self.gather(cur_pos)?;
         for it in 0..max_iterations {
-            let s = self.step(cur_pos)?;
+            let s = self.iterate();
             if it == 0 {
                 report.energy.push(s.energy_before);
             }
@@ -793,6 +839,7 @@ impl ArapSolver {
                 break;
             }
         }
+        self.scatter(cur_pos);
         Ok(report)
     }
 }

@@ -76,6 +76,13 @@ impl LiveSolver {
                         ),
                     });
                 }
+                if let Err(err) = p.solver.set_positions(&positions) {
+                    p.converged = true;
+                    return Some(Event::Failed {
+                        epoch,
+                        message: format!("new shape: {err}"),
+                    });
+                }
                 p.cur_pos = positions;
                 p.start_episode();
                 None
@@ -140,6 +147,12 @@ impl LiveSolver {
         };
         solver.set_clock(self.clock);
         let factor_ms = (self.clock)() - started;
+        if let Err(err) = solver.set_positions(&cur_pos) {
+            return Event::Failed {
+                epoch,
+                message: format!("starting shape: {err}"),
+            };
+        }
         let ready = Ready {
             epoch,
             setup_ms: solver.setup_ms(),
@@ -190,16 +203,7 @@ impl LiveSolver {
         let episode_started = std::mem::take(&mut p.episode_unreported);
         let mut energies = Vec::new();
         let last = loop {
-            let stats = match p.solver.step(&mut p.cur_pos) {
-                Ok(stats) => stats,
-                Err(err) => {
-                    p.converged = true;
-                    return Some(Event::Failed {
-                        epoch: p.epoch,
-                        message: format!("solver step: {err}"),
-                    });
-                }
-            };
+            let stats = p.solver.iterate();
             if p.episode_iterations == 0 {
                 energies.push(stats.energy_before);
             }
@@ -217,6 +221,14 @@ impl LiveSolver {
                 break stats;
             }
         };
+        // The shape is read out once per slice, not per iteration.
+        if let Err(err) = p.solver.positions_into(&mut p.cur_pos) {
+            p.converged = true;
+            return Some(Event::Failed {
+                epoch: p.epoch,
+                message: format!("solver shape: {err}"),
+            });
+        }
         Some(Event::Progress(Box::new(Progress {
             epoch: p.epoch,
             episode_started,

@@ -1,0 +1,155 @@
+//! The solver's own-shape loop (`iterate`, `set_positions`, `positions`) against the
+//! caller-owned `step`, and the per-iteration edge-length error against its definition.
+
+mod common;
+
+use std::collections::BTreeSet;
+
+use cactus_arap::protocol::benchmark_constraints;
+use cactus_arap::{ArapError, ArapSolver, EnergyKind, Init, RigidTransform, SolverOptions};
+use common::*;
+
+fn options(energy: EnergyKind) -> SolverOptions {
+    SolverOptions {
+        energy,
+        ..SolverOptions::default()
+    }
+}
+
+/// `√(mean(((l − l′)/l)²))` over the mesh's undirected edges with non-zero rest length,
+/// straight from the triangles.
+fn rms_edge_error(rest: &[[f64; 3]], tris: &[[u32; 3]], cur: &[[f64; 3]]) -> f64 {
+    let mut edges = BTreeSet::new();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a != b {
+                edges.insert((a.min(b), a.max(b)));
+            }
+        }
+    }
+    let len = |p: &[[f64; 3]], a: u32, b: u32| {
+        let (p, q) = (p[a as usize], p[b as usize]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    };
+    let (mut sum, mut count) = (0.0, 0usize);
+    for &(a, b) in &edges {
+        let l = len(rest, a, b);
+        if l > 0.0 {
+            sum += ((l - len(cur, a, b)) / l).powi(2);
+            count += 1;
+        }
+    }
+    (sum / count as f64).sqrt()
+}
+
+fn bits(p: &[[f64; 3]]) -> Vec<[u64; 3]> {
+    p.iter().map(|v| v.map(f64::to_bits)).collect()
+}
+
+#[test]
+fn iterate_gives_the_bits_of_step() {
+    let (rest, tris) = load("real/bunny_3k.off");
+    let cons = benchmark_constraints(&rest, None);
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        let mut a = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+        let mut b = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+        let mut cur = a.init_positions(Init::Rest);
+        b.init_positions(Init::Rest);
+        for _ in 0..6 {
+            let sa = a.step(&mut cur).expect("step");
+            let sb = b.iterate();
+            assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
+            assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
+            assert_eq!(sa.rms_edge_error.to_bits(), sb.rms_edge_error.to_bits());
+        }
+        assert_eq!(bits(&cur), bits(&b.positions()));
+        let mut out = vec![[0.0; 3]; rest.len()];
+        b.positions_into(&mut out).expect("positions");
+        assert_eq!(bits(&cur), bits(&out));
+    }
+}
+
+#[test]
+fn set_positions_restarts_from_the_given_shape() {
+    let (rest, tris) = load("real/decimated-knight.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let mut cur = a.init_positions(Init::Rest);
+    for _ in 0..3 {
+        a.step(&mut cur).expect("step");
+    }
+    // b has run on its own, then is handed a's shape: it must continue from that shape,
+    // with the energy before its first iteration fitted to it, not its own last one.
+    b.init_positions(Init::Laplacian);
+    let before = b.iterate();
+    b.set_positions(&cur).expect("set");
+    let sa = a.step(&mut cur).expect("step");
+    let sb = b.iterate();
+    assert_ne!(before.energy.to_bits(), sa.energy_before.to_bits());
+    assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
+    assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
+    assert_eq!(bits(&cur), bits(&b.positions()));
+}
+
+#[test]
+fn bad_positions_are_refused_and_the_shape_kept() {
+    let (rest, tris) = load("real/decimated-knight.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    s.init_positions(Init::Rest);
+    s.iterate();
+    let kept = s.positions();
+    let mut bad = kept.clone();
+    bad[7][1] = f64::NAN;
+    assert!(matches!(
+        s.set_positions(&bad),
+        Err(ArapError::NonFinitePosition { vertex: 7 })
+    ));
+    assert!(matches!(
+        s.set_positions(&kept[1..]),
+        Err(ArapError::PositionCountMismatch { .. })
+    ));
+    let mut short = vec![[0.0; 3]; 3];
+    assert!(matches!(
+        s.positions_into(&mut short),
+        Err(ArapError::PositionCountMismatch { .. })
+    ));
+    assert_eq!(bits(&kept), bits(&s.positions()));
+    let st = s.iterate();
+    assert!(st.energy.is_finite() && st.energy <= st.energy_before);
+    assert!(s.positions().iter().flatten().all(|x| x.is_finite()));
+}
+
+/// The error is added up inside the local pass, row by row over the adjacency, with
+/// each edge counted once: it must still be the definition's, every iteration, before
+/// and after a handle moves.
+#[test]
+fn edge_error_follows_its_definition() {
+    for mesh in ["real/camelhead_11381_boundary.off", "real/bunny_3k.off"] {
+        let (rest, tris) = load(mesh);
+        let cons = benchmark_constraints(&rest, None);
+        for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+            let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+            s.init_positions(Init::Rest);
+            for it in 0..8 {
+                if it == 4 {
+                    let t = RigidTransform {
+                        translation: [0.0, 0.1 * extent(&rest), 0.0],
+                        ..cons.handles[0].transform
+                    };
+                    s.set_handle_transforms(&[t]).expect("move");
+                }
+                let st = s.iterate();
+                let want = rms_edge_error(&rest, &tris, &s.positions());
+                assert!(want > 1e-6, "{mesh}: the shape did not deform");
+                assert!(
+                    (st.rms_edge_error - want).abs() <= 1e-12 * want,
+                    "{mesh} {energy:?} iteration {it}: {} vs {want}",
+                    st.rms_edge_error
+                );
+            }
+        }
+    }
+}
