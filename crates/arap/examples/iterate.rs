@@ -48,18 +48,12 @@ fn main() {
         }
     };
     let setup_total = t.elapsed().as_secs_f64() * 1e3;
-    let mut cur = solver.init_positions(Init::Rest);
+    solver.init_positions(Init::Rest);
     let mut ms = Vec::new();
     let mut energy = 0.0;
     for _ in 0..iterations {
         let t = Instant::now();
-        match solver.step(&mut cur) {
-            Ok(s) => energy = s.energy,
-            Err(e) => {
-                eprintln!("{e}");
-                std::process::exit(1);
-            }
-        }
+        energy = solver.iterate().energy;
         ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
     ms.sort_by(f64::total_cmp);

@@ -12,11 +12,26 @@ use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky, supernodal::SymbolicSupernodalCholesky,
 };
+use faer::sparse::linalg::{SupernodalThreshold, SymbolicSupernodalParams};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
 
 use crate::error::ArapError;
 use crate::topology::Csr;
+
+/// Supernode amalgamation: two adjacent supernodes of `n` columns in all are merged while
+/// the fraction of explicit zeros this stores stays below the bound of the first entry
+/// with `n ≤ entry.0`. Tighter than faer's default (`(4, 1.0), (16, 0.8), (48, 0.1),
+/// (∞, 0.05)`): the triangular solves, which run every iteration, stream every stored
+/// value, zeros included, so fewer zeros make them faster (−10 % stored values at 200k
+/// and 1M vertices), at no cost to the factorization.
+const SUPERNODE_RELAX: &[(usize, f64)] = &[(4, 0.25), (16, 0.1), (48, 0.02), (usize::MAX, 0.01)];
+
+/// From this many free vertices on, the factor is always supernodal: this crate's
+/// supernodal solves stream packed rows and beat the simplicial ones from about 20k
+/// unknowns on (armadillo_43k: 8.8 against 9.9 ms per iteration), where faer would
+/// still pick a simplicial factor. Below, faer chooses by its flop ratio.
+const SUPERNODAL_FROM: usize = 16_384;
 
 /// One right-hand-side row: x, y, z and a padding lane (kept 0) so that rows are
 /// 32-byte vectors.
@@ -110,7 +125,17 @@ impl Factor {
             sym,
             Side::Lower,
             SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
+            CholeskySymbolicParams {
+                supernodal_params: SymbolicSupernodalParams {
+                    relax: Some(SUPERNODE_RELAX),
+                },
+                supernodal_flop_ratio_threshold: if nf >= SUPERNODAL_FROM {
+                    SupernodalThreshold::FORCE_SUPERNODAL
+                } else {
+                    SupernodalThreshold::AUTO
+                },
+                ..Default::default()
+            },
         )
         .map_err(fail)?;
         let mut values = Vec::new();
