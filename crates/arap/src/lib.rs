@@ -8,10 +8,14 @@
 //!   simplicial numeric factorization; the triangular solves are this crate's, three right-hand sides at once).
 //! - [`ArapSolver::set_handle_transforms`] moves handles: only the right-hand side
 //!   changes, nothing is refactorized.
-//! - [`ArapSolver::step`] runs one local (batched 3x3 SVD) + global iteration,
-//!   warm-started from the caller's positions; [`ArapSolver::solve`] iterates to
-//!   convergence. Both report the energy with rotations fitted to the shape
-//!   ([`EnergyKind`] states the constant factor) and the RMS edge-length error.
+//! - [`ArapSolver::iterate`] runs one local (batched 3x3 SVD) + global iteration on the
+//!   solver's own current shape (set by [`ArapSolver::init_positions`] or
+//!   [`ArapSolver::set_positions`], read with [`ArapSolver::positions_into`]): the loop of
+//!   an interactive session, which reads the shape out only when it draws it.
+//!   [`ArapSolver::step`] does the same warm-started from, and back into, the caller's
+//!   positions; [`ArapSolver::solve`] iterates to convergence. All report the energy
+//!   with rotations fitted to the shape ([`EnergyKind`] states the constant factor) and
+//!   the RMS edge-length error.
 //! - [`Scene`] is the SCENE.json format shared by the editor and the CLI.
 //!
 //! Points: `rest_pos` is the undeformed shape, `cur_pos` the deformed one; both are
@@ -34,11 +38,12 @@
 //! wasm32) in struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128
 //! on wasm32) with the same IEEE operations as the scalar path and no FMA. Blocks of cells
 //! whose vertices and neighbours are all constrained are fitted once per set of targets
-//! and kept (the same bits as refitting them). Native and wasm32 results
-//! are bitwise identical where faer picks its simplicial factorization (smaller meshes,
-//! checked up to 43k vertices); with its supernodal factorization, faer's dense kernels
-//! use FMA where the CPU has it, so the factor (and every later iterate) agrees only to
-//! rounding (about 1e-15 relative). The `parallel` feature runs the per-vertex passes on
+//! and kept (the same bits as refitting them). Native and wasm32 results are bitwise
+//! identical with a simplicial factor (faer's choice below 16k free vertices, checked on
+//! bunny_3k). With a supernodal factor (always from 16k free vertices on, where this
+//! crate's supernodal solves are faster) faer's dense kernels use FMA where the CPU has
+//! it, so the factor, and every later iterate, agree only to rounding (energies about
+//! 1e-13 relative after 30 iterations at 43k and 200k vertices). The `parallel` feature runs the per-vertex passes on
 //! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
 //! depend on the thread count. Timings use `std::time::Instant`, except on
 //! wasm32-unknown-unknown where [`ArapSolver::new_with_clock`] or
