@@ -2,8 +2,9 @@
 # Installs what Cactus needs. Usage: scripts/setup.sh [build|test]
 #   build: the pinned Rust toolchain (rust-toolchain.toml) with rustfmt, clippy and the
 #          wasm32-unknown-unknown target.
-#   test:  also Debian's chromium and mesa-vulkan-drivers (lavapipe), and the npm packages
-#          of the browser tests (web/package-lock.json). Nothing downloads a browser.
+#   test:  also the wasm32-wasip1 target (the solver under Node), Debian's chromium and
+#          mesa-vulkan-drivers (lavapipe), and the npm packages of the browser tests
+#          (web/package-lock.json). Nothing downloads a browser.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MODE="${1:-build}"
@@ -18,6 +19,12 @@ if ! rustup run "$TOOLCHAIN" rustc --version >/dev/null 2>&1 \
    || ! rustup target list --toolchain "$TOOLCHAIN" --installed 2>/dev/null | grep -q wasm32-unknown-unknown; then
   echo "cactus setup: installing Rust $TOOLCHAIN with wasm32-unknown-unknown"
   rustup toolchain install "$TOOLCHAIN" --profile minimal -c rustfmt -c clippy -t wasm32-unknown-unknown
+fi
+# The tests also run the solver as wasm32-wasip1 under Node (web/tests/solver-wasm.test.mjs).
+if [ "$MODE" = test ] \
+   && ! rustup target list --toolchain "$TOOLCHAIN" --installed 2>/dev/null | grep -q wasm32-wasip1; then
+  echo "cactus setup: adding the wasm32-wasip1 target"
+  rustup target add --toolchain "$TOOLCHAIN" wasm32-wasip1
 fi
 
 if [ "$MODE" = test ]; then

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test of Cactus: the native workspace tests (solver, mesh IO, picking, CLI,
 # lavapipe rendering and egui_kittest snapshots), then the web build and the browser tests
-# under WebGPU and WebGL2 in headless Chromium. Installs what it needs first.
+# under WebGPU and WebGL2 in headless Chromium, and the solver built for wasm32-wasip1
+# against the native one under Node. Installs what it needs first.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -22,9 +23,13 @@ stage "web build: cargo xtask build-web"
 cargo xtask build-web 2>&1 | tee "$LOG_DIR/build-web.log"
 build_rc=${PIPESTATUS[0]}
 
+stage "solver as wasm32-wasip1 (for web/tests/solver-wasm.test.mjs)"
+cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1 2>&1 | tee "$LOG_DIR/build-wasi.log"
+wasi_rc=${PIPESTATUS[0]}
+
 web_rc=1
 if [ "$build_rc" = 0 ]; then
-  stage "browser tests: WebGPU and WebGL2 in headless Chromium"
+  stage "browser tests: WebGPU and WebGL2 in headless Chromium; the solver under Node"
   (cd web && timeout 1200 npm test) 2>&1 | tee "$LOG_DIR/browser-test.log"
   web_rc=${PIPESTATUS[0]}
 fi
@@ -36,6 +41,7 @@ web_failed=$(sed -n 's/^# fail \([0-9]*\)/\1/p' "$LOG_DIR/browser-test.log" 2>/d
 passed=$(( passed + ${web_passed:-0} ))
 failed=$(( failed + ${web_failed:-0} ))
 [ "$build_rc" = 0 ] || failed=$(( failed + 1 ))
+[ "$wasi_rc" = 0 ] || failed=$(( failed + 1 ))
 [ "$web_rc" = 0 ] || [ "${web_failed:-0}" != 0 ] || failed=$(( failed + 1 ))
 [ "$cargo_rc" = 0 ] || [ "$failed" != 0 ] || failed=$(( failed + 1 ))
 

@@ -6,9 +6,11 @@
 //! cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
 //! node crates/arap/examples/run_wasi.mjs target/wasm32-wasip1/release/examples/iterate.wasm MESH
 //! ```
-//! Prints setup, factorization and median per-iteration milliseconds, and the final
-//! energy (bitwise comparable between builds).
+//! Prints setup, factorization and median per-iteration milliseconds and the final
+//! energy, then every energy and the final shape as the hex bits of each `f64` (for
+//! comparing builds exactly).
 
+use std::io::Write;
 use std::time::Instant;
 
 use cactus_arap::protocol::benchmark_constraints;
@@ -50,17 +52,51 @@ fn main() {
     let setup_total = t.elapsed().as_secs_f64() * 1e3;
     solver.init_positions(Init::Rest);
     let mut ms = Vec::new();
-    let mut energy = 0.0;
-    for _ in 0..iterations {
+    let mut energies = Vec::new();
+    for it in 0..iterations {
         let t = Instant::now();
-        energy = solver.iterate().energy;
+        let stats = solver.iterate();
         ms.push(t.elapsed().as_secs_f64() * 1e3);
+        if it == 0 {
+            energies.push(stats.energy_before);
+        }
+        energies.push(stats.energy);
     }
     ms.sort_by(f64::total_cmp);
     let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
+    let energy = energies.last().copied().unwrap_or(0.0);
     println!(
         "vertices {} setup+factor_ms {setup_total:.1} median_ms_per_iter {median:.2} final_energy {energy:.17e} bits {:016x}",
         mesh.positions.len(),
         energy.to_bits()
     );
+    // For comparing builds (web/tests/solver-wasm.test.mjs): every energy, and the final
+    // shape, exactly.
+    let hex: Vec<String> = energies
+        .iter()
+        .map(|e| format!("{:016x}", e.to_bits()))
+        .collect();
+    println!("energies {}", hex.join(","));
+    // In small writes: Node's WASI crashes on a single write of megabytes.
+    let mut out = std::io::BufWriter::with_capacity(1 << 14, std::io::stdout().lock());
+    let written = (|| -> std::io::Result<()> {
+        write!(out, "shape")?;
+        for (k, x) in solver.positions().iter().flatten().enumerate() {
+            write!(
+                out,
+                "{}{:016x}",
+                if k == 0 { ' ' } else { ',' },
+                x.to_bits()
+            )?;
+        }
+        writeln!(out)?;
+        out.flush()
+    })();
+    if let Err(e) = written {
+        eprintln!("stdout: {e}");
+        std::process::exit(1);
+    }
+    // Exit here rather than return from main: Node 20's WASI crashes (SIGSEGV inside V8)
+    // when a wasm32-wasip1 `_start` that ran faer's supernodal factorization returns.
+    std::process::exit(0);
 }

@@ -1,0 +1,83 @@
+// The solver compiled to wasm32 gives the native build's results: the same bits with a
+// simplicial factor, the same up to rounding with a supernodal one (faer's dense kernels
+// use FMA natively). Runs crates/arap/examples/iterate natively (built by
+// `cargo test --workspace`) and as wasm32-wasip1 under Node's WASI (scripts/test.sh
+// builds it) on real meshes from ../shared/meshes.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { spawnSync } from "node:child_process";
+import { closeSync, existsSync, mkdtempSync, openSync, readFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
+const nativeBin = path.join(root, "target/debug/examples/iterate");
+const wasmBin = path.join(root, "target/wasm32-wasip1/release/examples/iterate.wasm");
+const runner = path.join(root, "crates/arap/examples/run_wasi.mjs");
+const meshes = path.resolve(root, "../shared/meshes");
+
+function run(cmd, args) {
+  // stdout into a file: Node's WASI cannot write megabytes into a non-blocking pipe.
+  const out = path.join(mkdtempSync(path.join(tmpdir(), "cactus-iterate-")), "stdout");
+  const fd = openSync(out, "w");
+  const r = spawnSync(cmd, args, { encoding: "utf8", stdio: ["ignore", fd, "pipe"] });
+  closeSync(fd);
+  assert.equal(r.status, 0, `${cmd} ${args.join(" ")} failed: ${r.stderr}`);
+  const stdout = readFileSync(out, "utf8");
+  const line = (key) => {
+    const l = stdout.split("\n").find((x) => x.startsWith(key + " "));
+    assert.ok(l, `no "${key}" line from ${cmd}`);
+    return l.slice(key.length + 1).split(",");
+  };
+  return { energies: line("energies"), shape: line("shape") };
+}
+
+function both(mesh, iterations) {
+  for (const f of [nativeBin, wasmBin]) {
+    assert.ok(existsSync(f), `${f} is missing: run cargo test --workspace, then ` +
+      "cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1");
+  }
+  const file = path.join(meshes, mesh);
+  assert.ok(existsSync(file), `${file} is missing (the shared meshes sit beside the project)`);
+  const native = run(nativeBin, [file, String(iterations)]);
+  const wasm = run(process.execPath, ["--no-warnings", runner, wasmBin, file, String(iterations)]);
+  assert.equal(native.energies.length, iterations + 1);
+  assert.equal(wasm.energies.length, iterations + 1);
+  return { native, wasm };
+}
+
+const value = (hex) => {
+  const b = new DataView(new ArrayBuffer(8));
+  b.setBigUint64(0, BigInt("0x" + hex));
+  return b.getFloat64(0);
+};
+
+test("simplicial factor: wasm32 gives the native bits", () => {
+  // 11k vertices, one boundary loop: faer picks a simplicial factor.
+  const { native, wasm } = both("real/camelhead_11381_boundary.off", 8);
+  assert.deepEqual(wasm.energies, native.energies);
+  assert.equal(wasm.shape.length, native.shape.length);
+  assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+});
+
+test("supernodal factor: wasm32 agrees with native to rounding", () => {
+  const { native, wasm } = both("real/armadillo_43k.obj", 8);
+  // The starting energy needs no factor: the same bits.
+  assert.equal(wasm.energies[0], native.energies[0]);
+  for (let k = 1; k < native.energies.length; k++) {
+    const a = value(native.energies[k]);
+    const b = value(wasm.energies[k]);
+    assert.ok(Math.abs(a - b) <= 1e-11 * Math.abs(a), `iteration ${k}: ${a} vs ${b}`);
+  }
+  const xs = native.shape.map(value);
+  const ys = wasm.shape.map(value);
+  let extent = 0;
+  let worst = 0;
+  for (let k = 0; k < xs.length; k++) {
+    extent = Math.max(extent, Math.abs(xs[k]));
+    worst = Math.max(worst, Math.abs(xs[k] - ys[k]));
+  }
+  assert.ok(worst <= 1e-10 * extent, `positions differ by ${worst} (extent ${extent})`);
+  console.log(`armadillo_43k: largest position difference ${worst} (extent ${extent})`);
+});
