@@ -40,8 +40,9 @@ function both(mesh, iterations) {
   }
   const file = path.join(meshes, mesh);
   assert.ok(existsSync(file), `${file} is missing (the shared meshes sit beside the project)`);
-  const native = run(nativeBin, [file, String(iterations)]);
-  const wasm = run(process.execPath, ["--no-warnings", runner, wasmBin, file, String(iterations)]);
+  const args = [file, String(iterations), "--bits"];
+  const native = run(nativeBin, args);
+  const wasm = run(process.execPath, ["--no-warnings", runner, wasmBin, ...args]);
   assert.equal(native.energies.length, iterations + 1);
   assert.equal(wasm.energies.length, iterations + 1);
   return { native, wasm };

@@ -2,13 +2,13 @@
 //! same code can run natively and as wasm32-wasip1 under Node:
 //!
 //! ```text
-//! cargo run --release -p cactus-arap --example iterate -- MESH [ITERATIONS]
+//! cargo run --release -p cactus-arap --example iterate -- MESH [ITERATIONS [--bits]]
 //! cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
 //! node crates/arap/examples/run_wasi.mjs target/wasm32-wasip1/release/examples/iterate.wasm MESH
 //! ```
 //! Prints setup, factorization and median per-iteration milliseconds and the final
-//! energy, then every energy and the final shape as the hex bits of each `f64` (for
-//! comparing builds exactly).
+//! energy; with `--bits`, then every energy and the final shape as the hex bits of each
+//! `f64` (for comparing builds exactly).
 
 use std::io::Write;
 use std::time::Instant;
@@ -19,7 +19,7 @@ use cactus_arap::{ArapSolver, Init, SolverOptions};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(path) = args.get(1) else {
-        eprintln!("usage: iterate MESH [ITERATIONS]");
+        eprintln!("usage: iterate MESH [ITERATIONS [--bits]]");
         std::process::exit(2);
     };
     let iterations: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
@@ -70,6 +70,9 @@ fn main() {
         mesh.positions.len(),
         energy.to_bits()
     );
+    if args.get(3).map(String::as_str) != Some("--bits") {
+        std::process::exit(0);
+    }
     // For comparing builds (web/tests/solver-wasm.test.mjs): every energy, and the final
     // shape, exactly.
     let hex: Vec<String> = energies
