@@ -18,6 +18,9 @@ stage() { echo; echo "==== $1 ($(( $(date +%s) - started )) s)"; }
 stage "native tests: cargo test --workspace"
 cargo test --workspace --no-fail-fast 2>&1 | tee "$LOG_DIR/cargo-test.log"
 cargo_rc=${PIPESTATUS[0]}
+stage "native tests: the solver's parallel feature (results independent of the thread count)"
+cargo test -p cactus-arap --features parallel --test parallel 2>&1 | tee -a "$LOG_DIR/cargo-test.log"
+[ "${PIPESTATUS[0]}" = 0 ] || cargo_rc=1
 
 stage "web build: cargo xtask build-web"
 cargo xtask build-web 2>&1 | tee "$LOG_DIR/build-web.log"
