@@ -728,14 +728,18 @@ impl ArapSolver {
         out
     }
 
-    /// Energy of `cur_pos` as it is (no targets written) with rotations fitted to it.
+    /// Energy of `cur_pos` (n × 3) as it is (no targets written) with rotations fitted to
+    /// it. The solver's current shape stays as it was.
     pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
+        let kept = self.cur.clone();
         self.gather(cur_pos)?;
         self.rot_valid = false;
         // The constrained vertices may be anywhere: compute every cell, and forget the
         // cached fixed blocks (they now hold this shape's rotations).
         self.fixed_valid = false;
-        Ok(self.local(false).energy)
+        let energy = self.local(false).energy;
+        self.cur = kept;
+        Ok(energy)
     }
 
     /// One local + global iteration on the solver's own current shape (the one set by

@@ -153,3 +153,24 @@ fn edge_error_follows_its_definition() {
         }
     }
 }
+
+/// Evaluating another shape's energy does not move the solver off its own shape.
+#[test]
+fn energy_of_another_shape_keeps_the_current_one() {
+    let (rest, tris) = load("real/decimated-knight.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    a.init_positions(Init::Rest);
+    b.init_positions(Init::Rest);
+    a.iterate();
+    b.iterate();
+    let other: Vec<[f64; 3]> = rest.iter().map(|p| [p[0] * 1.5, p[1], p[2]]).collect();
+    let e_other = a.energy(&other).expect("energy");
+    assert!(e_other > 0.0);
+    assert_eq!(bits(&a.positions()), bits(&b.positions()));
+    let (sa, sb) = (a.iterate(), b.iterate());
+    assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
+    assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
+    assert_eq!(bits(&a.positions()), bits(&b.positions()));
+}
