@@ -111,7 +111,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut energies = Vec::with_capacity(iterations + 1);
     for it in 0..iterations {
         let t = Instant::now();
-        let st = solver.iterate();
+        let st = solver
+            .iterate()
+            .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
         ms.push(t.elapsed().as_secs_f64() * 1e3);
         if it == 0 {
             energies.push(st.energy_before);

@@ -6,14 +6,17 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { spawnSync } from "node:child_process";
-import { closeSync, existsSync, mkdtempSync, openSync, readFileSync } from "node:fs";
+import { closeSync, existsSync, mkdtempSync, openSync, readFileSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
-const nativeBin = path.join(root, "target/debug/examples/iterate");
-const wasmBin = path.join(root, "target/wasm32-wasip1/release/examples/iterate.wasm");
+const targetDir = process.env.CARGO_TARGET_DIR
+  ? path.resolve(root, process.env.CARGO_TARGET_DIR)
+  : path.join(root, "target");
+const nativeBin = path.join(targetDir, "debug/examples/iterate");
+const wasmBin = path.join(targetDir, "wasm32-wasip1/release/examples/iterate.wasm");
 const runner = path.join(root, "crates/arap/examples/run_wasi.mjs");
 const meshes = path.resolve(root, "../shared/meshes");
 
@@ -25,6 +28,7 @@ function run(cmd, args) {
   closeSync(fd);
   assert.equal(r.status, 0, `${cmd} ${args.join(" ")} failed: ${r.stderr}`);
   const stdout = readFileSync(out, "utf8");
+  rmSync(path.dirname(out), { recursive: true, force: true });
   const line = (key) => {
     const l = stdout.split("\n").find((x) => x.startsWith(key + " "));
     assert.ok(l, `no "${key}" line from ${cmd}`);

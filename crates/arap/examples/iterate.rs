@@ -55,7 +55,13 @@ fn main() {
     let mut energies = Vec::new();
     for it in 0..iterations {
         let t = Instant::now();
-        let stats = solver.iterate();
+        let stats = match solver.iterate() {
+            Ok(stats) => stats,
+            Err(e) => {
+                eprintln!("{path}: {e}");
+                std::process::exit(1);
+            }
+        };
         ms.push(t.elapsed().as_secs_f64() * 1e3);
         if it == 0 {
             energies.push(stats.energy_before);

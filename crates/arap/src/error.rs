@@ -63,6 +63,13 @@ pub enum ArapError {
         /// Number of transforms given.
         got: usize,
     },
+    /// An iteration produced a NaN or infinite position or energy: the targets or the
+    /// shape are too large for `f64` arithmetic (for example a translation of 1e308).
+    /// The solver's positions stay finite.
+    NonFiniteResult {
+        /// What was not finite: `"position of vertex N"` or `"energy"`.
+        what: String,
+    },
     /// A position slice has the wrong length.
     PositionCountMismatch {
         /// Number of vertices of the solver.
@@ -128,6 +135,11 @@ impl fmt::Display for ArapError {
             Self::HandleCountMismatch { expected, got } => write!(
                 f,
                 "expected {expected} handle transforms (one per handle), got {got}"
+            ),
+            Self::NonFiniteResult { what } => write!(
+                f,
+                "the iteration overflowed ({what} is NaN or infinite): bring the handles or \
+                 the shape back to a reasonable size"
             ),
             Self::PositionCountMismatch { expected, got } => write!(
                 f,

@@ -39,8 +39,8 @@
 //! on wasm32) with the same IEEE operations as the scalar path and no FMA. Blocks of cells
 //! whose vertices and neighbours are all constrained are fitted once per set of targets
 //! and kept (the same bits as refitting them). Native and wasm32 results are bitwise
-//! identical with a simplicial factor (faer's choice below 16k free vertices, checked on
-//! bunny_3k). With a supernodal factor (always from 16k free vertices on, where this
+//! identical with a simplicial factor (below 16k free vertices faer picks simplicial or
+//! supernodal by its flop ratio; `web/tests/solver-wasm.test.mjs` checks camelhead_11381). With a supernodal factor (always from 16k free vertices on, where this
 //! crate's supernodal solves are faster) faer's dense kernels use FMA where the CPU has
 //! it, so the factor, and every later iterate, agree only to rounding (energies about
 //! 1e-13 relative after 30 iterations at 43k and 200k vertices). The `parallel` feature runs the per-vertex passes on

@@ -109,8 +109,10 @@ fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]])
             out[k] = r[k][lane];
             tr += r[k][lane] * m[k][lane];
         }
-        // A cell's energy is a sum of squares; clamp the rounding of the expansion.
-        energy += (q[lane] - 2.0 * tr).max(0.0);
+        // A cell's energy is a sum of squares; clamp the rounding of the expansion (and
+        // keep a NaN a NaN, so that an overflowed shape shows in the energy).
+        let e = q[lane] - 2.0 * tr;
+        energy += if e < 0.0 { 0.0 } else { e };
     }
     energy
 }

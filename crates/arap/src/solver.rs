@@ -92,9 +92,11 @@ fn default_clock() -> Option<fn() -> f64> {
 
 /// A prefactorized ARAP problem. Owns all its data (`Send + 'static`).
 ///
-/// Typical use: `new` once per set of constrained vertices, then per frame
-/// `set_handle_transforms` followed by one or more `step`s on the same `cur_pos`
-/// (warm start). `solve` runs `step` until convergence.
+/// Typical use: `new` once per set of constrained vertices and `init_positions` (or
+/// `set_positions`), then per frame `set_handle_transforms` followed by one or more
+/// `iterate`s, each warm-started from the last, and `positions_into` when the shape is
+/// drawn. `step` does one iteration on a caller-owned `cur_pos`; `solve` iterates until
+/// convergence.
 pub struct ArapSolver {
     options: SolverOptions,
     rest_pos: Vec<[f64; 3]>,
@@ -363,7 +365,8 @@ impl ArapSolver {
             triangles: triangles.to_vec(),
             int_roles: roles,
             roles: roles_orig,
-            cur: vec![[0.0; 3]; n],
+            // Until a shape is set, iterations start from rest (as `Init::Rest`).
+            cur: rest_pos.to_vec(),
             order,
             free_vertices,
             targets: vec![[0.0; 3]; constrained.len()],
@@ -672,7 +675,7 @@ impl ArapSolver {
     /// Global step with the rotations in `self.rot`: solves for the free vertices and
     /// writes them into the internal positions (whose constrained entries must hold the
     /// targets).
-    fn global(&mut self) {
+    fn global(&mut self) -> Result<(), ArapError> {
         let cur_pos = &mut self.cur;
         match &self.energy {
             EnergyData::Spokes { rhs, .. } => rhs.assemble(
@@ -702,10 +705,22 @@ impl ArapSolver {
             *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
         }
         self.factor.solve3_permuted(&mut self.x);
+        // Checked before anything is written: an overflow keeps the previous shape.
+        if let Some(p) = self
+            .x
+            .iter()
+            .position(|r| !(r[0].is_finite() & r[1].is_finite() & r[2].is_finite()))
+        {
+            let v = self.order[self.fac_vertex[p] as usize];
+            return Err(ArapError::NonFiniteResult {
+                what: format!("position of vertex {v}"),
+            });
+        }
         for (p, &v) in self.fac_vertex.iter().enumerate() {
             let r = self.x[p];
             cur_pos[v as usize] = [r[0], r[1], r[2]];
         }
+        Ok(())
     }
 
     /// A starting shape: rest positions with constrained vertices at their targets, and
@@ -721,7 +736,11 @@ impl ArapSolver {
                 .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
             self.rot_valid = false;
             self.fixed_valid = false;
-            self.global();
+            if self.global().is_err() {
+                // Overflowed targets: start from rest with the targets written instead.
+                self.cur.copy_from_slice(&self.rest_pos);
+                self.write_targets();
+            }
         }
         let mut out = vec![[0.0; 3]; self.cur.len()];
         self.scatter(&mut out);
@@ -747,7 +766,11 @@ impl ArapSolver {
     /// iteration), with the constrained vertices at their targets. This is the loop of an
     /// interactive session: read the shape out with [`ArapSolver::positions_into`] only
     /// when it is needed.
-    pub fn iterate(&mut self) -> IterationStats {
+    ///
+    /// Fails with [`ArapError::NonFiniteResult`] when the iteration overflows (targets
+    /// or shape too large for `f64`). Positions stay finite: a global step that overflows
+    /// leaves the shape as it was.
+    pub fn iterate(&mut self) -> Result<IterationStats, ArapError> {
         let t0 = self.now();
         self.write_targets();
         // Rotations fitted to the current shape are reused when neither the shape nor
@@ -757,17 +780,24 @@ impl ArapSolver {
         } else {
             self.local_at_targets().energy
         };
-        self.global();
+        self.global()?;
         let sums = self.local_at_targets();
         let (energy, rms) = (sums.energy, self.edges.rms(sums.edge_error_sum));
+        if !energy.is_finite() {
+            // Finite positions whose energy overflows.
+            self.rot_valid = false;
+            return Err(ArapError::NonFiniteResult {
+                what: "energy".into(),
+            });
+        }
         self.last_energy = energy;
         self.rot_valid = true;
-        IterationStats {
+        Ok(IterationStats {
             energy_before,
             energy,
             rms_edge_error: rms,
             ms: self.now() - t0,
-        }
+        })
     }
 
     /// Replaces the solver's current shape with `cur_pos` (n × 3, input numbering), for
@@ -803,13 +833,14 @@ impl ArapSolver {
     pub fn step(&mut self, cur_pos: &mut [[f64; 3]]) -> Result<IterationStats, ArapError> {
         let t0 = self.now();
         self.gather(cur_pos)?;
-        let mut stats = self.iterate();
+        let mut stats = self.iterate()?;
         self.scatter(cur_pos);
         stats.ms = self.now() - t0;
         Ok(stats)
     }
 
-    /// Runs [`ArapSolver::step`] until `max_iterations` or until
+    /// Runs [`ArapSolver::iterate`] from `cur_pos` (written back at the end, also on
+    /// failure) until `max_iterations` or until
     /// `|E_k − E_{k−1}| ≤ tolerance · E_k`.
     pub fn solve(
         &mut self,
@@ -829,7 +860,13 @@ impl ArapSolver {
         }
         self.gather(cur_pos)?;
         for it in 0..max_iterations {
-            let s = self.iterate();
+            let s = match self.iterate() {
+                Ok(s) => s,
+                Err(e) => {
+                    self.scatter(cur_pos);
+                    return Err(e);
+                }
+            };
             if it == 0 {
                 report.energy.push(s.energy_before);
             }

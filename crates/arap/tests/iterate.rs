@@ -58,7 +58,7 @@ fn iterate_gives_the_bits_of_step() {
         b.init_positions(Init::Rest);
         for _ in 0..6 {
             let sa = a.step(&mut cur).expect("step");
-            let sb = b.iterate();
+            let sb = b.iterate().expect("iterate");
             assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
             assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
             assert_eq!(sa.rms_edge_error.to_bits(), sb.rms_edge_error.to_bits());
@@ -83,10 +83,10 @@ fn set_positions_restarts_from_the_given_shape() {
     // b has run on its own, then is handed a's shape: it must continue from that shape,
     // with the energy before its first iteration fitted to it, not its own last one.
     b.init_positions(Init::Laplacian);
-    let before = b.iterate();
+    let before = b.iterate().expect("iterate");
     b.set_positions(&cur).expect("set");
     let sa = a.step(&mut cur).expect("step");
-    let sb = b.iterate();
+    let sb = b.iterate().expect("iterate");
     assert_ne!(before.energy.to_bits(), sa.energy_before.to_bits());
     assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
     assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
@@ -99,7 +99,7 @@ fn bad_positions_are_refused_and_the_shape_kept() {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     s.init_positions(Init::Rest);
-    s.iterate();
+    s.iterate().expect("iterate");
     let kept = s.positions();
     let mut bad = kept.clone();
     bad[7][1] = f64::NAN;
@@ -117,7 +117,7 @@ fn bad_positions_are_refused_and_the_shape_kept() {
         Err(ArapError::PositionCountMismatch { .. })
     ));
     assert_eq!(bits(&kept), bits(&s.positions()));
-    let st = s.iterate();
+    let st = s.iterate().expect("iterate");
     assert!(st.energy.is_finite() && st.energy <= st.energy_before);
     assert!(s.positions().iter().flatten().all(|x| x.is_finite()));
 }
@@ -141,7 +141,7 @@ fn edge_error_follows_its_definition() {
                     };
                     s.set_handle_transforms(&[t]).expect("move");
                 }
-                let st = s.iterate();
+                let st = s.iterate().expect("iterate");
                 let want = rms_edge_error(&rest, &tris, &s.positions());
                 assert!(want > 1e-6, "{mesh}: the shape did not deform");
                 assert!(
@@ -163,14 +163,63 @@ fn energy_of_another_shape_keeps_the_current_one() {
     let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     a.init_positions(Init::Rest);
     b.init_positions(Init::Rest);
-    a.iterate();
-    b.iterate();
+    a.iterate().expect("iterate");
+    b.iterate().expect("iterate");
     let other: Vec<[f64; 3]> = rest.iter().map(|p| [p[0] * 1.5, p[1], p[2]]).collect();
     let e_other = a.energy(&other).expect("energy");
     assert!(e_other > 0.0);
     assert_eq!(bits(&a.positions()), bits(&b.positions()));
-    let (sa, sb) = (a.iterate(), b.iterate());
+    let (sa, sb) = (a.iterate().expect("iterate"), b.iterate().expect("iterate"));
     assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
     assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
+    assert_eq!(bits(&a.positions()), bits(&b.positions()));
+}
+
+/// A handle moved beyond `f64` range makes the iteration fail, with the positions still
+/// finite (the previous shape), instead of reporting a converged NaN shape.
+#[test]
+fn overflowing_targets_fail_and_keep_finite_positions() {
+    let (rest, tris) = load("real/bunny_3k.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    s.init_positions(Init::Rest);
+    s.iterate().expect("iterate");
+    let huge = RigidTransform {
+        translation: [1e308, 0.0, 0.0],
+        ..cons.handles[0].transform
+    };
+    s.set_handle_transforms(&[huge])
+        .expect("a finite transform is accepted");
+    let mut failed = false;
+    for _ in 0..4 {
+        match s.iterate() {
+            Ok(st) => assert!(st.energy.is_finite()),
+            Err(ArapError::NonFiniteResult { .. }) => {
+                failed = true;
+                break;
+            }
+            Err(other) => panic!("unexpected {other}"),
+        }
+    }
+    assert!(failed, "the overflow went unnoticed");
+    assert!(s.positions().iter().flatten().all(|x| x.is_finite()));
+    let mut cur = s.positions();
+    assert!(matches!(
+        s.solve(&mut cur, 10, 0.0),
+        Err(ArapError::NonFiniteResult { .. })
+    ));
+    assert!(cur.iter().flatten().all(|x| x.is_finite()));
+}
+
+/// Before any shape is set, iterations start from rest (as `Init::Rest`).
+#[test]
+fn iterate_without_a_shape_starts_from_rest() {
+    let (rest, tris) = load("real/bunny_3k.off");
+    let cons = benchmark_constraints(&rest, None);
+    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    b.init_positions(Init::Rest);
+    let (sa, sb) = (a.iterate().expect("a"), b.iterate().expect("b"));
+    assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
     assert_eq!(bits(&a.positions()), bits(&b.positions()));
 }

@@ -66,18 +66,17 @@ impl LiveSolver {
                 let p = self.problem.as_mut()?;
                 p.epoch = epoch;
                 if positions.len() != p.cur_pos.len() {
-                    p.converged = true;
-                    return Some(Event::Failed {
-                        epoch,
-                        message: format!(
-                            "new shape has {} vertices, the problem {}",
-                            positions.len(),
-                            p.cur_pos.len()
-                        ),
-                    });
+                    let message = format!(
+                        "new shape has {} vertices, the problem {}",
+                        positions.len(),
+                        p.cur_pos.len()
+                    );
+                    self.problem = None;
+                    return Some(Event::Failed { epoch, message });
                 }
                 if let Err(err) = p.solver.set_positions(&positions) {
-                    p.converged = true;
+                    // Idle until the next setup, as after every failure.
+                    self.problem = None;
                     return Some(Event::Failed {
                         epoch,
                         message: format!("new shape: {err}"),
@@ -125,6 +124,15 @@ impl LiveSolver {
             energy_floor,
         } = setup;
         // Checked before the (possibly long) factorization it would waste.
+        if let Some(v) = cur_pos
+            .iter()
+            .position(|p| !p.iter().all(|x| x.is_finite()))
+        {
+            return Event::Failed {
+                epoch,
+                message: format!("starting shape: vertex {v} is NaN or infinite"),
+            };
+        }
         if cur_pos.len() != rest_pos.len() {
             return Event::Failed {
                 epoch,
@@ -203,7 +211,18 @@ impl LiveSolver {
         let episode_started = std::mem::take(&mut p.episode_unreported);
         let mut energies = Vec::new();
         let last = loop {
-            let stats = p.solver.iterate();
+            let stats = match p.solver.iterate() {
+                Ok(stats) => stats,
+                Err(err) => {
+                    p.converged = true;
+                    // An overflow: the solver's positions stay finite, and the editor
+                    // shows the message.
+                    return Some(Event::Failed {
+                        epoch: p.epoch,
+                        message: format!("solver step: {err}"),
+                    });
+                }
+            };
             if p.episode_iterations == 0 {
                 energies.push(stats.energy_before);
             }

@@ -250,3 +250,72 @@ fn queued_commands_before_the_last_setup_or_clear_are_dropped_but_acks_kept() {
     let moves = vec![Command::Transforms(vec![moved()]), Command::Ack];
     assert_eq!(epochs(&coalesce(moves)), ["transforms", "ack"]);
 }
+
+/// A non-finite starting shape or new shape fails (the setup before any factorization),
+/// and the solver then stays idle: later handle moves bring no progress.
+#[test]
+fn non_finite_shapes_fail_and_leave_the_solver_idle() {
+    let mut setup = bar_setup(3);
+    setup.cur_pos[5][2] = f64::NAN;
+    let mut live = LiveSolver::new();
+    match live.handle(Command::Setup(Box::new(setup))) {
+        Some(Event::Failed { epoch: 3, message }) => {
+            assert!(message.contains("vertex 5"), "{message}")
+        }
+        other => panic!("expected failure, got {other:?}"),
+    }
+    assert!(live.is_idle() && live.pump(10.0).is_none());
+
+    let setup = bar_setup(4);
+    let mut bad = setup.rest_pos.clone();
+    assert!(matches!(
+        live.handle(Command::Setup(Box::new(setup))),
+        Some(Event::Ready(_))
+    ));
+    run_to_idle(&mut live);
+    bad[2][0] = f64::INFINITY;
+    match live.handle(Command::Positions {
+        epoch: 5,
+        positions: bad,
+    }) {
+        Some(Event::Failed { epoch: 5, message }) => assert!(message.contains("vertex 2")),
+        other => panic!("expected failure, got {other:?}"),
+    }
+    live.handle(Command::Transforms(vec![moved()]));
+    assert!(live.is_idle() && live.pump(10.0).is_none());
+}
+
+/// Targets too large for `f64` arithmetic fail the step with a message; no progress
+/// carries a non-finite position.
+#[test]
+fn overflowing_targets_fail_instead_of_sending_nan() {
+    let mut live = LiveSolver::new();
+    assert!(matches!(
+        live.handle(Command::Setup(Box::new(bar_setup(7)))),
+        Some(Event::Ready(_))
+    ));
+    run_to_idle(&mut live);
+    let huge = RigidTransform {
+        translation: [1e308, 0.0, 0.0],
+        ..RigidTransform::IDENTITY
+    };
+    live.handle(Command::Transforms(vec![huge]));
+    let mut failed = None;
+    for _ in 0..100 {
+        match live.pump(1.0) {
+            Some(Event::Progress(p)) => {
+                assert!(p.positions.iter().flatten().all(|x| x.is_finite()));
+                assert!(p.energies.iter().all(|e| e.is_finite()));
+            }
+            Some(Event::Failed { message, .. }) => {
+                failed = Some(message);
+                break;
+            }
+            Some(other) => panic!("unexpected {other:?}"),
+            None => break,
+        }
+    }
+    let message = failed.expect("the overflow must fail");
+    assert!(message.contains("NaN or infinite"), "{message}");
+    assert!(live.is_idle());
+}
