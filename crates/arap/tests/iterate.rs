@@ -43,17 +43,26 @@ fn rms_edge_error(rest: &[[f64; 3]], tris: &[[u32; 3]], cur: &[[f64; 3]]) -> f64
     (sum / count as f64).sqrt()
 }
 
+/// The rest shape of `mesh` and two identical solvers of it (benchmark constraints).
+fn twin_solvers(mesh: &str, energy: EnergyKind) -> (Vec<[f64; 3]>, ArapSolver, ArapSolver) {
+    let (rest, tris) = load(mesh);
+    let cons = benchmark_constraints(&rest, None);
+    let new = || ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+    let (a, b) = (new(), new());
+    (rest, a, b)
+}
+
 fn bits(p: &[[f64; 3]]) -> Vec<[u64; 3]> {
     p.iter().map(|v| v.map(f64::to_bits)).collect()
 }
 
+/// `step` on a caller-owned shape and `iterate` on the solver's own one, fed back the
+/// same shape, give the same bits (the caller's unchanged shape keeps the fitted
+/// rotations), and `positions`/`positions_into` read out what `step` writes back.
 #[test]
-fn iterate_gives_the_bits_of_step() {
-    let (rest, tris) = load("real/bunny_3k.off");
-    let cons = benchmark_constraints(&rest, None);
+fn step_and_iterate_agree_and_positions_read_the_shape_out() {
     for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-        let mut a = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
-        let mut b = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+        let (rest, mut a, mut b) = twin_solvers("real/bunny_3k.off", energy);
         let mut cur = a.init_positions(Init::Rest);
         b.init_positions(Init::Rest);
         for _ in 0..6 {
@@ -72,10 +81,7 @@ fn iterate_gives_the_bits_of_step() {
 
 #[test]
 fn set_positions_restarts_from_the_given_shape() {
-    let (rest, tris) = load("real/decimated-knight.off");
-    let cons = benchmark_constraints(&rest, None);
-    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
-    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let (_, mut a, mut b) = twin_solvers("real/decimated-knight.off", EnergyKind::Spokes);
     let mut cur = a.init_positions(Init::Rest);
     for _ in 0..3 {
         a.step(&mut cur).expect("step");
@@ -157,10 +163,7 @@ fn edge_error_follows_its_definition() {
 /// Evaluating another shape's energy does not move the solver off its own shape.
 #[test]
 fn energy_of_another_shape_keeps_the_current_one() {
-    let (rest, tris) = load("real/decimated-knight.off");
-    let cons = benchmark_constraints(&rest, None);
-    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
-    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let (rest, mut a, mut b) = twin_solvers("real/decimated-knight.off", EnergyKind::Spokes);
     a.init_positions(Init::Rest);
     b.init_positions(Init::Rest);
     a.iterate().expect("iterate");
@@ -214,10 +217,7 @@ fn overflowing_targets_fail_and_keep_finite_positions() {
 /// Before any shape is set, iterations start from rest (as `Init::Rest`).
 #[test]
 fn iterate_without_a_shape_starts_from_rest() {
-    let (rest, tris) = load("real/bunny_3k.off");
-    let cons = benchmark_constraints(&rest, None);
-    let mut a = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
-    let mut b = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
+    let (_, mut a, mut b) = twin_solvers("real/bunny_3k.off", EnergyKind::Spokes);
     b.init_positions(Init::Rest);
     let (sa, sb) = (a.iterate().expect("a"), b.iterate().expect("b"));
     assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
