@@ -6,7 +6,7 @@
 //! cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
 //! node crates/arap/examples/run_wasi.mjs target/wasm32-wasip1/release/examples/iterate.wasm MESH
 //! ```
-//! Prints setup, factorization and median per-iteration milliseconds and the final
+//! Prints setup, factorization, median and minimum per-iteration milliseconds and the final
 //! energy; with `--bits`, then every energy and the final shape as the hex bits of each
 //! `f64` (for comparing builds exactly).
 
@@ -70,9 +70,11 @@ fn main() {
     }
     ms.sort_by(f64::total_cmp);
     let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
+    // The fastest iteration: the least disturbed by other load on the machine.
+    let min = ms.first().copied().unwrap_or(0.0);
     let energy = energies.last().copied().unwrap_or(0.0);
     println!(
-        "vertices {} setup+factor_ms {setup_total:.1} median_ms_per_iter {median:.2} final_energy {energy:.17e} bits {:016x}",
+        "vertices {} setup+factor_ms {setup_total:.1} median_ms_per_iter {median:.2} min_ms_per_iter {min:.2} final_energy {energy:.17e} bits {:016x}",
         mesh.positions.len(),
         energy.to_bits()
     );

@@ -19,8 +19,9 @@ pub fn chunk_count(len: usize) -> usize {
 }
 
 /// Runs `f(chunk_index, out_chunk, side_chunk) -> partial` over fixed chunks of `out`
-/// and, alongside, chunks of `per` entries of `side`, storing the partials in `partials`
-/// (length `chunk_count(out.len())`).
+/// and, alongside, chunks of `per` entries of `side`, on rayon's pool, storing the
+/// partials in `partials` (length `chunk_count(out.len())`).
+#[cfg(feature = "parallel")]
 pub fn for_chunks_with<T: Send, U: Send, P: Send, F>(
     out: &mut [T],
     side: &mut [U],
@@ -30,22 +31,12 @@ pub fn for_chunks_with<T: Send, U: Send, P: Send, F>(
 ) where
     F: Fn(usize, &mut [T], &mut [U]) -> P + Sync + Send,
 {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        out.par_chunks_mut(CHUNK)
-            .zip(side.par_chunks_mut(per))
-            .zip(partials.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, ((chunk, s), p))| *p = f(c, chunk, s));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let chunks = out.chunks_mut(CHUNK).zip(side.chunks_mut(per));
-        for (c, ((chunk, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
-            *p = f(c, chunk, s);
-        }
-    }
+    use rayon::prelude::*;
+    out.par_chunks_mut(CHUNK)
+        .zip(side.par_chunks_mut(per))
+        .zip(partials.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, ((chunk, s), p))| *p = f(c, chunk, s));
 }
 
 /// Runs `f(chunk_index, out_chunk)` over fixed chunks of `out` (parallel with the
@@ -134,13 +125,71 @@ pub fn spokes(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums {
-    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
+    let cells = SpokesCells {
+        rest_pos,
+        cur_pos,
+        adj,
+        w,
+        edges,
+    };
+    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, cells, sink)
+}
+
+/// Vertex i's cell: its covariance (row-major 3x3), `Σ w·|d|²` over its terms, and its
+/// edge-length error sum (see [`EdgeLengths::vertex_sum`]).
+trait Cells {
+    fn cell(&self, i: usize) -> ([f64; 9], f64, f64);
+}
+
+/// The cells of the spokes energy.
+struct SpokesCells<'a> {
+    rest_pos: &'a [[f64; 3]],
+    cur_pos: &'a [[f64; 3]],
+    adj: &'a Csr,
+    w: &'a [f64],
+    edges: &'a EdgeLengths,
+}
+
+impl Cells for SpokesCells<'_> {
+    #[inline(always)]
+    fn cell(&self, i: usize) -> ([f64; 9], f64, f64) {
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
-        spokes_cell(rest_pos, cur_pos, adj, w, i, &mut acc, &mut cur_sq);
-        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
-    })
+        let (cur_pos, adj) = (self.cur_pos, self.adj);
+        spokes_cell(
+            self.rest_pos,
+            cur_pos,
+            adj,
+            self.w,
+            i,
+            &mut acc,
+            &mut cur_sq,
+        );
+        (acc, cur_sq, self.edges.vertex_sum(cur_pos, adj, i))
+    }
+}
+
+/// Whether [`local_pass`] (through [`spokes`] and [`spokes_and_rims`]) feeds its
+/// [`BlockSink`]: only when it runs serially, without the `parallel` feature (a sink
+/// that adds into shared rows cannot run on several threads).
+pub const FEEDS_SINK: bool = cfg!(not(feature = "parallel"));
+
+/// Receives each block's rotations as soon as the local pass has fitted them, while the
+/// block's rows are still in cache (see [`FEEDS_SINK`]).
+pub trait BlockSink {
+    /// `rot` holds the rotations of vertices `start .. start + rot.len()` (internal
+    /// numbering). Called in increasing `start` order for every block the pass computes;
+    /// the fixed blocks that it keeps from the cache are left out.
+    fn block(&mut self, start: usize, rot: &[[f64; 9]]);
+}
+
+/// A [`BlockSink`] that does nothing.
+pub struct NoSink;
+
+impl BlockSink for NoSink {
+    fn block(&mut self, _start: usize, _rot: &[[f64; 9]]) {}
 }
 
 /// Blocks of [`LANES`] vertices (internal numbering) whose cells hold only constrained
@@ -260,70 +309,145 @@ impl FixedBlocks {
     }
 }
 
-/// The local step's skeleton, over fixed chunks: `cell(i)` gives vertex i's covariance,
-/// `Σ w·|d|²` and its edge-length error sum; fills `rot` and returns the sums. With
+/// The local step's skeleton, over fixed chunks: `cells` gives each vertex's covariance,
+/// `Σ w·|d|²` and edge-length error sum; fills `rot` and returns the sums. With
 /// `use_cache`, fixed blocks are skipped (rotations and sums from the last pass);
-/// otherwise their sums are stored.
-fn local_pass<F>(
+/// otherwise their sums are stored. `sink` gets every computed block when
+/// [`FEEDS_SINK`].
+fn local_pass<C>(
     rot: &mut [[f64; 9]],
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
     rest_sq: &[f64],
-    cell: F,
+    cells: C,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums
 where
-    F: Fn(usize) -> ([f64; 9], f64, f64) + Sync,
+    C: Cells + Sync,
 {
-    const BLOCKS: usize = CHUNK / LANES;
-    let is_fixed = &fixed.fixed;
-    for_chunks_with(
-        rot,
-        &mut fixed.sums,
-        BLOCKS,
-        partials,
-        |c, rot_chunk, cache| {
-            let base = c * CHUNK;
-            let mut m: Block = [[0.0; LANES]; 9];
-            let mut q = [0.0; LANES];
-            let mut sums = LocalSums::default();
-            for (b, (rot_block, cached)) in rot_chunk.chunks_mut(LANES).zip(cache).enumerate() {
-                let fixed_block = is_fixed[c * BLOCKS + b];
-                if fixed_block && use_cache {
-                    sums = sums + *cached;
-                    continue;
-                }
-                let start = base + b * LANES;
-                let count = rot_block.len();
-                let mut edge_error_sum = 0.0;
-                for lane in 0..LANES {
-                    let mut acc = [0.0; 9];
-                    if lane < count {
-                        let i = start + lane;
-                        let (cur_sq, edge_sum);
-                        (acc, cur_sq, edge_sum) = cell(i);
-                        q[lane] = cur_sq + rest_sq[i];
-                        edge_error_sum += edge_sum;
-                    } else {
-                        q[lane] = 0.0;
-                    }
-                    for k in 0..9 {
-                        m[k][lane] = acc[k];
-                    }
-                }
-                let block = LocalSums {
-                    energy: finish_block(&m, &q, count, rot_block),
-                    edge_error_sum,
-                };
-                if fixed_block {
-                    *cached = block;
-                }
-                sums = sums + block;
-            }
-            sums
-        },
-    );
+    let pass = Pass {
+        is_fixed: &fixed.fixed,
+        use_cache,
+        rest_sq,
+        cells,
+    };
+    #[cfg(feature = "parallel")]
+    {
+        let _ = sink;
+        for_chunks_with(rot, &mut fixed.sums, BLOCKS, partials, |c, r, s| {
+            pass.chunk(c, r, s, &mut NoSink)
+        });
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            unsafe { pass.all_avx512(rot, &mut fixed.sums, partials, sink) };
+            return partials.iter().fold(LocalSums::default(), |a, &b| a + b);
+        }
+        pass.all(rot, &mut fixed.sums, partials, sink);
+    }
     partials.iter().fold(LocalSums::default(), |a, &b| a + b)
+}
+
+/// Blocks per chunk.
+const BLOCKS: usize = CHUNK / LANES;
+
+/// One local pass's inputs besides the arrays it fills.
+struct Pass<'a, C> {
+    is_fixed: &'a [bool],
+    use_cache: bool,
+    rest_sq: &'a [f64],
+    cells: C,
+}
+
+impl<C: Cells> Pass<'_, C> {
+    /// All chunks in order (serial builds).
+    #[cfg(not(feature = "parallel"))]
+    #[inline(always)]
+    fn all(
+        &self,
+        rot: &mut [[f64; 9]],
+        cache: &mut [LocalSums],
+        partials: &mut [LocalSums],
+        sink: &mut dyn BlockSink,
+    ) {
+        let chunks = rot.chunks_mut(CHUNK).zip(cache.chunks_mut(BLOCKS));
+        for (c, ((r, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
+            *p = self.chunk(c, r, s, sink);
+        }
+    }
+
+    /// [`Pass::all`] compiled for AVX-512: its 32 vector registers hold a cell's
+    /// accumulators and the vertex's positions without spilling (16 with SSE2). The same
+    /// IEEE operations without FMA contraction, so the same bits.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[cfg(all(target_arch = "x86_64", not(feature = "parallel")))]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn all_avx512(
+        &self,
+        rot: &mut [[f64; 9]],
+        cache: &mut [LocalSums],
+        partials: &mut [LocalSums],
+        sink: &mut dyn BlockSink,
+    ) {
+        self.all(rot, cache, partials, sink);
+    }
+
+    /// Chunk `c`: its rotations `rot_chunk` and the fixed blocks' cache `cache`; returns
+    /// the chunk's sums.
+    #[inline(always)]
+    fn chunk(
+        &self,
+        c: usize,
+        rot_chunk: &mut [[f64; 9]],
+        cache: &mut [LocalSums],
+        sink: &mut dyn BlockSink,
+    ) -> LocalSums {
+        let base = c * CHUNK;
+        let mut m: Block = [[0.0; LANES]; 9];
+        let mut q = [0.0; LANES];
+        let mut sums = LocalSums::default();
+        for (b, (rot_block, cached)) in rot_chunk.chunks_mut(LANES).zip(cache).enumerate() {
+            let fixed_block = self.is_fixed[c * BLOCKS + b];
+            if fixed_block && self.use_cache {
+                sums = sums + *cached;
+                continue;
+            }
+            let start = base + b * LANES;
+            let count = rot_block.len();
+            let mut edge_error_sum = 0.0;
+            for lane in 0..LANES {
+                let mut acc = [0.0; 9];
+                if lane < count {
+                    let i = start + lane;
+                    let (cur_sq, edge_sum);
+                    (acc, cur_sq, edge_sum) = self.cells.cell(i);
+                    q[lane] = cur_sq + self.rest_sq[i];
+                    edge_error_sum += edge_sum;
+                } else {
+                    q[lane] = 0.0;
+                }
+                for k in 0..9 {
+                    m[k][lane] = acc[k];
+                }
+            }
+            let block = LocalSums {
+                energy: finish_block(&m, &q, count, rot_block),
+                edge_error_sum,
+            };
+            sink.block(start, rot_block);
+            if fixed_block {
+                *cached = block;
+            }
+            sums = sums + block;
+        }
+        sums
+    }
 }
 
 /// Adds vertex i's spokes `Σ_j w_ij e'_ij e_ijᵀ` to `acc` and `Σ_j w_ij ‖e'_ij‖²` to
@@ -449,8 +573,46 @@ pub fn spokes_and_rims(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums {
-    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, |i| {
+    let cells = RimsCells {
+        rest_pos,
+        cur_pos,
+        adj,
+        w,
+        rims,
+        triangles,
+        h,
+        edges,
+    };
+    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, cells, sink)
+}
+
+/// The cells of the spokes-and-rims energy.
+struct RimsCells<'a> {
+    rest_pos: &'a [[f64; 3]],
+    cur_pos: &'a [[f64; 3]],
+    adj: &'a Csr,
+    w: &'a [f64],
+    rims: &'a Rims,
+    triangles: &'a [[u32; 3]],
+    h: &'a [[f64; 3]],
+    edges: &'a EdgeLengths,
+}
+
+impl Cells for RimsCells<'_> {
+    #[inline(always)]
+    fn cell(&self, i: usize) -> ([f64; 9], f64, f64) {
+        let RimsCells {
+            rest_pos,
+            cur_pos,
+            adj,
+            w,
+            rims,
+            triangles,
+            h,
+            edges,
+        } = *self;
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
         let pi = rest_pos[i];
@@ -482,5 +644,5 @@ pub fn spokes_and_rims(
             accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
         }
         (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
-    })
+    }
 }

@@ -28,6 +28,10 @@ impl SpokesRhs {
     /// (the others' rows are left as they are), from `rot` (row-major per vertex),
     /// gathering over each vertex's neighbours in fixed chunks (parallel with the
     /// `parallel` feature, same bits either way).
+    ///
+    /// The terms are added in the order in which [`SpokesRhs::scatter_block`] adds them
+    /// (neighbours in increasing index, the vertex's own term where its index falls), so
+    /// both give the same bits.
     pub fn assemble(
         &self,
         rest_pos: &[[f64; 3]],
@@ -45,25 +49,75 @@ impl SpokesRhs {
                     continue;
                 }
                 let pi = rest_pos[i];
-                let mut acc = mat_vec(&rot[i], &self.half_lap[i]);
                 let r = adj.range(i);
-                for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
-                    let pj = rest_pos[j as usize];
-                    let hw = 0.5 * wk;
-                    let e = [
-                        hw * (pi[0] - pj[0]),
-                        hw * (pi[1] - pj[1]),
-                        hw * (pi[2] - pj[2]),
-                    ];
-                    let v = mat_vec(&rot[j as usize], &e);
-                    acc[0] += v[0];
-                    acc[1] += v[1];
-                    acc[2] += v[2];
+                let row = &adj.items[r.clone()];
+                let wr = &w[r];
+                let split = row.partition_point(|&j| (j as usize) < i);
+                let term = |j: u32, wk: f64| {
+                    mat_vec(&rot[j as usize], &half_edge(pi, rest_pos[j as usize], wk))
+                };
+                let mut acc = [0.0; 3];
+                for (&j, &wk) in row[..split].iter().zip(&wr[..split]) {
+                    acc = add3(acc, term(j, wk));
+                }
+                acc = add3(acc, mat_vec(&rot[i], &self.half_lap[i]));
+                for (&j, &wk) in row[split..].iter().zip(&wr[split..]) {
+                    acc = add3(acc, term(j, wk));
                 }
                 *bi = acc;
             }
         });
     }
+
+    /// The contributions of one block of fitted rotations to the right-hand side, for the
+    /// local pass to hand on as it goes: vertex `j = start + l` with rotation `rot[l]`
+    /// adds `½ R_j c_j` to its own row and `R_j (w_ij/2)(p_i − p_j)` to every neighbour's
+    /// row, free rows only. Fed every vertex in increasing order, starting from zero
+    /// rows, this gives [`SpokesRhs::assemble`]'s result bitwise; vertices whose
+    /// neighbours are all constrained may be left out (they add to no free row).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn scatter_block(
+        &self,
+        rest_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        free: &[bool],
+        start: usize,
+        rot: &[[f64; 9]],
+        b: &mut [[f64; 3]],
+    ) {
+        for (l, r) in rot.iter().enumerate() {
+            let j = start + l;
+            let pj = rest_pos[j];
+            if free[j] {
+                b[j] = add3(b[j], mat_vec(r, &self.half_lap[j]));
+            }
+            let rg = adj.range(j);
+            for (&i, &wk) in adj.items[rg.clone()].iter().zip(&w[rg]) {
+                let i = i as usize;
+                if free[i] {
+                    b[i] = add3(b[i], mat_vec(r, &half_edge(rest_pos[i], pj, wk)));
+                }
+            }
+        }
+    }
+}
+
+/// `(w/2)(p_i − p_j)`.
+#[inline(always)]
+fn half_edge(pi: [f64; 3], pj: [f64; 3], w: f64) -> [f64; 3] {
+    let hw = 0.5 * w;
+    [
+        hw * (pi[0] - pj[0]),
+        hw * (pi[1] - pj[1]),
+        hw * (pi[2] - pj[2]),
+    ]
+}
+
+#[inline(always)]
+fn add3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 /// The spokes-and-rims right-hand side (no stored data: edge vectors are recomputed).
@@ -115,6 +169,88 @@ impl RimsRhs {
                     b[a][d] += v[d];
                     b[bb][d] -= v[d];
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::options::{EnergyKind, WeightKind};
+    use crate::{svd3, topology, weights};
+
+    /// A bumpy grid of `nx × nx` vertices (two triangles per square), its cotangent
+    /// weights, rotations fitted to random matrices, and a free mask with the first row
+    /// constrained.
+    #[allow(clippy::type_complexity)]
+    fn setup(nx: usize) -> (Vec<[f64; 3]>, Csr, Vec<f64>, Vec<[f64; 9]>, Vec<bool>) {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let rest: Vec<[f64; 3]> = (0..nx * nx)
+            .map(|v| [(v % nx) as f64, (v / nx) as f64, 0.3 * rand()])
+            .collect();
+        let mut tris = Vec::new();
+        for j in 0..nx - 1 {
+            for i in 0..nx - 1 {
+                let v = (j * nx + i) as u32;
+                let n = nx as u32;
+                tris.push([v, v + 1, v + n + 1]);
+                tris.push([v, v + n + 1, v + n]);
+            }
+        }
+        let vt = topology::vertex_triangles(rest.len(), &tris);
+        let adj = topology::adjacency(rest.len(), &tris, &vt);
+        let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let rot = (0..rest.len())
+            .map(|_| svd3::best_rotation(&std::array::from_fn(|_| rand())))
+            .collect();
+        let free = (0..rest.len()).map(|v| v >= nx).collect();
+        (rest, adj, w, rot, free)
+    }
+
+    fn half_lap(rest: &[[f64; 3]], adj: &Csr, w: &[f64]) -> Vec<[f64; 3]> {
+        (0..rest.len())
+            .map(|i| {
+                let mut c = [0.0; 3];
+                for k in adj.range(i) {
+                    let j = adj.items[k] as usize;
+                    c = add3(c, half_edge(rest[i], rest[j], w[k]));
+                }
+                c
+            })
+            .collect()
+    }
+
+    #[test]
+    fn scattered_blocks_give_the_assembled_rhs_bitwise() {
+        let (rest, adj, w, rot, free) = setup(37);
+        let rhs = SpokesRhs {
+            half_lap: half_lap(&rest, &adj, &w),
+        };
+        let mut gathered = vec![[0.0; 3]; rest.len()];
+        rhs.assemble(&rest, &adj, &w, &rot, &free, &mut gathered);
+        // Blocks of 32, as the local pass hands them on (the last one shorter).
+        let mut scattered = vec![[0.0; 3]; rest.len()];
+        for (b, block) in rot.chunks(32).enumerate() {
+            rhs.scatter_block(&rest, &adj, &w, &free, b * 32, block, &mut scattered);
+        }
+        for i in (0..rest.len()).filter(|&i| free[i]) {
+            assert_eq!(gathered[i], scattered[i], "row {i}");
+            // And both are the formula, b_i = Σ_j (w_ij/2)(R_i + R_j)(p_i − p_j).
+            let mut want = [0.0; 3];
+            for k in adj.range(i) {
+                let j = adj.items[k] as usize;
+                let e = half_edge(rest[i], rest[j], w[k]);
+                want = add3(want, add3(mat_vec(&rot[i], &e), mat_vec(&rot[j], &e)));
+            }
+            for d in 0..3 {
+                assert!((want[d] - gathered[i][d]).abs() <= 1e-12, "row {i}");
             }
         }
     }

@@ -60,6 +60,30 @@ struct HandleData {
     transform: RigidTransform,
 }
 
+/// Feeds the spokes right-hand side from the local pass's blocks.
+struct RhsSink<'a> {
+    rhs: &'a SpokesRhs,
+    rest_pos: &'a [[f64; 3]],
+    adj: &'a Csr,
+    w: &'a [f64],
+    free: &'a [bool],
+    b: &'a mut [[f64; 3]],
+}
+
+impl local::BlockSink for RhsSink<'_> {
+    fn block(&mut self, start: usize, rot: &[[f64; 9]]) {
+        self.rhs.scatter_block(
+            self.rest_pos,
+            self.adj,
+            self.w,
+            self.free,
+            start,
+            rot,
+            self.b,
+        );
+    }
+}
+
 enum EnergyData {
     Spokes {
         rest: SpokesRest,
@@ -129,6 +153,9 @@ pub struct ArapSolver {
     fac_vertex: Vec<u32>,
     last_energy: f64,
     rot_valid: bool,
+    /// Whether `b` already holds the right-hand side of `rot` (fed by the local pass, see
+    /// [`local::FEEDS_SINK`]); otherwise `global` assembles it.
+    rhs_fresh: bool,
     /// Blocks whose cells hold only constrained vertices (see [`FixedBlocks`]).
     fixed: FixedBlocks,
     /// Whether each vertex (internal numbering) is free.
@@ -389,6 +416,7 @@ impl ArapSolver {
             fac_vertex,
             last_energy: 0.0,
             rot_valid: false,
+            rhs_fresh: false,
             fixed,
             fixed_valid: false,
             free_mask,
@@ -634,33 +662,52 @@ impl ArapSolver {
     fn local(&mut self, use_cache: bool) -> LocalSums {
         let cur_pos = &self.cur;
         match &mut self.energy {
-            EnergyData::Spokes { rest, .. } => local::spokes(
-                &self.rest_pos,
-                cur_pos,
-                &self.adj,
-                &self.w,
-                rest,
-                &self.edges,
-                &mut self.rot,
-                &mut self.partials,
-                &mut self.fixed,
-                use_cache,
-            ),
-            EnergyData::Rims { h, rims, rest, .. } => local::spokes_and_rims(
-                &self.rest_pos,
-                cur_pos,
-                &self.adj,
-                &self.w,
-                rims,
-                &self.triangles,
-                h,
-                rest,
-                &self.edges,
-                &mut self.rot,
-                &mut self.partials,
-                &mut self.fixed,
-                use_cache,
-            ),
+            EnergyData::Spokes { rest, rhs } => {
+                // Serially, each block's rotations go straight into the right-hand side
+                // while its rows are in cache, instead of a separate pass in `global`.
+                self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+                let mut sink = RhsSink {
+                    rhs,
+                    rest_pos: &self.rest_pos,
+                    adj: &self.adj,
+                    w: &self.w,
+                    free: &self.free_mask,
+                    b: &mut self.b,
+                };
+                self.rhs_fresh = local::FEEDS_SINK;
+                local::spokes(
+                    &self.rest_pos,
+                    cur_pos,
+                    &self.adj,
+                    &self.w,
+                    rest,
+                    &self.edges,
+                    &mut self.rot,
+                    &mut self.partials,
+                    &mut self.fixed,
+                    use_cache,
+                    &mut sink,
+                )
+            }
+            EnergyData::Rims { h, rims, rest, .. } => {
+                self.rhs_fresh = false;
+                local::spokes_and_rims(
+                    &self.rest_pos,
+                    cur_pos,
+                    &self.adj,
+                    &self.w,
+                    rims,
+                    &self.triangles,
+                    h,
+                    rest,
+                    &self.edges,
+                    &mut self.rot,
+                    &mut self.partials,
+                    &mut self.fixed,
+                    use_cache,
+                    &mut local::NoSink,
+                )
+            }
         }
     }
 
@@ -678,6 +725,7 @@ impl ArapSolver {
     fn global(&mut self) -> Result<(), ArapError> {
         let cur_pos = &mut self.cur;
         match &self.energy {
+            EnergyData::Spokes { .. } if self.rhs_fresh => {}
             EnergyData::Spokes { rhs, .. } => rhs.assemble(
                 &self.rest_pos,
                 &self.adj,
@@ -735,6 +783,7 @@ impl ArapSolver {
                 .iter_mut()
                 .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
             self.rot_valid = false;
+            self.rhs_fresh = false;
             self.fixed_valid = false;
             if self.global().is_err() {
                 // Overflowed targets: start from rest with the targets written instead.
