@@ -32,8 +32,13 @@ wasi_rc=${PIPESTATUS[0]}
 
 web_rc=1
 if [ "$build_rc" = 0 ]; then
-  stage "browser tests: WebGPU and WebGL2 in headless Chromium; the solver under Node"
+  stage "browser tests: WebGPU and WebGL2 in headless Chromium; the solver under Node and Chromium"
   (cd web && timeout 1200 npm test) 2>&1 | tee "$LOG_DIR/browser-test.log"
+  web_rc=${PIPESTATUS[0]}
+else
+  # The editor's tests need the web build; the solver's wasm32 test does not.
+  stage "the solver as wasm32 under Node and Chromium (the web build failed)"
+  (cd web && timeout 600 node --test tests/solver-wasm.test.mjs) 2>&1 | tee "$LOG_DIR/browser-test.log"
   web_rc=${PIPESTATUS[0]}
 fi
 
@@ -46,6 +51,9 @@ failed=$(( failed + ${web_failed:-0} ))
 [ "$build_rc" = 0 ] || failed=$(( failed + 1 ))
 [ "$wasi_rc" = 0 ] || failed=$(( failed + 1 ))
 [ "$web_rc" = 0 ] || [ "${web_failed:-0}" != 0 ] || failed=$(( failed + 1 ))
+# A crate that does not compile runs none of its tests: count each one as a failure.
+uncompiled=$(grep -c '^error: could not compile' "$LOG_DIR/cargo-test.log")
+failed=$(( failed + uncompiled ))
 [ "$cargo_rc" = 0 ] || [ "$failed" != 0 ] || failed=$(( failed + 1 ))
 
 stage "done"

@@ -1,8 +1,8 @@
 // The solver compiled to wasm32 gives the native build's results: the same bits with a
 // simplicial factor, the same up to rounding with a supernodal one (faer's dense kernels
 // use FMA natively). Runs crates/arap/examples/iterate natively (built by
-// `cargo test --workspace`) and as wasm32-wasip1 under Node's WASI (scripts/test.sh
-// builds it) on real meshes from ../shared/meshes.
+// `cargo test --workspace`) and as wasm32-wasip1 (scripts/test.sh builds it) under Node's
+// WASI and in headless Chromium, on real meshes from ../shared/meshes.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { spawnSync } from "node:child_process";
@@ -10,6 +10,7 @@ import { closeSync, existsSync, mkdtempSync, openSync, readFileSync, rmSync } fr
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
+import { openWasiPage } from "./wasi-chromium.mjs";
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
 const targetDir = process.env.CARGO_TARGET_DIR
@@ -29,6 +30,11 @@ function run(cmd, args) {
   assert.equal(r.status, 0, `${cmd} ${args.join(" ")} failed: ${r.stderr}`);
   const stdout = readFileSync(out, "utf8");
   rmSync(path.dirname(out), { recursive: true, force: true });
+  return parse(stdout, cmd);
+}
+
+/** The `energies` and `shape` lines of the program's `--bits` output. */
+function parse(stdout, cmd) {
   const line = (key) => {
     const l = stdout.split("\n").find((x) => x.startsWith(key + " "));
     assert.ok(l, `no "${key}" line from ${cmd}`);
@@ -64,6 +70,25 @@ test("simplicial factor: wasm32 gives the native bits", () => {
   assert.deepEqual(wasm.energies, native.energies);
   assert.equal(wasm.shape.length, native.shape.length);
   assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+});
+
+test("in Chromium too, wasm32 gives the native bits", async () => {
+  const mesh = "real/camelhead_11381_boundary.off";
+  const file = path.join(meshes, mesh);
+  assert.ok(existsSync(nativeBin) && existsSync(wasmBin), "build the native and wasm32 examples first");
+  const native = run(nativeBin, [file, "8", "--bits"]);
+  const page = await openWasiPage(readFileSync(wasmBin), { "mesh.off": readFileSync(file) });
+  try {
+    const out = await page.run(["iterate", "/mesh.off", "8", "--bits"]);
+    assert.equal(out.exitCode, 0, out.stderr);
+    const browser = parse(out.stdout, page.version);
+    assert.equal(browser.energies.length, 9);
+    assert.deepEqual(browser.energies, native.energies);
+    assert.equal(browser.shape.length, native.shape.length);
+    assert.ok(browser.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+  } finally {
+    await page.close();
+  }
 });
 
 test("supernodal factor: wasm32 agrees with native to rounding", () => {
