@@ -125,7 +125,7 @@ pub fn spokes(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-    sink: &mut dyn BlockSink,
+    sink: &mut impl BlockSink,
 ) -> LocalSums {
     let cells = SpokesCells {
         rest_pos,
@@ -189,6 +189,7 @@ pub trait BlockSink {
 pub struct NoSink;
 
 impl BlockSink for NoSink {
+    #[inline(always)]
     fn block(&mut self, _start: usize, _rot: &[[f64; 9]]) {}
 }
 
@@ -321,7 +322,7 @@ fn local_pass<C>(
     use_cache: bool,
     rest_sq: &[f64],
     cells: C,
-    sink: &mut dyn BlockSink,
+    sink: &mut impl BlockSink,
 ) -> LocalSums
 where
     C: Cells + Sync,
@@ -372,7 +373,7 @@ impl<C: Cells> Pass<'_, C> {
         rot: &mut [[f64; 9]],
         cache: &mut [LocalSums],
         partials: &mut [LocalSums],
-        sink: &mut dyn BlockSink,
+        sink: &mut impl BlockSink,
     ) {
         let chunks = rot.chunks_mut(CHUNK).zip(cache.chunks_mut(BLOCKS));
         for (c, ((r, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
@@ -393,7 +394,7 @@ impl<C: Cells> Pass<'_, C> {
         rot: &mut [[f64; 9]],
         cache: &mut [LocalSums],
         partials: &mut [LocalSums],
-        sink: &mut dyn BlockSink,
+        sink: &mut impl BlockSink,
     ) {
         self.all(rot, cache, partials, sink);
     }
@@ -406,7 +407,7 @@ impl<C: Cells> Pass<'_, C> {
         c: usize,
         rot_chunk: &mut [[f64; 9]],
         cache: &mut [LocalSums],
-        sink: &mut dyn BlockSink,
+        sink: &mut impl BlockSink,
     ) -> LocalSums {
         let base = c * CHUNK;
         let mut m: Block = [[0.0; LANES]; 9];
@@ -573,7 +574,7 @@ pub fn spokes_and_rims(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-    sink: &mut dyn BlockSink,
+    sink: &mut impl BlockSink,
 ) -> LocalSums {
     let cells = RimsCells {
         rest_pos,
