@@ -221,20 +221,14 @@ impl Factor {
     /// is read in the packed layout of [`repack`], one sequential stream per group of
     /// columns with software prefetches ahead of it; supernodes of at most [`GROUP`]
     /// columns update their pattern rows of `x` directly.
-    /// Uses AVX2 (one 4-lane operation per row update) when the CPU has it, compiled for
-    /// AVX-512 where that exists (its 32 registers hold the accumulators, 2–3 % faster
-    /// from 134k vertices); no FMA, so the results are bitwise those of the portable path.
+    /// Uses AVX2 (one 4-lane operation per row update) when the CPU has it; no FMA, so
+    /// the results are bitwise those of the portable path.
     pub fn solve3_permuted(&mut self, x: &mut [Row]) {
         if self.nrows == 0 || x.len() != self.nrows {
             return;
         }
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports AVX-512F, checked just above.
-                unsafe { self.solve_avx512(x) };
-                return;
-            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2, checked just above.
                 unsafe { self.solve_avx2(x) };
@@ -252,12 +246,6 @@ impl Factor {
     #[cfg(target_arch = "wasm32")]
     #[target_feature(enable = "simd128")]
     fn solve_simd128(&mut self, x: &mut [Row]) {
-        self.solve_rows(x);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn solve_avx512(&mut self, x: &mut [Row]) {
         self.solve_rows(x);
     }
 

@@ -125,7 +125,7 @@ pub fn spokes(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-    sink: &mut impl BlockSink,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums {
     let cells = SpokesCells {
         rest_pos,
@@ -189,7 +189,6 @@ pub trait BlockSink {
 pub struct NoSink;
 
 impl BlockSink for NoSink {
-    #[inline(always)]
     fn block(&mut self, _start: usize, _rot: &[[f64; 9]]) {}
 }
 
@@ -322,7 +321,7 @@ fn local_pass<C>(
     use_cache: bool,
     rest_sq: &[f64],
     cells: C,
-    sink: &mut impl BlockSink,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums
 where
     C: Cells + Sync,
@@ -373,7 +372,7 @@ impl<C: Cells> Pass<'_, C> {
         rot: &mut [[f64; 9]],
         cache: &mut [LocalSums],
         partials: &mut [LocalSums],
-        sink: &mut impl BlockSink,
+        sink: &mut dyn BlockSink,
     ) {
         let chunks = rot.chunks_mut(CHUNK).zip(cache.chunks_mut(BLOCKS));
         for (c, ((r, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
@@ -394,7 +393,7 @@ impl<C: Cells> Pass<'_, C> {
         rot: &mut [[f64; 9]],
         cache: &mut [LocalSums],
         partials: &mut [LocalSums],
-        sink: &mut impl BlockSink,
+        sink: &mut dyn BlockSink,
     ) {
         self.all(rot, cache, partials, sink);
     }
@@ -407,7 +406,7 @@ impl<C: Cells> Pass<'_, C> {
         c: usize,
         rot_chunk: &mut [[f64; 9]],
         cache: &mut [LocalSums],
-        sink: &mut impl BlockSink,
+        sink: &mut dyn BlockSink,
     ) -> LocalSums {
         let base = c * CHUNK;
         let mut m: Block = [[0.0; LANES]; 9];
@@ -574,7 +573,7 @@ pub fn spokes_and_rims(
     partials: &mut [LocalSums],
     fixed: &mut FixedBlocks,
     use_cache: bool,
-    sink: &mut impl BlockSink,
+    sink: &mut dyn BlockSink,
 ) -> LocalSums {
     let cells = RimsCells {
         rest_pos,

@@ -76,7 +76,7 @@ impl SpokesRhs {
     /// rows, this gives [`SpokesRhs::assemble`]'s result bitwise; vertices whose
     /// neighbours are all constrained may be left out (they add to no free row).
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
+    #[inline]
     pub fn scatter_block(
         &self,
         rest_pos: &[[f64; 3]],

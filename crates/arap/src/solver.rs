@@ -71,7 +71,6 @@ struct RhsSink<'a> {
 }
 
 impl local::BlockSink for RhsSink<'_> {
-    #[inline(always)]
     fn block(&mut self, start: usize, rot: &[[f64; 9]]) {
         self.rhs.scatter_block(
             self.rest_pos,
