@@ -86,18 +86,28 @@ impl SpokesRest {
     }
 }
 
-/// Fits rotations for a block of up to `LANES` matrices given as closures and stores
-/// them; returns `Σ max(0, q − 2 tr(Rᵀ M))` over the block.
+/// Fits rotations `r` for a block of `count ≤ LANES` matrices `m`, stores them in `rot`
+/// when given, and returns `Σ max(0, q − 2 tr(Rᵀ M))` over the block.
 #[inline(always)]
-fn finish_block(m: &Block, q: &[f64; LANES], count: usize, rot: &mut [[f64; 9]]) -> f64 {
-    let mut r: Block = [[0.0; LANES]; 9];
-    svd3::rotations_block(m, &mut r);
+fn finish_block(
+    m: &Block,
+    q: &[f64; LANES],
+    count: usize,
+    r: &mut Block,
+    rot: Option<&mut [[f64; 9]]>,
+) -> f64 {
+    svd3::rotations_block(m, r);
+    if let Some(rot) = rot {
+        for (lane, out) in rot.iter_mut().enumerate().take(count) {
+            for k in 0..9 {
+                out[k] = r[k][lane];
+            }
+        }
+    }
     let mut energy = 0.0;
     for lane in 0..count {
         let mut tr = 0.0;
-        let out = &mut rot[lane];
         for k in 0..9 {
-            out[k] = r[k][lane];
             tr += r[k][lane] * m[k][lane];
         }
         // A cell's energy is a sum of squares; clamp the rounding of the expansion (and
@@ -179,17 +189,23 @@ pub const FEEDS_SINK: bool = cfg!(not(feature = "parallel"));
 /// Receives each block's rotations as soon as the local pass has fitted them, while the
 /// block's rows are still in cache (see [`FEEDS_SINK`]).
 pub trait BlockSink {
-    /// `rot` holds the rotations of vertices `start .. start + rot.len()` (internal
-    /// numbering). Called in increasing `start` order for every block the pass computes;
-    /// the fixed blocks that it keeps from the cache are left out.
-    fn block(&mut self, start: usize, rot: &[[f64; 9]]);
+    /// `r` holds the rotations of vertices `start .. start + count` (internal numbering)
+    /// in struct-of-arrays layout, `r[entry][lane]` (row-major entries). Called in
+    /// increasing `start` order for every block the pass computes; the fixed blocks that
+    /// it keeps from the cache are left out.
+    fn block(&mut self, start: usize, r: &Block, count: usize);
+    /// Whether the pass must also store the rotations in `rot` (false when the sink is
+    /// their only consumer).
+    fn needs_rot(&self) -> bool {
+        true
+    }
 }
 
 /// A [`BlockSink`] that does nothing.
 pub struct NoSink;
 
 impl BlockSink for NoSink {
-    fn block(&mut self, _start: usize, _rot: &[[f64; 9]]) {}
+    fn block(&mut self, _start: usize, _r: &Block, _count: usize) {}
 }
 
 /// Blocks of [`LANES`] vertices (internal numbering) whose cells hold only constrained
@@ -411,8 +427,10 @@ impl<C: Cells> Pass<'_, C> {
     ) -> LocalSums {
         let base = c * CHUNK;
         let mut m: Block = [[0.0; LANES]; 9];
+        let mut r: Block = [[0.0; LANES]; 9];
         let mut q = [0.0; LANES];
         let mut sums = LocalSums::default();
+        let store_rot = sink.needs_rot();
         for (b, (rot_block, cached)) in rot_chunk.chunks_mut(LANES).zip(cache).enumerate() {
             let fixed_block = self.is_fixed[c * BLOCKS + b];
             if fixed_block && self.use_cache {
@@ -437,11 +455,16 @@ impl<C: Cells> Pass<'_, C> {
                     m[k][lane] = acc[k];
                 }
             }
+            let store = if store_rot {
+                Some(&mut *rot_block)
+            } else {
+                None
+            };
             let block = LocalSums {
-                energy: finish_block(&m, &q, count, rot_block),
+                energy: finish_block(&m, &q, count, &mut r, store),
                 edge_error_sum,
             };
-            sink.block(start, rot_block);
+            sink.block(start, &r, count);
             if fixed_block {
                 *cached = block;
             }

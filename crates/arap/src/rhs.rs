@@ -5,6 +5,7 @@
 //! Both pair with the same Laplacian `L_ij = −w_ij` built from the same weights.
 
 use crate::local::{CHUNK, for_chunks_each};
+use crate::svd3::Block;
 use crate::topology::Csr;
 
 #[inline(always)]
@@ -70,11 +71,12 @@ impl SpokesRhs {
     }
 
     /// The contributions of one block of fitted rotations to the right-hand side, for the
-    /// local pass to hand on as it goes: vertex `j = start + l` with rotation `rot[l]`
-    /// adds `½ R_j c_j` to its own row and `R_j (w_ij/2)(p_i − p_j)` to every neighbour's
-    /// row, free rows only. Fed every vertex in increasing order, starting from zero
-    /// rows, this gives [`SpokesRhs::assemble`]'s result bitwise; vertices whose
-    /// neighbours are all constrained may be left out (they add to no free row).
+    /// local pass to hand on as it goes: vertex `j = start + l` (`l < count`) with
+    /// rotation `r[·][l]` (struct-of-arrays, row-major entries) adds `½ R_j c_j` to its
+    /// own row and `R_j (w_ij/2)(p_i − p_j)` to every neighbour's row, free rows only.
+    /// Fed every vertex in increasing order, starting from zero rows, this gives
+    /// [`SpokesRhs::assemble`]'s result bitwise; vertices whose neighbours are all
+    /// constrained may be left out (they add to no free row).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn scatter_block(
@@ -84,20 +86,22 @@ impl SpokesRhs {
         w: &[f64],
         free: &[bool],
         start: usize,
-        rot: &[[f64; 9]],
+        r: &Block,
+        count: usize,
         b: &mut [[f64; 3]],
     ) {
-        for (l, r) in rot.iter().enumerate() {
+        for l in 0..count {
+            let rj: [f64; 9] = std::array::from_fn(|k| r[k][l]);
             let j = start + l;
             let pj = rest_pos[j];
             if free[j] {
-                b[j] = add3(b[j], mat_vec(r, &self.half_lap[j]));
+                b[j] = add3(b[j], mat_vec(&rj, &self.half_lap[j]));
             }
             let rg = adj.range(j);
             for (&i, &wk) in adj.items[rg.clone()].iter().zip(&w[rg]) {
                 let i = i as usize;
                 if free[i] {
-                    b[i] = add3(b[i], mat_vec(r, &half_edge(rest_pos[i], pj, wk)));
+                    b[i] = add3(b[i], mat_vec(&rj, &half_edge(rest_pos[i], pj, wk)));
                 }
             }
         }
@@ -235,10 +239,26 @@ mod tests {
         };
         let mut gathered = vec![[0.0; 3]; rest.len()];
         rhs.assemble(&rest, &adj, &w, &rot, &free, &mut gathered);
-        // Blocks of 32, as the local pass hands them on (the last one shorter).
+        // Blocks of LANES, as the local pass hands them on (the last one shorter).
         let mut scattered = vec![[0.0; 3]; rest.len()];
-        for (b, block) in rot.chunks(32).enumerate() {
-            rhs.scatter_block(&rest, &adj, &w, &free, b * 32, block, &mut scattered);
+        for (b, block) in rot.chunks(svd3::LANES).enumerate() {
+            let mut soa: Block = [[0.0; svd3::LANES]; 9];
+            for (l, m) in block.iter().enumerate() {
+                for k in 0..9 {
+                    soa[k][l] = m[k];
+                }
+            }
+            let start = b * svd3::LANES;
+            rhs.scatter_block(
+                &rest,
+                &adj,
+                &w,
+                &free,
+                start,
+                &soa,
+                block.len(),
+                &mut scattered,
+            );
         }
         for i in (0..rest.len()).filter(|&i| free[i]) {
             assert_eq!(gathered[i], scattered[i], "row {i}");

@@ -71,16 +71,21 @@ struct RhsSink<'a> {
 }
 
 impl local::BlockSink for RhsSink<'_> {
-    fn block(&mut self, start: usize, rot: &[[f64; 9]]) {
+    fn block(&mut self, start: usize, r: &crate::svd3::Block, count: usize) {
         self.rhs.scatter_block(
             self.rest_pos,
             self.adj,
             self.w,
             self.free,
             start,
-            rot,
+            r,
+            count,
             self.b,
         );
+    }
+    // The right-hand side is the rotations' only consumer in a serial spokes solver.
+    fn needs_rot(&self) -> bool {
+        false
     }
 }
 
@@ -146,6 +151,9 @@ pub struct ArapSolver {
     edges: EdgeLengths,
     energy: EnergyData,
     factor: Factor,
+    /// Fitted rotations per vertex (row-major), read by `global` when it assembles the
+    /// right-hand side itself; serial spokes solvers feed the right-hand side from the
+    /// local pass instead and do not store them (see [`local::BlockSink::needs_rot`]).
     rot: Vec<[f64; 9]>,
     partials: Vec<LocalSums>,
     b: Vec<[f64; 3]>,
@@ -655,8 +663,9 @@ impl ArapSolver {
         Ok(())
     }
 
-    /// Local step on the internal positions: fills `self.rot` and returns the energy and
-    /// the edge-length error sum.
+    /// Local step on the internal positions: fits the rotations (into `self.rot`, or for
+    /// a serial spokes solver straight into the right-hand side `self.b`) and returns the
+    /// energy and the edge-length error sum.
     /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
     /// pass, which must have seen the constrained vertices at the current targets.
     fn local(&mut self, use_cache: bool) -> LocalSums {
