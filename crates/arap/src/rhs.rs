@@ -77,7 +77,8 @@ impl SpokesRhs {
     /// Fed every vertex in increasing order, starting from zero rows, this gives
     /// [`SpokesRhs::assemble`]'s result bitwise; vertices whose neighbours are all
     /// constrained may be left out (they add to no free row).
-    #[allow(clippy::too_many_arguments)]
+    // `l` indexes the lanes of all nine entry rows of `r`.
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
     #[inline]
     pub fn scatter_block(
         &self,
