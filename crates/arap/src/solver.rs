@@ -296,17 +296,7 @@ impl ArapSolver {
         let roles_orig = roles;
         let rest_int: Vec<[f64; 3]> = order.iter().map(|&o| rest_pos[o as usize]).collect();
         let rest_pos = &rest_int[..];
-        let mut tri_int: Vec<[u32; 3]> = triangles
-            .iter()
-            .map(|t| {
-                [
-                    rank[t[0] as usize],
-                    rank[t[1] as usize],
-                    rank[t[2] as usize],
-                ]
-            })
-            .collect();
-        tri_int.sort_unstable_by_key(|t| (t[0].min(t[1]).min(t[2]), *t));
+        let tri_int = topology::renumber_triangles(triangles, &rank);
         let triangles = &tri_int[..];
         let roles: Vec<VertexRole> = order.iter().map(|&o| roles_orig[o as usize]).collect();
         for h in &mut handles {

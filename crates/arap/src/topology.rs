@@ -42,6 +42,30 @@ impl Csr {
     }
 }
 
+/// The triangles in a new vertex numbering (`rank[old] = new`, indices valid), ordered
+/// by their lowest new vertex and, within that, as given (a counting sort: passes over
+/// the triangles then walk the vertices in order).
+pub fn renumber_triangles(triangles: &[[u32; 3]], rank: &[u32]) -> Vec<[u32; 3]> {
+    let n = rank.len();
+    let mut start = vec![0usize; n + 1];
+    let renumbered = |t: &[u32; 3]| t.map(|v| rank[v as usize]);
+    for t in triangles {
+        let r = renumbered(t);
+        start[r[0].min(r[1]).min(r[2]) as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut out = vec![[0u32; 3]; triangles.len()];
+    for t in triangles {
+        let r = renumbered(t);
+        let slot = &mut start[r[0].min(r[1]).min(r[2]) as usize];
+        out[*slot] = r;
+        *slot += 1;
+    }
+    out
+}
+
 /// Checks that every triangle index is `< vertex_count`.
 pub fn check_triangles(triangles: &[[u32; 3]], vertex_count: usize) -> Result<(), ArapError> {
     for (t, tri) in triangles.iter().enumerate() {
@@ -157,4 +181,31 @@ pub fn components(vertex_count: usize, triangles: &[[u32; 3]]) -> (Vec<u32>, usi
         labels[v] = root_label[r];
     }
     (labels, count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renumbered_triangles_are_ordered_by_lowest_vertex_and_stable() {
+        let triangles = [[0, 1, 2], [2, 3, 4], [4, 0, 3], [1, 4, 2], [3, 3, 1]];
+        let rank = [4, 0, 3, 1, 2]; // old -> new
+        let out = renumber_triangles(&triangles, &rank);
+        let mapped: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|v| rank[v as usize]))
+            .collect();
+        // A permutation of the renumbered triangles (corner order kept)...
+        let mut a = out.clone();
+        let mut b = mapped.clone();
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b);
+        // ...ordered by lowest vertex, ties in input order.
+        let key = |t: &[u32; 3]| t[0].min(t[1]).min(t[2]);
+        let mut want = mapped.clone();
+        want.sort_by_key(key);
+        assert_eq!(out, want);
+    }
 }
