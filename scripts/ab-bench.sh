@@ -3,11 +3,14 @@
 # interleaved in one process so that machine load hits both alike (this machine's speed
 # drifts by up to 1.5x over minutes, which separate runs cannot see past).
 #
-#   scripts/ab-bench.sh REV MESH [ITERATIONS] [rims]
-#   scripts/ab-bench.sh HEAD~1 ../shared/meshes/real/armadillo_43k.obj 60
+#   scripts/ab-bench.sh REV MESH [ITERATIONS] [rims|spokes] [ROUNDS]
+#   scripts/ab-bench.sh HEAD~1 ../shared/meshes/real/armadillo_43k.obj 40 spokes 6
 #
-# Prints B/A per build order and combined (< 1: the working tree is faster). Same-version
-# runs (REV = working tree) give 1.00 ± 0.01 at 43k vertices.
+# Each round runs the pair twice, A's solver built first and then B's (the one built
+# second can get a luckier memory placement). Prints every run's B/A (geometric mean of
+# the per-iteration time ratios) and their geometric mean with its standard error
+# (< 1: the working tree is faster). One run varies by ±3-5 %; same-version runs
+# (REV = working tree) average 1.00-1.02 over 6 rounds at 43k vertices.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rev=${1:?usage: scripts/ab-bench.sh REV MESH [ITERATIONS] [rims]}
@@ -44,11 +47,12 @@ cactus-mesh = { path = "$ROOT/crates/mesh" }
 EOT
 (cd "$work" && CARGO_TARGET_DIR="$work/target" cargo build --release --quiet)
 bin="$work/target/release/abbench"
+rounds=${5:-3}
 arg=$([ "$energy" = rims ] && echo rims || echo spokes)
-x=$("$bin" "$mesh" "$iters" "$arg")
-y=$("$bin" "$mesh" "$iters" "$arg" swap)
-echo "A-first: $x"
-echo "B-first: $y"
-gx=$(grep -o 'geomean [0-9.]*' <<<"$x" | awk '{print $2}')
-gy=$(grep -o 'geomean [0-9.]*' <<<"$y" | awk '{print $2}')
-awk -v a="$gx" -v b="$gy" 'BEGIN { printf "B/A combined %.3f\n", sqrt(a * b) }'
+for i in $(seq "$rounds"); do
+  "$bin" "$mesh" "$iters" "$arg"
+  "$bin" "$mesh" "$iters" "$arg" swap
+done | tee /dev/stderr | grep -o 'geomean [0-9.]*' | awk '
+  { l = log($2); s += l; ss += l * l; n++ }
+  END { mu = s / n; sd = sqrt(ss / n - mu * mu);
+        printf "B/A %.3f (standard error of the log %.3f, %d runs)\n", exp(mu), sd / sqrt(n), n }'
