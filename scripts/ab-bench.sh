@@ -11,6 +11,9 @@
 # the per-iteration time ratios) and their geometric mean with its standard error
 # (< 1: the working tree is faster). One run varies by ±3-5 %; same-version runs
 # (REV = working tree) average 1.00-1.02 over 6 rounds at 43k vertices.
+# Caveat: the two solvers evict each other's data from the cache, which exaggerates
+# gains from saving memory traffic; confirm with alternating `cactus bench` runs in a
+# quiet minute.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rev=${1:?usage: scripts/ab-bench.sh REV MESH [ITERATIONS] [rims]}
