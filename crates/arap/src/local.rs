@@ -358,12 +358,18 @@ where
     #[cfg(not(feature = "parallel"))]
     {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        let wide = std::arch::is_x86_feature_detected!("avx512f");
+        #[cfg(not(target_arch = "x86_64"))]
+        let wide = false;
+        if wide {
+            #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { pass.all_avx512(rot, &mut fixed.sums, partials, sink) };
-            return partials.iter().fold(LocalSums::default(), |a, &b| a + b);
+            unsafe {
+                pass.all_avx512(rot, &mut fixed.sums, partials, sink)
+            };
+        } else {
+            pass.all(rot, &mut fixed.sums, partials, sink);
         }
-        pass.all(rot, &mut fixed.sums, partials, sink);
     }
     partials.iter().fold(LocalSums::default(), |a, &b| a + b)
 }

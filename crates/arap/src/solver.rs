@@ -663,8 +663,11 @@ impl ArapSolver {
         match &mut self.energy {
             EnergyData::Spokes { rest, rhs } => {
                 // Serially, each block's rotations go straight into the right-hand side
-                // while its rows are in cache, instead of a separate pass in `global`.
-                self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+                // while its rows are in cache, instead of a separate pass in `global`
+                // (which rewrites every row it reads when the sink is not fed).
+                if local::FEEDS_SINK {
+                    self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+                }
                 let mut sink = RhsSink {
                     rhs,
                     rest_pos: &self.rest_pos,
