@@ -10,8 +10,10 @@ export const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
 export const ARTIFACTS = join(ROOT, 'web', 'artifacts');
 mkdirSync(ARTIFACTS, { recursive: true });
 
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-const BASE_FLAGS = [
+/** Debian's Chromium (or $CHROMIUM). */
+export const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+/** Flags every headless run gets (shared/notes/toolchain.md). */
+export const BASE_FLAGS = [
   '--no-sandbox', '--no-first-run', '--disable-background-networking',
   '--disable-component-update', '--disable-sync', '--disable-quic',
 ];

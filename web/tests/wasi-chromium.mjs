@@ -7,6 +7,7 @@ import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { BASE_FLAGS, CHROMIUM } from './harness.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 
@@ -34,10 +35,9 @@ export async function openWasiPage(programBytes, files) {
   let context;
   try {
     context = await chromium.launchPersistentContext(userDataDir, {
-      executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+      executablePath: CHROMIUM,
       headless: true,
-      args: ['--no-sandbox', '--no-first-run', '--disable-background-networking',
-             '--disable-component-update', '--disable-sync', '--js-flags=--no-liftoff'],
+      args: [...BASE_FLAGS, '--js-flags=--no-liftoff'],
       timeout: 60_000,
     });
   } catch (e) {
