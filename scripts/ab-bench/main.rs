@@ -42,22 +42,21 @@ fn main() {
     let (mut ta, mut tb, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let (mut ea, mut eb) = (0.0, 0.0);
     for k in 0..iters {
-        // Alternate which goes first.
+        // Alternate which goes first. (Two solver types, so a macro, not a closure.)
+        macro_rules! timed {
+            ($s:expr) => {{
+                let t = Instant::now();
+                let e = $s.iterate().unwrap().energy;
+                (t.elapsed().as_secs_f64() * 1e3, e)
+            }};
+        }
         let (x, y);
         if k % 2 == 0 {
-            let t = Instant::now();
-            ea = sa.iterate().unwrap().energy;
-            x = t.elapsed().as_secs_f64() * 1e3;
-            let t = Instant::now();
-            eb = sb.iterate().unwrap().energy;
-            y = t.elapsed().as_secs_f64() * 1e3;
+            (x, ea) = timed!(sa);
+            (y, eb) = timed!(sb);
         } else {
-            let t = Instant::now();
-            eb = sb.iterate().unwrap().energy;
-            y = t.elapsed().as_secs_f64() * 1e3;
-            let t = Instant::now();
-            ea = sa.iterate().unwrap().energy;
-            x = t.elapsed().as_secs_f64() * 1e3;
+            (y, eb) = timed!(sb);
+            (x, ea) = timed!(sa);
         }
         ta.push(x);
         tb.push(y);
