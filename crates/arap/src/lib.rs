@@ -33,21 +33,24 @@
 //! - Every other bad input is a typed [`ArapError`]; nothing panics or returns NaN.
 //!
 //! # Determinism and speed
-//! Internally the vertices are renumbered breadth-first for cache locality (results are
-//! returned in the caller's numbering). The SVD kernel runs on 16 matrices at a time (4 on
-//! wasm32) in struct-of-arrays form (AVX-512/AVX2 chosen at run time on x86-64, SIMD128
-//! on wasm32) with the same IEEE operations as the scalar path and no FMA. Blocks of cells
-//! whose vertices and neighbours are all constrained are fitted once per set of targets
-//! and kept (the same bits as refitting them). Native and wasm32 results are bitwise
-//! identical with a simplicial factor (below 16k free vertices faer picks simplicial or
-//! supernodal by its flop ratio; `web/tests/solver-wasm.test.mjs` checks camelhead_11381). With a supernodal factor (always from 16k free vertices on, where this
-//! crate's supernodal solves are faster) faer's dense kernels use FMA where the CPU has
-//! it, so the factor, and every later iterate, agree only to rounding (energies about
-//! 1e-13 relative after 30 iterations at 43k and 200k vertices). The `parallel` feature runs the per-vertex passes on
-//! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
-//! depend on the thread count. Timings use `std::time::Instant`, except on
-//! wasm32-unknown-unknown where [`ArapSolver::new_with_clock`] or
-//! [`ArapSolver::set_clock`] supply one (e.g. `performance.now`).
+//! Internally the vertices are renumbered breadth-first for cache locality, with the
+//! constrained vertices whose neighbours are all constrained moved to the end, where the
+//! local step skips them in whole blocks (results are returned in the caller's numbering).
+//! The SVD kernel runs on 16 matrices at a time (4 on wasm32) in struct-of-arrays form
+//! (AVX-512/AVX2 chosen at run time on x86-64, SIMD128 on wasm32) with the same IEEE
+//! operations as the scalar path and no FMA. Blocks of cells whose vertices and neighbours
+//! are all constrained are fitted once per set of targets and kept (the same bits as
+//! refitting them). Native and wasm32 results are bitwise identical with a simplicial
+//! factor (below 16k free vertices faer picks simplicial or supernodal by its flop ratio;
+//! `web/tests/solver-wasm.test.mjs` checks camelhead_11381). With a supernodal factor
+//! (always from 16k free vertices on, where this crate's supernodal solves are faster)
+//! faer's dense kernels use FMA where the CPU has it, so the factor, and every later
+//! iterate, agree only to rounding (energies about 1e-13 relative after 30 iterations at
+//! 43k and 200k vertices). The `parallel` feature runs the per-vertex passes on rayon over
+//! fixed chunks with per-chunk partial sums added in order, so results do not depend on the
+//! thread count. Timings use `std::time::Instant`, except on wasm32-unknown-unknown where
+//! [`ArapSolver::new_with_clock`] or [`ArapSolver::set_clock`] supply one (e.g.
+//! `performance.now`).
 
 mod constraints;
 mod error;

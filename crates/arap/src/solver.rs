@@ -289,7 +289,10 @@ impl ArapSolver {
             let vt0 = topology::vertex_triangles(n, triangles);
             topology::adjacency(n, triangles, &vt0)
         };
-        let order = ordering::breadth_first(&adj0);
+        let order =
+            ordering::constrained_interior_last(ordering::breadth_first(&adj0), &adj0, |v| {
+                roles[v].is_free()
+            });
         let rank = ordering::inverse(&order);
         let adj = adj0.renumbered(&order, &rank);
         drop(adj0);
