@@ -101,7 +101,7 @@ mod tests {
     #[test]
     fn free_vertices_keep_their_relative_order() {
         let adj = path(40);
-        let free = |v: usize| v % 7 != 0 && !(20..30).contains(&v);
+        let free = |v: usize| !v.is_multiple_of(7) && !(20..30).contains(&v);
         let bfs = breadth_first(&adj);
         let order = constrained_interior_last(bfs.clone(), &adj, free);
         let free_in = |o: &[u32]| {
