@@ -63,6 +63,8 @@ pub mod rhs;
 pub mod rims;
 mod scene;
 mod solver;
+#[cfg(target_arch = "x86_64")]
+mod spokes_x8;
 pub mod svd3;
 pub mod topology;
 mod transform;

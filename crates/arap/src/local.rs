@@ -151,6 +151,34 @@ pub fn spokes(
 /// edge-length error sum (see [`EdgeLengths::vertex_sum`]).
 trait Cells {
     fn cell(&self, i: usize) -> ([f64; 9], f64, f64);
+
+    /// The cells of vertices `start .. start + count` (`count ≤ LANES`): covariances into
+    /// `m[entry][lane]` and `Σ w·|d|²` into `cur_sq[lane]` (zeros from lane `count` on);
+    /// returns the block's edge-length error sum, lane sums added in lane order. `WIDE`:
+    /// the caller runs with AVX-512F enabled (it may use kernels that need it).
+    #[inline(always)]
+    fn block<const WIDE: bool>(
+        &self,
+        start: usize,
+        count: usize,
+        m: &mut Block,
+        cur_sq: &mut [f64; LANES],
+    ) -> f64 {
+        let mut edge_error_sum = 0.0;
+        for lane in 0..LANES {
+            let mut acc = [0.0; 9];
+            cur_sq[lane] = 0.0;
+            if lane < count {
+                let edge_sum;
+                (acc, cur_sq[lane], edge_sum) = self.cell(start + lane);
+                edge_error_sum += edge_sum;
+            }
+            for k in 0..9 {
+                m[k][lane] = acc[k];
+            }
+        }
+        edge_error_sum
+    }
 }
 
 /// The cells of the spokes energy.
@@ -178,6 +206,54 @@ impl Cells for SpokesCells<'_> {
             &mut cur_sq,
         );
         (acc, cur_sq, self.edges.vertex_sum(cur_pos, adj, i))
+    }
+
+    #[inline(always)]
+    fn block<const WIDE: bool>(
+        &self,
+        start: usize,
+        count: usize,
+        m: &mut Block,
+        cur_sq: &mut [f64; LANES],
+    ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if WIDE && crate::spokes_x8::fits(self.adj, self.cur_pos.len()) {
+            // SAFETY: `WIDE` says the CPU has AVX-512F; `fits` was checked just above, and
+            // the solver's adjacency only holds vertex indices below n.
+            let mut edge_sum = [0.0; LANES];
+            let out = crate::spokes_x8::BlockOut {
+                cur_sq,
+                edge_sum: &mut edge_sum,
+            };
+            unsafe {
+                crate::spokes_x8::spokes_block(
+                    self.rest_pos,
+                    self.cur_pos,
+                    self.adj,
+                    self.w,
+                    self.edges,
+                    start,
+                    count,
+                    m,
+                    out,
+                )
+            };
+            return edge_sum[..count].iter().fold(0.0, |s, &e| s + e);
+        }
+        let mut edge_error_sum = 0.0;
+        for lane in 0..LANES {
+            let mut acc = [0.0; 9];
+            cur_sq[lane] = 0.0;
+            if lane < count {
+                let edge_sum;
+                (acc, cur_sq[lane], edge_sum) = self.cell(start + lane);
+                edge_error_sum += edge_sum;
+            }
+            for k in 0..9 {
+                m[k][lane] = acc[k];
+            }
+        }
+        edge_error_sum
     }
 }
 
@@ -352,7 +428,7 @@ where
     {
         let _ = sink;
         for_chunks_with(rot, &mut fixed.sums, BLOCKS, partials, |c, r, s| {
-            pass.chunk(c, r, s, &mut NoSink)
+            pass.chunk::<false>(c, r, s, &mut NoSink)
         });
     }
     #[cfg(not(feature = "parallel"))]
@@ -368,7 +444,7 @@ where
                 pass.all_avx512(rot, &mut fixed.sums, partials, sink)
             };
         } else {
-            pass.all(rot, &mut fixed.sums, partials, sink);
+            pass.all::<false>(rot, &mut fixed.sums, partials, sink);
         }
     }
     partials.iter().fold(LocalSums::default(), |a, &b| a + b)
@@ -389,7 +465,7 @@ impl<C: Cells> Pass<'_, C> {
     /// All chunks in order (serial builds).
     #[cfg(not(feature = "parallel"))]
     #[inline(always)]
-    fn all(
+    fn all<const WIDE: bool>(
         &self,
         rot: &mut [[f64; 9]],
         cache: &mut [LocalSums],
@@ -398,7 +474,7 @@ impl<C: Cells> Pass<'_, C> {
     ) {
         let chunks = rot.chunks_mut(CHUNK).zip(cache.chunks_mut(BLOCKS));
         for (c, ((r, s), p)) in chunks.zip(partials.iter_mut()).enumerate() {
-            *p = self.chunk(c, r, s, sink);
+            *p = self.chunk::<WIDE>(c, r, s, sink);
         }
     }
 
@@ -418,13 +494,13 @@ impl<C: Cells> Pass<'_, C> {
         partials: &mut [LocalSums],
         sink: &mut dyn BlockSink,
     ) {
-        self.all(rot, cache, partials, sink);
+        self.all::<true>(rot, cache, partials, sink);
     }
 
     /// Chunk `c`: its rotations `rot_chunk` and the fixed blocks' cache `cache`; returns
     /// the chunk's sums.
     #[inline(always)]
-    fn chunk(
+    fn chunk<const WIDE: bool>(
         &self,
         c: usize,
         rot_chunk: &mut [[f64; 9]],
@@ -445,21 +521,9 @@ impl<C: Cells> Pass<'_, C> {
             }
             let start = base + b * LANES;
             let count = rot_block.len();
-            let mut edge_error_sum = 0.0;
-            for lane in 0..LANES {
-                let mut acc = [0.0; 9];
-                if lane < count {
-                    let i = start + lane;
-                    let (cur_sq, edge_sum);
-                    (acc, cur_sq, edge_sum) = self.cells.cell(i);
-                    q[lane] = cur_sq + self.rest_sq[i];
-                    edge_error_sum += edge_sum;
-                } else {
-                    q[lane] = 0.0;
-                }
-                for k in 0..9 {
-                    m[k][lane] = acc[k];
-                }
+            let edge_error_sum = self.cells.block::<WIDE>(start, count, &mut m, &mut q);
+            for (lane, q) in q.iter_mut().enumerate().take(count) {
+                *q += self.rest_sq[start + lane];
             }
             let store = if store_rot {
                 Some(&mut *rot_block)
@@ -674,5 +738,96 @@ impl Cells for RimsCells<'_> {
             accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
         }
         (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::options::{EnergyKind, WeightKind};
+    use crate::{topology, weights};
+
+    /// Compares both paths of [`SpokesCells::block`] on `rest`, `tris` at a randomly
+    /// displaced shape, with cotangent weights (negative ones included); returns the
+    /// number of blocks with a non-zero edge error and covariance terms.
+    fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> usize {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let vt = topology::vertex_triangles(rest.len(), tris);
+        let adj = topology::adjacency(rest.len(), tris, &vt);
+        let w = weights::build(rest, tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let cur: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| {
+                [
+                    p[0] + 0.1 * rand(),
+                    p[1] + 0.1 * rand(),
+                    2.0 * p[2] + 0.1 * rand(),
+                ]
+            })
+            .collect();
+        let edges = EdgeLengths::new(rest, &adj);
+        let cells = SpokesCells {
+            rest_pos: rest,
+            cur_pos: &cur,
+            adj: &adj,
+            w: &w,
+            edges: &edges,
+        };
+        let mut blocks = 0;
+        for start in (0..rest.len()).step_by(LANES) {
+            let count = (rest.len() - start).min(LANES);
+            let (mut m0, mut m1) = ([[f64::NAN; LANES]; 9], [[f64::NAN; LANES]; 9]);
+            let (mut q0, mut q1) = ([f64::NAN; LANES], [f64::NAN; LANES]);
+            let e0 = cells.block::<false>(start, count, &mut m0, &mut q0);
+            let e1 = cells.block::<true>(start, count, &mut m1, &mut q1);
+            let bits = |b: &Block| b.map(|row| row.map(f64::to_bits));
+            assert_eq!(bits(&m0), bits(&m1), "covariances of block at {start}");
+            assert_eq!(
+                q0.map(f64::to_bits),
+                q1.map(f64::to_bits),
+                "Σ w|d|² at {start}"
+            );
+            assert_eq!(e0.to_bits(), e1.to_bits(), "edge error at {start}");
+            if e0 > 0.0 && q0[..count].iter().any(|&q| q != 0.0) {
+                blocks += 1;
+            }
+        }
+        blocks
+    }
+
+    /// The AVX-512 gather kernel of the spokes cells gives the scalar path's bits: on a
+    /// real mesh, and on a fan with a vertex of valence 40, a repeated vertex position
+    /// (zero rest lengths) and a partial last block.
+    #[test]
+    fn wide_spokes_cells_give_the_scalar_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            eprintln!("no AVX-512F here: the wide path is never taken");
+            return;
+        }
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/meshes/real/bunny_3k.off"
+        );
+        let mesh = cactus_mesh::load_path(std::path::Path::new(path))
+            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
+            .mesh;
+        assert!(check_block_paths_agree(&mesh.positions, &mesh.triangles) > 50);
+        // A fan around vertex 0 with rim 1..=40, the rim's vertex 7 repeated as 41.
+        let mut rest = vec![[0.0, 0.0, 0.2]];
+        for k in 0..40 {
+            let a = k as f64 * std::f64::consts::TAU / 40.0;
+            rest.push([a.cos(), a.sin(), 0.1 * (3.0 * a).sin()]);
+        }
+        rest.push(rest[7]);
+        let mut tris: Vec<[u32; 3]> = (0..40u32).map(|k| [0, 1 + k, 1 + (k + 1) % 40]).collect();
+        tris.push([7, 41, 8]);
+        assert_eq!(check_block_paths_agree(&rest, &tris), 2);
     }
 }
