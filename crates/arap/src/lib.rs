@@ -52,6 +52,8 @@
 //! [`ArapSolver::new_with_clock`] or [`ArapSolver::set_clock`] supply one (e.g.
 //! `performance.now`).
 
+#[cfg(target_arch = "x86_64")]
+mod cells_x8;
 mod constraints;
 mod error;
 mod factor;
@@ -63,8 +65,6 @@ pub mod rhs;
 pub mod rims;
 mod scene;
 mod solver;
-#[cfg(target_arch = "x86_64")]
-mod spokes_x8;
 pub mod svd3;
 pub mod topology;
 mod transform;

@@ -156,29 +156,64 @@ trait Cells {
     /// `m[entry][lane]` and `Σ w·|d|²` into `cur_sq[lane]` (zeros from lane `count` on);
     /// returns the block's edge-length error sum, lane sums added in lane order. `WIDE`:
     /// the caller runs with AVX-512F enabled (it may use kernels that need it).
-    #[inline(always)]
     fn block<const WIDE: bool>(
         &self,
         start: usize,
         count: usize,
         m: &mut Block,
         cur_sq: &mut [f64; LANES],
-    ) -> f64 {
-        let mut edge_error_sum = 0.0;
-        for lane in 0..LANES {
-            let mut acc = [0.0; 9];
-            cur_sq[lane] = 0.0;
-            if lane < count {
-                let edge_sum;
-                (acc, cur_sq[lane], edge_sum) = self.cell(start + lane);
-                edge_error_sum += edge_sum;
-            }
-            for k in 0..9 {
-                m[k][lane] = acc[k];
-            }
+    ) -> f64;
+}
+
+/// [`Cells::block`] one [`Cells::cell`] at a time.
+#[inline(always)]
+fn scalar_block<C: Cells>(
+    cells: &C,
+    start: usize,
+    count: usize,
+    m: &mut Block,
+    cur_sq: &mut [f64; LANES],
+) -> f64 {
+    let mut edge_error_sum = 0.0;
+    for lane in 0..LANES {
+        let mut acc = [0.0; 9];
+        cur_sq[lane] = 0.0;
+        if lane < count {
+            let edge_sum;
+            (acc, cur_sq[lane], edge_sum) = cells.cell(start + lane);
+            edge_error_sum += edge_sum;
         }
-        edge_error_sum
+        for k in 0..9 {
+            m[k][lane] = acc[k];
+        }
     }
+    edge_error_sum
+}
+
+/// [`Cells::block`] by the AVX-512 kernel (`None` where it does not apply: `WIDE` false,
+/// or indices beyond its 32-bit offsets). Returns the block's edge-length error sum, lane
+/// sums added in lane order as [`scalar_block`] does.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn wide_block<const WIDE: bool>(
+    input: &crate::cells_x8::CellsIn<'_>,
+    start: usize,
+    count: usize,
+    m: &mut Block,
+    cur_sq: &mut [f64; LANES],
+) -> Option<f64> {
+    if !WIDE || !crate::cells_x8::fits(input.adj, input.cur_pos.len()) {
+        return None;
+    }
+    let mut edge_sum = [0.0; LANES];
+    let out = crate::cells_x8::BlockOut {
+        cur_sq,
+        edge_sum: &mut edge_sum,
+    };
+    // SAFETY: `WIDE` says the CPU has AVX-512F; `fits` was checked just above, the
+    // solver's adjacency only holds vertex indices below n, and its rims are built on it.
+    unsafe { crate::cells_x8::cells_block(input, start, count, m, out) };
+    Some(edge_sum[..count].iter().fold(0.0, |s, &e| s + e))
 }
 
 /// The cells of the spokes energy.
@@ -217,43 +252,20 @@ impl Cells for SpokesCells<'_> {
         cur_sq: &mut [f64; LANES],
     ) -> f64 {
         #[cfg(target_arch = "x86_64")]
-        if WIDE && crate::spokes_x8::fits(self.adj, self.cur_pos.len()) {
-            // SAFETY: `WIDE` says the CPU has AVX-512F; `fits` was checked just above, and
-            // the solver's adjacency only holds vertex indices below n.
-            let mut edge_sum = [0.0; LANES];
-            let out = crate::spokes_x8::BlockOut {
-                cur_sq,
-                edge_sum: &mut edge_sum,
+        {
+            let input = crate::cells_x8::CellsIn {
+                rest_pos: self.rest_pos,
+                cur_pos: self.cur_pos,
+                adj: self.adj,
+                w: self.w,
+                edges: self.edges,
+                rims: None,
             };
-            unsafe {
-                crate::spokes_x8::spokes_block(
-                    self.rest_pos,
-                    self.cur_pos,
-                    self.adj,
-                    self.w,
-                    self.edges,
-                    start,
-                    count,
-                    m,
-                    out,
-                )
-            };
-            return edge_sum[..count].iter().fold(0.0, |s, &e| s + e);
-        }
-        let mut edge_error_sum = 0.0;
-        for lane in 0..LANES {
-            let mut acc = [0.0; 9];
-            cur_sq[lane] = 0.0;
-            if lane < count {
-                let edge_sum;
-                (acc, cur_sq[lane], edge_sum) = self.cell(start + lane);
-                edge_error_sum += edge_sum;
-            }
-            for k in 0..9 {
-                m[k][lane] = acc[k];
+            if let Some(e) = wide_block::<WIDE>(&input, start, count, m, cur_sq) {
+                return e;
             }
         }
-        edge_error_sum
+        scalar_block(self, start, count, m, cur_sq)
     }
 }
 
@@ -703,8 +715,8 @@ impl Cells for RimsCells<'_> {
             adj,
             w,
             rims,
-            triangles,
-            h,
+            triangles: _,
+            h: _,
             edges,
         } = *self;
         let mut acc = [0.0; 9];
@@ -728,16 +740,61 @@ impl Cells for RimsCells<'_> {
                 accumulate_edge(&mut acc, &mut cur_sq, hw, pj, pb, cj, cb);
             }
         }
-        for &cn in rims.extra.row(i) {
+        self.add_extras(i, &mut acc, &mut cur_sq);
+        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
+    }
+
+    #[inline(always)]
+    fn block<const WIDE: bool>(
+        &self,
+        start: usize,
+        count: usize,
+        m: &mut Block,
+        cur_sq: &mut [f64; LANES],
+    ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let input = crate::cells_x8::CellsIn {
+                rest_pos: self.rest_pos,
+                cur_pos: self.cur_pos,
+                adj: self.adj,
+                w: self.w,
+                edges: self.edges,
+                rims: Some(self.rims),
+            };
+            if let Some(e) = wide_block::<WIDE>(&input, start, count, m, cur_sq) {
+                // The rims not stored on slots come last, as in `cell`.
+                for lane in 0..count {
+                    let i = start + lane;
+                    if !self.rims.extra.row(i).is_empty() {
+                        let mut acc: [f64; 9] = std::array::from_fn(|k| m[k][lane]);
+                        self.add_extras(i, &mut acc, &mut cur_sq[lane]);
+                        for k in 0..9 {
+                            m[k][lane] = acc[k];
+                        }
+                    }
+                }
+                return e;
+            }
+        }
+        scalar_block(self, start, count, m, cur_sq)
+    }
+}
+
+impl RimsCells<'_> {
+    /// Adds vertex i's rims that are not stored on its slots (`Rims::extra`).
+    #[inline(always)]
+    fn add_extras(&self, i: usize, acc: &mut [f64; 9], cur_sq: &mut f64) {
+        let (rest_pos, cur_pos, h) = (self.rest_pos, self.cur_pos, self.h);
+        for &cn in self.rims.extra.row(i) {
             let (t, k) = (cn as usize / 3, cn as usize % 3);
-            let tri = triangles[t];
+            let tri = self.triangles[t];
             let a = tri[rims::NEXT[k]] as usize;
             let bb = tri[rims::PREV[k]] as usize;
             let (pa, pb) = (rest_pos[a], rest_pos[bb]);
             let (ca, cb) = (cur_pos[a], cur_pos[bb]);
-            accumulate_edge(&mut acc, &mut cur_sq, h[t][k], pa, pb, ca, cb);
+            accumulate_edge(acc, cur_sq, h[t][k], pa, pb, ca, cb);
         }
-        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
     }
 }
 
@@ -747,10 +804,33 @@ mod tests {
     use crate::options::{EnergyKind, WeightKind};
     use crate::{topology, weights};
 
-    /// Compares both paths of [`SpokesCells::block`] on `rest`, `tris` at a randomly
-    /// displaced shape, with cotangent weights (negative ones included); returns the
+    /// Compares both paths of `cells.block` over vertices 0..n bitwise; returns the
     /// number of blocks with a non-zero edge error and covariance terms.
-    fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> usize {
+    fn compare_paths<C: Cells>(cells: &C, n: usize) -> usize {
+        let mut blocks = 0;
+        for start in (0..n).step_by(LANES) {
+            let count = (n - start).min(LANES);
+            let (mut m0, mut m1) = ([[f64::NAN; LANES]; 9], [[f64::NAN; LANES]; 9]);
+            let (mut q0, mut q1) = ([f64::NAN; LANES], [f64::NAN; LANES]);
+            let e0 = cells.block::<false>(start, count, &mut m0, &mut q0);
+            let e1 = cells.block::<true>(start, count, &mut m1, &mut q1);
+            let bits = |b: &Block| b.map(|row| row.map(f64::to_bits));
+            assert_eq!(bits(&m0), bits(&m1), "covariances of block at {start}");
+            let q_bits = |q: [f64; LANES]| q.map(f64::to_bits);
+            assert_eq!(q_bits(q0), q_bits(q1), "Σ w|d|² at {start}");
+            assert_eq!(e0.to_bits(), e1.to_bits(), "edge error at {start}");
+            if e0 > 0.0 && q0[..count].iter().any(|&q| q != 0.0) {
+                blocks += 1;
+            }
+        }
+        blocks
+    }
+
+    /// Compares both paths of the spokes and the spokes-and-rims cells on `rest`, `tris`
+    /// at a randomly displaced shape, with cotangent weights (negative ones included);
+    /// returns the smaller number of non-trivial blocks and the number of rims not
+    /// stored on slots.
+    fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> (usize, usize) {
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
         let mut rand = move || {
             seed ^= seed << 13;
@@ -758,9 +838,9 @@ mod tests {
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        let vt = topology::vertex_triangles(rest.len(), tris);
-        let adj = topology::adjacency(rest.len(), tris, &vt);
-        let w = weights::build(rest, tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let n = rest.len();
+        let vt = topology::vertex_triangles(n, tris);
+        let adj = topology::adjacency(n, tris, &vt);
         let cur: Vec<[f64; 3]> = rest
             .iter()
             .map(|p| {
@@ -772,40 +852,43 @@ mod tests {
             })
             .collect();
         let edges = EdgeLengths::new(rest, &adj);
-        let cells = SpokesCells {
+        let w = weights::build(rest, tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let spokes = SpokesCells {
             rest_pos: rest,
             cur_pos: &cur,
             adj: &adj,
             w: &w,
             edges: &edges,
         };
-        let mut blocks = 0;
-        for start in (0..rest.len()).step_by(LANES) {
-            let count = (rest.len() - start).min(LANES);
-            let (mut m0, mut m1) = ([[f64::NAN; LANES]; 9], [[f64::NAN; LANES]; 9]);
-            let (mut q0, mut q1) = ([f64::NAN; LANES], [f64::NAN; LANES]);
-            let e0 = cells.block::<false>(start, count, &mut m0, &mut q0);
-            let e1 = cells.block::<true>(start, count, &mut m1, &mut q1);
-            let bits = |b: &Block| b.map(|row| row.map(f64::to_bits));
-            assert_eq!(bits(&m0), bits(&m1), "covariances of block at {start}");
-            assert_eq!(
-                q0.map(f64::to_bits),
-                q1.map(f64::to_bits),
-                "Σ w|d|² at {start}"
-            );
-            assert_eq!(e0.to_bits(), e1.to_bits(), "edge error at {start}");
-            if e0 > 0.0 && q0[..count].iter().any(|&q| q != 0.0) {
-                blocks += 1;
-            }
-        }
-        blocks
+        let blocks = compare_paths(&spokes, n);
+        let wts = weights::build(
+            rest,
+            tris,
+            &adj,
+            EnergyKind::SpokesAndRims,
+            WeightKind::Cotan,
+        );
+        let rims = Rims::new(&adj, tris, &wts.triangle).expect("small mesh");
+        let cells = RimsCells {
+            rest_pos: rest,
+            cur_pos: &cur,
+            adj: &adj,
+            w: &wts.adjacency,
+            rims: &rims,
+            triangles: tris,
+            h: &wts.triangle,
+            edges: &edges,
+        };
+        let rim_blocks = compare_paths(&cells, n);
+        (blocks.min(rim_blocks), rims.extra.items.len())
     }
 
-    /// The AVX-512 gather kernel of the spokes cells gives the scalar path's bits: on a
-    /// real mesh, and on a fan with a vertex of valence 40, a repeated vertex position
-    /// (zero rest lengths) and a partial last block.
+    /// The AVX-512 gather kernels of the spokes and spokes-and-rims cells give the scalar
+    /// path's bits: on a real mesh, and on a fan with a vertex of valence 40, a repeated
+    /// vertex position (zero rest lengths), a repeated triangle (rims that do not fit on
+    /// slots) and a partial last block.
     #[test]
-    fn wide_spokes_cells_give_the_scalar_bits() {
+    fn wide_cells_give_the_scalar_bits() {
         #[cfg(target_arch = "x86_64")]
         if !std::arch::is_x86_feature_detected!("avx512f") {
             eprintln!("no AVX-512F here: the wide path is never taken");
@@ -818,7 +901,8 @@ mod tests {
         let mesh = cactus_mesh::load_path(std::path::Path::new(path))
             .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
             .mesh;
-        assert!(check_block_paths_agree(&mesh.positions, &mesh.triangles) > 50);
+        let (blocks, _) = check_block_paths_agree(&mesh.positions, &mesh.triangles);
+        assert!(blocks > 50);
         // A fan around vertex 0 with rim 1..=40, the rim's vertex 7 repeated as 41.
         let mut rest = vec![[0.0, 0.0, 0.2]];
         for k in 0..40 {
@@ -828,6 +912,12 @@ mod tests {
         rest.push(rest[7]);
         let mut tris: Vec<[u32; 3]> = (0..40u32).map(|k| [0, 1 + k, 1 + (k + 1) % 40]).collect();
         tris.push([7, 41, 8]);
-        assert_eq!(check_block_paths_agree(&rest, &tris), 2);
+        tris.push([0, 1, 2]);
+        let (blocks, extra) = check_block_paths_agree(&rest, &tris);
+        assert_eq!(blocks, 2);
+        assert!(
+            extra >= 3,
+            "the repeated triangle's rims do not fit on slots"
+        );
     }
 }

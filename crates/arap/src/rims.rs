@@ -27,7 +27,7 @@ pub const PREV: [usize; 3] = [2, 0, 1];
 #[derive(Clone, Debug, Default)]
 pub struct Rims {
     /// Per adjacency slot (aligned with `Csr::items`): offset within the row of the rim's
-    /// other end, or [`NONE`].
+    /// other end, or [`NONE`]; then 3 padding bytes ([`NONE`]).
     pub next: Vec<u8>,
     /// Per adjacency slot: the rim's weight `h_t,i` (0 where there is no rim).
     pub weight: Vec<f64>,
@@ -43,7 +43,9 @@ impl Rims {
     pub fn new(adj: &Csr, triangles: &[[u32; 3]], h: &[[f64; 3]]) -> Option<Self> {
         u32::try_from(triangles.len().checked_mul(3)?).ok()?;
         let n = adj.offsets.len().saturating_sub(1);
-        let mut next = vec![NONE; adj.items.len()];
+        // Three bytes of padding at the end: the AVX-512 cells read `next` by 32-bit
+        // gathers (`cells_x8`).
+        let mut next = vec![NONE; adj.items.len() + 3];
         let mut weight = vec![0.0; adj.items.len()];
         let mut extra_of: Vec<(u32, u32)> = Vec::new();
         let slot = |v: u32, u: u32| {
