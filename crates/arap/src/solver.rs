@@ -164,6 +164,9 @@ pub struct ArapSolver {
     /// Whether `b` already holds the right-hand side of `rot` (fed by the local pass, see
     /// [`local::FEEDS_SINK`]); otherwise `global` assembles it.
     rhs_fresh: bool,
+    /// Whether every free row of `b` is zero (`global` zeroes the rows as it reads them,
+    /// so that the next fed local pass need not clear `b` first).
+    b_zero: bool,
     /// Blocks whose cells hold only constrained vertices (see [`FixedBlocks`]).
     fixed: FixedBlocks,
     /// Whether each vertex (internal numbering) is free.
@@ -418,6 +421,7 @@ impl ArapSolver {
             last_energy: 0.0,
             rot_valid: false,
             rhs_fresh: false,
+            b_zero: true,
             fixed,
             fixed_valid: false,
             free_mask,
@@ -668,9 +672,10 @@ impl ArapSolver {
                 // Serially, each block's rotations go straight into the right-hand side
                 // while its rows are in cache, instead of a separate pass in `global`
                 // (which rewrites every row it reads when the sink is not fed).
-                if local::FEEDS_SINK {
+                if local::FEEDS_SINK && !self.b_zero {
                     self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
                 }
+                self.b_zero = false;
                 let mut sink = RhsSink {
                     rhs,
                     rest_pos: &self.rest_pos,
@@ -696,6 +701,7 @@ impl ArapSolver {
             }
             EnergyData::Rims { h, rims, rest, .. } => {
                 self.rhs_fresh = false;
+                self.b_zero = false;
                 local::spokes_and_rims(
                     &self.rest_pos,
                     cur_pos,
@@ -754,9 +760,11 @@ impl ArapSolver {
             .zip(&self.fac_vertex)
             .zip(&self.coupling_rhs);
         for ((x, &v), k) in rows {
-            let b = self.b[v as usize];
+            let b = std::mem::replace(&mut self.b[v as usize], [0.0; 3]);
             *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
         }
+        // The free rows were read (and zeroed) just above; the others are never written.
+        self.b_zero = true;
         self.factor.solve3_permuted(&mut self.x);
         // Checked before anything is written: an overflow keeps the previous shape.
         if let Some(p) = self
