@@ -60,22 +60,6 @@ struct HandleData {
     transform: RigidTransform,
 }
 
-/// How many rows ahead `global` prefetches the rows it reads and writes in factor order
-/// (a fill-reducing order: scattered over the mesh's own order).
-const PERMUTED_AHEAD: usize = 16;
-
-/// Hints the cache to fetch the row at `p` (no-op off x86-64).
-#[inline(always)]
-fn prefetch_row(p: *const [f64; 3]) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching never faults, whatever the address.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
-
 /// Feeds the spokes right-hand side from the local pass's blocks.
 struct RhsSink<'a> {
     rhs: &'a SpokesRhs,
@@ -775,10 +759,7 @@ impl ArapSolver {
             .iter_mut()
             .zip(&self.fac_vertex)
             .zip(&self.coupling_rhs);
-        for (p, ((x, &v), k)) in rows.enumerate() {
-            if let Some(&ahead) = self.fac_vertex.get(p + PERMUTED_AHEAD) {
-                prefetch_row(self.b.as_ptr().wrapping_add(ahead as usize));
-            }
+        for ((x, &v), k) in rows {
             let b = std::mem::replace(&mut self.b[v as usize], [0.0; 3]);
             *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
         }
@@ -797,9 +778,6 @@ impl ArapSolver {
             });
         }
         for (p, &v) in self.fac_vertex.iter().enumerate() {
-            if let Some(&ahead) = self.fac_vertex.get(p + PERMUTED_AHEAD) {
-                prefetch_row(cur_pos.as_ptr().wrapping_add(ahead as usize));
-            }
             let r = self.x[p];
             cur_pos[v as usize] = [r[0], r[1], r[2]];
         }
