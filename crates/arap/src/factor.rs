@@ -474,28 +474,8 @@ fn prefetch(p: *const f64) {
     let _ = p;
 }
 
-/// Prefetches `p + ahead` (in `f64`s) when `p`, the start of a step of `step` values
-/// through a stream, is the first step to start in its 64-byte line: one prefetch per
-/// line rather than per step (per-step prefetches cost more than they save while the
-/// factor is in cache).
-#[inline(always)]
-fn prefetch_line_ahead(p: *const f64, step: usize, ahead: usize) {
-    if (p as usize) & 63 < 8 * step {
-        prefetch(p.wrapping_add(ahead));
-    }
-}
-
-/// [`prefetch_line_ahead`] for `p − behind` (the backward solve walks the supernodes
-/// down through memory).
-#[inline(always)]
-fn prefetch_line_behind(p: *const f64, step: usize, behind: usize) {
-    if (p as usize) & 63 < 8 * step {
-        prefetch(p.wrapping_sub(behind));
-    }
-}
-
 /// Distance of the software prefetches ahead of the rows being read, in `f64`s.
-const AHEAD: usize = 1024;
+const AHEAD: usize = 512;
 
 /// `Σ_k row[k] · xg[k]` (row of a packed group times the group's solution rows).
 #[inline(always)]
@@ -538,14 +518,14 @@ fn forward_group<const B: usize, P: BelowRows>(
     }
     let (in_top, in_below) = rest.split_at(B * (ncols - jb - B));
     for (row, t) in in_top.as_chunks::<B>().0.iter().zip(&mut top[jb + B..]) {
-        prefetch_line_ahead(row.as_ptr(), B, AHEAD);
+        prefetch(row.as_ptr().wrapping_add(AHEAD));
         let acc = row_times::<B>(row, &xg);
         for d in 0..4 {
             t[d] -= acc[d];
         }
     }
     for (p, row) in in_below.as_chunks::<B>().0.iter().enumerate() {
-        prefetch_line_ahead(row.as_ptr(), B, AHEAD);
+        prefetch(row.as_ptr().wrapping_add(AHEAD));
         below.update(p, row_times::<B>(row, &xg));
     }
 }
@@ -577,8 +557,8 @@ fn backward_group<const B: usize, P: BelowRows>(
     let mut pairs = in_top.chunks_exact(2 * B);
     let mut i = 0;
     for pair in &mut pairs {
-        prefetch_line_ahead(pair.as_ptr(), 2 * B, AHEAD);
-        prefetch_line_behind(pair.as_ptr(), 2 * B, AHEAD);
+        prefetch(pair.as_ptr().wrapping_add(AHEAD));
+        prefetch(pair.as_ptr().wrapping_sub(AHEAD));
         add(&mut acc[0], &pair[..B], ytop[i]);
         add(&mut acc[1], &pair[B..], ytop[i + 1]);
         i += 2;
@@ -589,8 +569,8 @@ fn backward_group<const B: usize, P: BelowRows>(
     let mut pairs = in_below.chunks_exact(2 * B);
     let mut p = 0;
     for pair in &mut pairs {
-        prefetch_line_ahead(pair.as_ptr(), 2 * B, AHEAD);
-        prefetch_line_behind(pair.as_ptr(), 2 * B, AHEAD);
+        prefetch(pair.as_ptr().wrapping_add(AHEAD));
+        prefetch(pair.as_ptr().wrapping_sub(AHEAD));
         add(&mut acc[0], &pair[..B], below.get(p));
         add(&mut acc[1], &pair[B..], below.get(p + 1));
         p += 2;
