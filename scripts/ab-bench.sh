@@ -12,8 +12,10 @@
 # (< 1: the working tree is faster). One run varies by ±3-5 %; same-version runs
 # (REV = working tree) average 1.00-1.02 over 6 rounds at 43k vertices.
 # Caveat: the two solvers evict each other's data from the cache, which exaggerates
-# gains from saving memory traffic; confirm with alternating `cactus bench` runs in a
-# quiet minute.
+# gains from saving memory traffic, and can invert the effect of prefetching (a solve
+# prefetch that read 0.90 here was 2-4 % slower in separate runs). Confirm every change
+# with separate, alternating runs: the `iterate` example's fastest iteration of 100-200
+# (min_ms_per_iter) is steadier on this machine than any median.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rev=${1:?usage: scripts/ab-bench.sh REV MESH [ITERATIONS] [rims]}
