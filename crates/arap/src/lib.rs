@@ -66,6 +66,8 @@ pub mod rims;
 mod scene;
 mod solver;
 pub mod svd3;
+#[cfg(test)]
+mod test_rng;
 pub mod topology;
 mod transform;
 pub mod weights;

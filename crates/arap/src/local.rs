@@ -156,18 +156,37 @@ trait Cells {
     /// `m[entry][lane]` and `Σ w·|d|²` into `cur_sq[lane]` (zeros from lane `count` on);
     /// returns the block's edge-length error sum, lane sums added in lane order. `WIDE`:
     /// the caller runs with AVX-512F enabled (it may use kernels that need it).
+    #[inline(always)]
     fn block<const WIDE: bool>(
         &self,
         start: usize,
         count: usize,
         m: &mut Block,
         cur_sq: &mut [f64; LANES],
-    ) -> f64;
+    ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(e) = wide_block::<WIDE>(&self.wide_input(), start, count, m, cur_sq) {
+            self.after_wide(start, count, m, cur_sq);
+            return e;
+        }
+        scalar_block(self, start, count, m, cur_sq)
+    }
+
+    /// What the AVX-512 kernel reads for these cells.
+    #[cfg(target_arch = "x86_64")]
+    fn wide_input(&self) -> crate::cells_x8::CellsIn<'_>;
+
+    /// Adds what the AVX-512 kernel leaves out to the block it filled (nothing by
+    /// default).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn after_wide(&self, _start: usize, _count: usize, _m: &mut Block, _cur_sq: &mut [f64; LANES]) {
+    }
 }
 
 /// [`Cells::block`] one [`Cells::cell`] at a time.
 #[inline(always)]
-fn scalar_block<C: Cells>(
+fn scalar_block<C: Cells + ?Sized>(
     cells: &C,
     start: usize,
     count: usize,
@@ -243,29 +262,17 @@ impl Cells for SpokesCells<'_> {
         (acc, cur_sq, self.edges.vertex_sum(cur_pos, adj, i))
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn block<const WIDE: bool>(
-        &self,
-        start: usize,
-        count: usize,
-        m: &mut Block,
-        cur_sq: &mut [f64; LANES],
-    ) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let input = crate::cells_x8::CellsIn {
-                rest_pos: self.rest_pos,
-                cur_pos: self.cur_pos,
-                adj: self.adj,
-                w: self.w,
-                edges: self.edges,
-                rims: None,
-            };
-            if let Some(e) = wide_block::<WIDE>(&input, start, count, m, cur_sq) {
-                return e;
-            }
+    fn wide_input(&self) -> crate::cells_x8::CellsIn<'_> {
+        crate::cells_x8::CellsIn {
+            rest_pos: self.rest_pos,
+            cur_pos: self.cur_pos,
+            adj: self.adj,
+            w: self.w,
+            edges: self.edges,
+            rims: None,
         }
-        scalar_block(self, start, count, m, cur_sq)
     }
 }
 
@@ -744,40 +751,33 @@ impl Cells for RimsCells<'_> {
         (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn block<const WIDE: bool>(
-        &self,
-        start: usize,
-        count: usize,
-        m: &mut Block,
-        cur_sq: &mut [f64; LANES],
-    ) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let input = crate::cells_x8::CellsIn {
-                rest_pos: self.rest_pos,
-                cur_pos: self.cur_pos,
-                adj: self.adj,
-                w: self.w,
-                edges: self.edges,
-                rims: Some(self.rims),
-            };
-            if let Some(e) = wide_block::<WIDE>(&input, start, count, m, cur_sq) {
-                // The rims not stored on slots come last, as in `cell`.
-                for lane in 0..count {
-                    let i = start + lane;
-                    if !self.rims.extra.row(i).is_empty() {
-                        let mut acc: [f64; 9] = std::array::from_fn(|k| m[k][lane]);
-                        self.add_extras(i, &mut acc, &mut cur_sq[lane]);
-                        for k in 0..9 {
-                            m[k][lane] = acc[k];
-                        }
-                    }
+    fn wide_input(&self) -> crate::cells_x8::CellsIn<'_> {
+        crate::cells_x8::CellsIn {
+            rest_pos: self.rest_pos,
+            cur_pos: self.cur_pos,
+            adj: self.adj,
+            w: self.w,
+            edges: self.edges,
+            rims: Some(self.rims),
+        }
+    }
+
+    /// The rims not stored on slots come last, as in `cell`.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn after_wide(&self, start: usize, count: usize, m: &mut Block, cur_sq: &mut [f64; LANES]) {
+        for lane in 0..count {
+            let i = start + lane;
+            if !self.rims.extra.row(i).is_empty() {
+                let mut acc: [f64; 9] = std::array::from_fn(|k| m[k][lane]);
+                self.add_extras(i, &mut acc, &mut cur_sq[lane]);
+                for k in 0..9 {
+                    m[k][lane] = acc[k];
                 }
-                return e;
             }
         }
-        scalar_block(self, start, count, m, cur_sq)
     }
 }
 
@@ -831,13 +831,7 @@ mod tests {
     /// returns the smaller number of non-trivial blocks and the number of rims not
     /// stored on slots.
     fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> (usize, usize) {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::test_rng::uniform(0x9e37_79b9_7f4a_7c15_u64);
         let n = rest.len();
         let vt = topology::vertex_triangles(n, tris);
         let adj = topology::adjacency(n, tris, &vt);

@@ -190,13 +190,7 @@ mod tests {
     /// constrained.
     #[allow(clippy::type_complexity)]
     fn setup(nx: usize) -> (Vec<[f64; 3]>, Csr, Vec<f64>, Vec<[f64; 9]>, Vec<bool>) {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::test_rng::uniform(0x2545_f491_4f6c_dd1d_u64);
         let rest: Vec<[f64; 3]> = (0..nx * nx)
             .map(|v| [(v % nx) as f64, (v / nx) as f64, 0.3 * rand()])
             .collect();
