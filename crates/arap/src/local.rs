@@ -410,7 +410,7 @@ impl FixedBlocks {
         let fixed: Vec<bool> = (0..n.div_ceil(LANES))
             .map(|b| {
                 (b * LANES..((b + 1) * LANES).min(n))
-                    .all(|i| !is_free(i) && adj.row(i).iter().all(|&j| !is_free(j as usize)))
+                    .all(|i| crate::ordering::cell_is_fixed(adj, &is_free, i))
             })
             .collect();
         Self {

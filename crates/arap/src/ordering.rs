@@ -46,11 +46,17 @@ pub fn constrained_interior_last(
     adj: &Csr,
     is_free: impl Fn(usize) -> bool,
 ) -> Vec<u32> {
-    let interior = |v: usize| !is_free(v) && adj.row(v).iter().all(|&j| !is_free(j as usize));
+    let interior = |v: usize| cell_is_fixed(adj, &is_free, v);
     let (mut front, back): (Vec<u32>, Vec<u32>) =
         order.into_iter().partition(|&v| !interior(v as usize));
     front.extend(back);
     front
+}
+
+/// Whether vertex `v` and all its neighbours in `adj` are constrained: its cell does not
+/// change while the constraints stay at their targets.
+pub fn cell_is_fixed(adj: &Csr, is_free: impl Fn(usize) -> bool, v: usize) -> bool {
+    !is_free(v) && adj.row(v).iter().all(|&j| !is_free(j as usize))
 }
 
 /// The inverse permutation: `rank[order[k]] = k`.
