@@ -138,11 +138,8 @@ impl Factor {
             },
         )
         .map_err(fail)?;
-        let mut values = Vec::new();
-        values
-            .try_reserve_exact(symbolic.len_val())
-            .map_err(|e| fail(format!("out of memory: {e}")))?;
-        values.resize(symbolic.len_val(), 0.0);
+        // faer zeroes the values itself before it adds the matrix in.
+        let mut values = zeroed_values(symbolic.len_val())?;
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
         let mat = SparseColMatRef::new(sym, &vals);
@@ -408,6 +405,25 @@ impl Factor {
         let llt = LltRef::new(&self.symbolic, &self.faer_values);
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.scratch));
     }
+}
+
+/// `len` zeros, or an out-of-memory error instead of an abort. Freshly mapped zero pages
+/// (`alloc_zeroed`) rather than a fill: the numeric factorization writes every entry, so
+/// the pages are first touched there, once.
+fn zeroed_values(len: usize) -> Result<Vec<f64>, ArapError> {
+    if len == 0 {
+        return Ok(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<f64>(len)
+        .map_err(|_| fail(format!("out of memory: {len} factor values")))?;
+    // SAFETY: `layout` has a non-zero size (len > 0).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f64>();
+    if ptr.is_null() {
+        return Err(fail(format!("out of memory: {len} factor values")));
+    }
+    // SAFETY: `ptr` was allocated by the global allocator with the layout of `len` f64s,
+    // all zero bits (a valid f64 0.0), so it is a vector of length and capacity `len`.
+    Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
 }
 
 /// Columns of a supernode processed together by the triangular solves.

@@ -833,8 +833,7 @@ mod tests {
     fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> (usize, usize) {
         let mut rand = crate::test_rng::uniform(0x9e37_79b9_7f4a_7c15_u64);
         let n = rest.len();
-        let vt = topology::vertex_triangles(n, tris);
-        let adj = topology::adjacency(n, tris, &vt);
+        let adj = topology::adjacency(n, tris);
         let cur: Vec<[f64; 3]> = rest
             .iter()
             .map(|p| {

@@ -203,8 +203,7 @@ mod tests {
                 tris.push([v, v + n + 1, v + n]);
             }
         }
-        let vt = topology::vertex_triangles(rest.len(), &tris);
-        let adj = topology::adjacency(rest.len(), &tris, &vt);
+        let adj = topology::adjacency(rest.len(), &tris);
         let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
         let rot = (0..rest.len())
             .map(|_| svd3::best_rotation(&std::array::from_fn(|_| rand())))

@@ -288,10 +288,7 @@ impl ArapSolver {
             .collect();
 
         // Internal, cache-friendly numbering (see `ordering`); everything below uses it.
-        let adj0 = {
-            let vt0 = topology::vertex_triangles(n, triangles);
-            topology::adjacency(n, triangles, &vt0)
-        };
+        let adj0 = topology::adjacency(n, triangles);
         let order =
             ordering::constrained_interior_last(ordering::breadth_first(&adj0), &adj0, |v| {
                 roles[v].is_free()
@@ -390,14 +387,15 @@ impl ArapSolver {
 
         let fixed = FixedBlocks::new(&adj, |v| roles[v].is_free());
         let free_mask: Vec<bool> = roles.iter().map(|r| r.is_free()).collect();
+        // Until a shape is set, iterations start from rest (as `Init::Rest`).
+        let cur = rest_int.clone();
         let mut solver = Self {
             options: *options,
-            rest_pos: rest_pos.to_vec(),
-            triangles: triangles.to_vec(),
+            rest_pos: rest_int,
+            triangles: tri_int,
             int_roles: roles,
             roles: roles_orig,
-            // Until a shape is set, iterations start from rest (as `Init::Rest`).
-            cur: rest_pos.to_vec(),
+            cur,
             order,
             free_vertices,
             targets: vec![[0.0; 3]; constrained.len()],

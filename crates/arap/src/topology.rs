@@ -1,4 +1,4 @@
-//! Mesh connectivity: vertex adjacency (CSR), vertex→triangle incidence, components.
+//! Mesh connectivity: vertex adjacency (CSR), renumbering, components.
 
 use crate::error::ArapError;
 
@@ -82,58 +82,51 @@ pub fn check_triangles(triangles: &[[u32; 3]], vertex_count: usize) -> Result<()
     Ok(())
 }
 
-/// Vertex→triangle incidence: row v lists the triangles that contain v (each once, in
-/// increasing order). Indices must be valid (see [`check_triangles`]).
-pub fn vertex_triangles(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
-    let mut counts = vec![0usize; vertex_count + 1];
+/// Symmetric vertex adjacency from the triangles' edges: row v lists v's distinct
+/// neighbours in increasing order (no self loops). Indices must be valid (see
+/// [`check_triangles`]). One pass over the triangles writes each corner's two other
+/// corners into its row, then each row is sorted and deduplicated in place.
+pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
+    let mut start = vec![0usize; vertex_count + 1];
     for tri in triangles {
-        for (k, &v) in tri.iter().enumerate() {
-            // A vertex repeated inside one triangle is listed once.
-            if !tri[..k].contains(&v) {
-                counts[v as usize + 1] += 1;
-            }
+        for &v in tri {
+            start[v as usize + 1] += 2;
         }
     }
     for v in 0..vertex_count {
-        counts[v + 1] += counts[v];
+        start[v + 1] += start[v];
     }
-    let mut fill = counts.clone();
-    let mut items = vec![0u32; counts[vertex_count]];
-    for (t, tri) in triangles.iter().enumerate() {
-        for (k, &v) in tri.iter().enumerate() {
-            if !tri[..k].contains(&v) {
-                items[fill[v as usize]] = t as u32;
-                fill[v as usize] += 1;
-            }
+    let mut items = vec![0u32; start[vertex_count]];
+    let mut fill = start.clone();
+    for tri in triangles {
+        for k in 0..3 {
+            let f = &mut fill[tri[k] as usize];
+            items[*f] = tri[(k + 1) % 3];
+            items[*f + 1] = tri[(k + 2) % 3];
+            *f += 2;
         }
     }
-    Csr {
-        offsets: counts,
-        items,
-    }
-}
-
-/// Symmetric vertex adjacency from the triangles' edges: row v lists v's distinct
-/// neighbours in increasing order (no self loops).
-pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]], vt: &Csr) -> Csr {
+    drop(fill);
+    // Compact in place: row v's output starts at or before its raw entries.
     let mut offsets = Vec::with_capacity(vertex_count + 1);
     offsets.push(0usize);
-    let mut items = Vec::with_capacity(vt.items.len() * 2);
-    let mut row: Vec<u32> = Vec::with_capacity(32);
+    let mut out = 0;
     for v in 0..vertex_count {
-        row.clear();
-        for &t in vt.row(v) {
-            for &u in &triangles[t as usize] {
-                if u as usize != v {
-                    row.push(u);
-                }
+        let raw = start[v]..start[v + 1];
+        items[raw.clone()].sort_unstable();
+        let mut prev = None;
+        for i in raw {
+            let u = items[i];
+            if u as usize != v && prev != Some(u) {
+                items[out] = u;
+                out += 1;
+                prev = Some(u);
             }
         }
-        row.sort_unstable();
-        row.dedup();
-        items.extend_from_slice(&row);
-        offsets.push(items.len());
+        offsets.push(out);
     }
+    items.truncate(out);
+    items.shrink_to_fit();
     Csr { offsets, items }
 }
 
@@ -207,5 +200,37 @@ mod tests {
         let mut want = mapped.clone();
         want.sort_by_key(key);
         assert_eq!(out, want);
+    }
+
+    #[test]
+    fn adjacency_lists_each_distinct_neighbour_once_in_order() {
+        use std::collections::BTreeSet;
+        let mut rand = crate::test_rng::uniform(0x5eed_ad1a_c0de_u64);
+        let n = 40;
+        // A triangle soup with repeated triangles, repeated corners and unused vertices.
+        let mut triangles: Vec<[u32; 3]> = (0..120)
+            .map(|_| std::array::from_fn(|_| ((rand() + 0.5) * 30.0) as u32))
+            .collect();
+        triangles.push([5, 5, 5]);
+        triangles.push([7, 7, 8]);
+        triangles.push(triangles[0]);
+        let adj = adjacency(n, &triangles);
+        let mut want = vec![BTreeSet::new(); n];
+        for t in &triangles {
+            for &a in t {
+                for &b in t {
+                    if a != b {
+                        want[a as usize].insert(b);
+                    }
+                }
+            }
+        }
+        assert_eq!(adj.offsets.len(), n + 1);
+        for v in 0..n {
+            let got: Vec<u32> = adj.row(v).to_vec();
+            let want: Vec<u32> = want[v].iter().copied().collect();
+            assert_eq!(got, want, "row {v}");
+        }
+        assert_eq!(adj.items.len(), adj.offsets[n]);
     }
 }
