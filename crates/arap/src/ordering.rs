@@ -6,12 +6,15 @@
 
 use crate::topology::Csr;
 
-/// Breadth-first order of the vertices of `adj` (n rows): `order[new] = old`. Each
-/// component starts at its lowest-numbered vertex; isolated vertices keep their
-/// relative order.
-pub fn breadth_first(adj: &Csr) -> Vec<u32> {
+/// Breadth-first order of the vertices of `adj` (n rows), `order[new] = old`, and where
+/// each connected component begins in it: component c is `order[starts[c]..starts[c + 1]]`
+/// (`starts` ends with n). Each component starts at its lowest-numbered vertex, so the
+/// components come in order of their lowest vertex; an isolated vertex is a component of
+/// its own.
+pub fn breadth_first(adj: &Csr) -> (Vec<u32>, Vec<usize>) {
     let n = adj.offsets.len().saturating_sub(1);
     let mut order = Vec::with_capacity(n);
+    let mut starts = Vec::new();
     let mut seen = vec![false; n];
     for start in 0..n {
         if seen[start] {
@@ -19,6 +22,7 @@ pub fn breadth_first(adj: &Csr) -> Vec<u32> {
         }
         seen[start] = true;
         let mut head = order.len();
+        starts.push(head);
         order.push(start as u32);
         while head < order.len() {
             let v = order[head] as usize;
@@ -31,7 +35,8 @@ pub fn breadth_first(adj: &Csr) -> Vec<u32> {
             }
         }
     }
-    order
+    starts.push(n);
+    (order, starts)
 }
 
 /// `order` (`order[new] = old`) with the constrained vertices whose neighbours are all
@@ -94,7 +99,8 @@ mod tests {
         // (interior: 9, 10, 11).
         let adj = path(12);
         let free = |v: usize| (4..8).contains(&v);
-        let bfs = breadth_first(&adj);
+        let (bfs, starts) = breadth_first(&adj);
+        assert_eq!(starts, vec![0, adj.offsets.len() - 1]);
         let order = constrained_interior_last(bfs.clone(), &adj, free);
         assert_eq!(order, vec![3, 4, 5, 6, 7, 8, 0, 1, 2, 9, 10, 11]);
         // A permutation of the breadth-first order.
@@ -108,7 +114,8 @@ mod tests {
     fn free_vertices_keep_their_relative_order() {
         let adj = path(40);
         let free = |v: usize| !v.is_multiple_of(7) && !(20..30).contains(&v);
-        let bfs = breadth_first(&adj);
+        let (bfs, starts) = breadth_first(&adj);
+        assert_eq!(starts, vec![0, adj.offsets.len() - 1]);
         let order = constrained_interior_last(bfs.clone(), &adj, free);
         let free_in = |o: &[u32]| {
             o.iter()

@@ -236,7 +236,11 @@ impl ArapSolver {
         topology::check_triangles(triangles, n)?;
         let mut roles = constraints.roles(n)?;
 
-        let (labels, ncomp) = topology::components(n, triangles);
+        // Internal, cache-friendly numbering (see `ordering`); everything below the
+        // renumbering uses it. The breadth-first pass also gives the components.
+        let adj0 = topology::adjacency(n, triangles);
+        let (bfs, comp_starts) = ordering::breadth_first(&adj0);
+        let (labels, ncomp) = topology::components(triangles, &bfs, &comp_starts);
         let mut comp_constrained = vec![false; ncomp];
         for (v, r) in roles.iter().enumerate() {
             if !r.is_free() && labels[v] != u32::MAX {
@@ -287,12 +291,7 @@ impl ArapSolver {
             })
             .collect();
 
-        // Internal, cache-friendly numbering (see `ordering`); everything below uses it.
-        let adj0 = topology::adjacency(n, triangles);
-        let order =
-            ordering::constrained_interior_last(ordering::breadth_first(&adj0), &adj0, |v| {
-                roles[v].is_free()
-            });
+        let order = ordering::constrained_interior_last(bfs, &adj0, |v| roles[v].is_free());
         let rank = ordering::inverse(&order);
         let adj = adj0.renumbered(&order, &rank);
         drop(adj0);

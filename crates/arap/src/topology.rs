@@ -130,48 +130,32 @@ pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
     Csr { offsets, items }
 }
 
-/// Connected components of the triangle graph: `labels[v]` is the component id of v
-/// (ids are dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
+/// Connected components of the triangle graph, from the components of its vertex
+/// adjacency in breadth-first order (`order`, `starts` of
+/// [`crate::ordering::breadth_first`]): `labels[v]` is the component id of v (ids are
+/// dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
 /// references. Returns `(labels, component_count)`.
-pub fn components(vertex_count: usize, triangles: &[[u32; 3]]) -> (Vec<u32>, usize) {
-    let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[x as usize];
-            parent[x as usize] = parent[p as usize];
-            x = p;
-        }
-        x
-    }
-    let mut referenced = vec![false; vertex_count];
+pub fn components(triangles: &[[u32; 3]], order: &[u32], starts: &[usize]) -> (Vec<u32>, usize) {
+    let n = order.len();
+    let mut referenced = vec![false; n];
     for tri in triangles {
         for &v in tri {
             referenced[v as usize] = true;
         }
-        let a = find(&mut parent, tri[0]);
-        for &v in &tri[1..] {
-            let b = find(&mut parent, v);
-            if a != b {
-                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                parent[hi as usize] = lo;
-            }
-        }
-        // Re-find so the root stays the smallest index.
-        let _ = find(&mut parent, tri[0]);
     }
-    let mut labels = vec![u32::MAX; vertex_count];
-    let mut root_label = vec![u32::MAX; vertex_count];
-    let mut count = 0usize;
-    for v in 0..vertex_count {
-        if !referenced[v] {
+    let mut labels = vec![u32::MAX; n];
+    let mut count = 0;
+    for c in starts.windows(2) {
+        let members = &order[c[0]..c[1]];
+        // A component of several vertices has edges, so triangles; a lone vertex may
+        // have none.
+        if members.len() == 1 && !referenced[members[0] as usize] {
             continue;
         }
-        let r = find(&mut parent, v as u32) as usize;
-        if root_label[r] == u32::MAX {
-            root_label[r] = count as u32;
-            count += 1;
+        for &v in members {
+            labels[v as usize] = count as u32;
         }
-        labels[v] = root_label[r];
+        count += 1;
     }
     (labels, count)
 }
@@ -232,5 +216,73 @@ mod tests {
             assert_eq!(got, want, "row {v}");
         }
         assert_eq!(adj.items.len(), adj.offsets[n]);
+    }
+
+    /// Reference: union-find over the triangles.
+    /// Connected components of the triangle graph: `labels[v]` is the component id of v
+    /// (ids are dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
+    /// references. Returns `(labels, component_count)`.
+    fn components_union_find(vertex_count: usize, triangles: &[[u32; 3]]) -> (Vec<u32>, usize) {
+        let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let p = parent[x as usize];
+                parent[x as usize] = parent[p as usize];
+                x = p;
+            }
+            x
+        }
+        let mut referenced = vec![false; vertex_count];
+        for tri in triangles {
+            for &v in tri {
+                referenced[v as usize] = true;
+            }
+            for &v in &tri[1..] {
+                let a = find(&mut parent, tri[0]);
+                let b = find(&mut parent, v);
+                if a != b {
+                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                    parent[hi as usize] = lo;
+                }
+            }
+        }
+        let mut labels = vec![u32::MAX; vertex_count];
+        let mut root_label = vec![u32::MAX; vertex_count];
+        let mut count = 0usize;
+        for v in 0..vertex_count {
+            if !referenced[v] {
+                continue;
+            }
+            let r = find(&mut parent, v as u32) as usize;
+            if root_label[r] == u32::MAX {
+                root_label[r] = count as u32;
+                count += 1;
+            }
+            labels[v] = root_label[r];
+        }
+        (labels, count)
+    }
+
+    #[test]
+    fn components_match_a_union_find_over_the_triangles() {
+        let mut rand = crate::test_rng::uniform(0x0c0f_fee5_eed5_u64);
+        let n = 60;
+        // Two random clusters (0..20 and 20..50, sparse enough to fall apart further),
+        // unused vertices and degenerate triangles.
+        let mut triangles: Vec<[u32; 3]> = (0..30)
+            .map(|t| {
+                let (lo, len) = if t < 15 { (0.0, 20.0) } else { (20.0, 30.0) };
+                std::array::from_fn(|_| (lo + (rand() + 0.5) * len) as u32)
+            })
+            .collect();
+        triangles.push([55, 55, 55]);
+        triangles.push([56, 56, 57]);
+        let adj = adjacency(n, &triangles);
+        let (order, starts) = crate::ordering::breadth_first(&adj);
+        let got = components(&triangles, &order, &starts);
+        let want = components_union_find(n, &triangles);
+        assert_eq!(got, want);
+        assert!(want.1 >= 4, "the soup has several components");
+        assert_eq!(got.0[58], u32::MAX, "an unused vertex has no component");
     }
 }
