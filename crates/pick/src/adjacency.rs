@@ -23,7 +23,6 @@ impl VertexAdjacency {
     /// [`PickError::VertexIndexOutOfRange`] when a triangle refers to a vertex
     /// `>= n_vertices`.
     pub fn new(n_vertices: usize, triangles: &[[u32; 3]]) -> Result<Self, PickError> {
-        let mut degree = vec![0usize; n_vertices + 1];
         for (ti, t) in triangles.iter().enumerate() {
             for &v in t {
                 if v as usize >= n_vertices {
@@ -33,49 +32,10 @@ impl VertexAdjacency {
                         n_vertices,
                     });
                 }
-                degree[v as usize] += 2;
             }
         }
-        // Raw rows, with duplicates.
-        let mut start = vec![0usize; n_vertices + 1];
-        for v in 0..n_vertices {
-            start[v + 1] = start[v] + degree[v];
-        }
-        let mut fill = start.clone();
-        let mut raw = vec![0u32; start[n_vertices]];
-        for t in triangles {
-            for k in 0..3 {
-                let a = t[k];
-                for &b in &[t[(k + 1) % 3], t[(k + 2) % 3]] {
-                    raw[fill[a as usize]] = b;
-                    fill[a as usize] += 1;
-                }
-            }
-        }
-        // Sort, dedup and drop self-loops per row, compacting in place.
-        let mut offsets = Vec::with_capacity(n_vertices + 1);
-        offsets.push(0);
-        let mut out = 0usize;
-        for v in 0..n_vertices {
-            let row = &mut raw[start[v]..start[v + 1]];
-            row.sort_unstable();
-            let mut prev: Option<u32> = None;
-            for i in start[v]..start[v + 1] {
-                let b = raw[i];
-                if b as usize != v && prev != Some(b) {
-                    raw[out] = b;
-                    out += 1;
-                }
-                prev = Some(b);
-            }
-            offsets.push(out);
-        }
-        raw.truncate(out);
-        raw.shrink_to_fit();
-        Ok(Self {
-            offsets,
-            neighbors: raw,
-        })
+        let (offsets, neighbors) = cactus_topology::vertex_adjacency(n_vertices, triangles);
+        Ok(Self { offsets, neighbors })
     }
 
     /// Number of vertices (rows).
