@@ -1,26 +1,26 @@
 //! The cells of the local step, eight vertices at a time with AVX-512 gathers (x86-64
 //! only; chosen at run time). Each vertex is one lane, and slot `k` of every lane is its
-//! `k`-th neighbour (with, for spokes-and-rims, the rim stored on that slot); lanes whose
-//! row is shorter are masked. Every lane does the IEEE operations of the scalar cells
+//! `k`-th neighbour (with, for spokes-and-rims, the folded rest edge of that slot); lanes
+//! whose row is shorter are masked. Every lane does the IEEE operations of the scalar cells
 //! (`local::spokes_cell`, `RimsCells::cell`, `EdgeLengths::vertex_sum`) in their order
 //! and without FMA, so the results are bitwise the scalar ones (tested in `local`).
 
 use std::arch::x86_64::*;
 
 use crate::local::EdgeLengths;
-use crate::rims::{self, Rims};
 use crate::svd3::{Block, LANES};
 use crate::topology::Csr;
 
-/// Whether [`cells_block`] can index `adj` and positions of `n` vertices with the 32-bit
-/// offsets of the gathers.
+/// Whether [`cells_block`] can index `adj` (and three values per slot) and positions of
+/// `n` vertices with the 32-bit offsets of the gathers.
 pub fn fits(adj: &Csr, n: usize) -> bool {
-    adj.items.len() <= i32::MAX as usize && n.saturating_mul(3) <= i32::MAX as usize
+    adj.items.len().saturating_mul(3) <= i32::MAX as usize
+        && n.saturating_mul(3) <= i32::MAX as usize
 }
 
 /// The mesh data the cells read.
 pub struct CellsIn<'a> {
-    /// Rest positions, n × 3.
+    /// Rest positions, n × 3 (not read with `folded`).
     pub rest_pos: &'a [[f64; 3]],
     /// Current positions, n × 3.
     pub cur_pos: &'a [[f64; 3]],
@@ -30,9 +30,9 @@ pub struct CellsIn<'a> {
     pub w: &'a [f64],
     /// Rest lengths of the edges `i < j` (the last entries of each row).
     pub edges: &'a EdgeLengths,
-    /// The rims stored on the adjacency slots (spokes-and-rims only; their `extra` lists
-    /// are left to the caller).
-    pub rims: Option<&'a Rims>,
+    /// Spokes-and-rims: the folded rest edge `f_ij` of every slot (`rims::Folded::edge`),
+    /// which takes the place of `w_ij (p_i − p_j)`.
+    pub folded: Option<&'a [[f64; 3]]>,
 }
 
 /// What [`cells_block`] adds up besides the covariances.
@@ -100,16 +100,51 @@ fn add_edge(
     d
 }
 
+/// Adds `(c_i − c_j) fᵀ` to `acc` and `w ‖c_i − c_j‖²` to `sq` in the live lanes
+/// (`RimsCells::cell`, lane-wise); returns `c_i − c_j`.
+#[inline]
+#[target_feature(enable = "avx512f")]
+fn add_folded(
+    acc: &mut [__m512d; 9],
+    sq: &mut __m512d,
+    live: __mmask8,
+    w: __m512d,
+    f: &[__m512d; 3],
+    ci: &[__m512d; 3],
+    cj: &[__m512d; 3],
+) -> [__m512d; 3] {
+    let d = [
+        _mm512_sub_pd(ci[0], cj[0]),
+        _mm512_sub_pd(ci[1], cj[1]),
+        _mm512_sub_pd(ci[2], cj[2]),
+    ];
+    for r in 0..3 {
+        for s in 0..3 {
+            let a = &mut acc[r * 3 + s];
+            *a = _mm512_mask_add_pd(*a, live, *a, _mm512_mul_pd(d[r], f[s]));
+        }
+    }
+    let g = [
+        _mm512_mul_pd(w, d[0]),
+        _mm512_mul_pd(w, d[1]),
+        _mm512_mul_pd(w, d[2]),
+    ];
+    let t = _mm512_add_pd(_mm512_mul_pd(g[0], d[0]), _mm512_mul_pd(g[1], d[1]));
+    let t = _mm512_add_pd(t, _mm512_mul_pd(g[2], d[2]));
+    *sq = _mm512_mask_add_pd(*sq, live, *sq, t);
+    d
+}
+
 /// For the vertices `start .. start + count` (`count ≤ LANES`, lane `l` is vertex
 /// `start + l`), writes the covariance `m[entry][l]` (row-major entries) of each cell:
-/// `Σ_j w_ij (c_i − c_j)(p_i − p_j)ᵀ` over the spokes, and with `input.rims` each slot's
-/// rim right after its spoke; `out.cur_sq[l]` and `out.edge_sum[l]` likewise. Lanes from
-/// `count` on get zeros.
+/// `Σ_j w_ij (c_i − c_j)(p_i − p_j)ᵀ` over the spokes, or with `input.folded`
+/// `Σ_j (c_i − c_j) f_ijᵀ`; `out.cur_sq[l]` (`Σ_j w_ij ‖c_i − c_j‖²`) and `out.edge_sum[l]`
+/// likewise. Lanes from `count` on get zeros.
 ///
 /// # Safety
 /// The CPU must support AVX-512F, and [`fits`] must hold for `input.adj` and n; the rows
 /// of `adj` must hold vertex indices below n (as every `Csr` of the solver does), and
-/// rims must come from `Rims::new` on the same adjacency.
+/// `folded`, if given, must have one entry per slot of `adj`.
 #[target_feature(enable = "avx512f")]
 pub unsafe fn cells_block(
     input: &CellsIn<'_>,
@@ -124,7 +159,7 @@ pub unsafe fn cells_block(
         adj,
         w,
         edges,
-        rims,
+        folded,
     } = *input;
     let rest = rest_pos.as_ptr().cast::<f64>();
     let cur = cur_pos.as_ptr().cast::<f64>();
@@ -153,8 +188,7 @@ pub unsafe fn cells_block(
             own[l] = (3 * i) as i32;
         }
         // SAFETY (whole block): the CPU has AVX-512F (caller); every gather is masked to
-        // the lanes whose slot exists, at offsets below `adj.items.len()` and 3n (`fits`);
-        // a rim's offset is within its row (`Rims::new`).
+        // the lanes whose slot exists, at offsets below 3 `adj.items.len()` and 3n (`fits`).
         unsafe {
             let off = _mm512_loadu_si512(off.as_ptr().cast());
             let len = _mm512_loadu_si512(len.as_ptr().cast());
@@ -162,12 +196,14 @@ pub unsafe fn cells_block(
             let inv_base = _mm512_loadu_si512(inv_base.as_ptr().cast());
             let own = _mm256_loadu_si256(own.as_ptr().cast());
             let all = 0xff;
-            let pi = gather3(rest, own, all);
+            let pi = if folded.is_none() {
+                gather3(rest, own, all)
+            } else {
+                [_mm512_setzero_pd(); 3]
+            };
             let ci = gather3(cur, own, all);
             let zero = _mm512_setzero_pd();
             let one = _mm512_set1_pd(1.0);
-            let none = _mm512_set1_epi32(rims::NONE as i32);
-            let byte = _mm512_set1_epi32(0xff);
             let mut acc = [zero; 9];
             let mut sq = zero;
             let mut esum = zero;
@@ -182,39 +218,18 @@ pub unsafe fn cells_block(
                 let j = _mm512_castsi512_si256(j);
                 let j3 = _mm256_add_epi32(_mm256_add_epi32(j, j), j);
                 let wk = _mm512_mask_i32gather_pd::<8>(zero, live, pos, w.as_ptr());
-                let pj = gather3(rest, j3, live);
                 let cj = gather3(cur, j3, live);
-                let d = add_edge(&mut acc, &mut sq, live, wk, &pi, &pj, &ci, &cj);
-                if let Some(rims) = rims {
-                    // The slot's rim (j, b), b = row[next]: `next` is a byte per slot,
-                    // read as the low byte of a 32-bit gather (the vector has 3 bytes of
-                    // padding at its end, see `Rims::new`).
-                    let nx = _mm512_mask_i32gather_epi32::<1>(
-                        none,
-                        live16,
-                        pos16,
-                        rims.next.as_ptr().cast(),
-                    );
-                    let nx = _mm512_and_si512(nx, byte);
-                    let has16 = _mm512_mask_cmpneq_epi32_mask(live16, nx, none);
-                    let has = has16 as __mmask8;
-                    if has != 0 {
-                        let at16 = _mm512_add_epi32(off, nx);
-                        let b = _mm512_mask_i32gather_epi32::<4>(
-                            _mm512_setzero_si512(),
-                            has16,
-                            at16,
-                            items,
-                        );
-                        let b = _mm512_castsi512_si256(b);
-                        let b3 = _mm256_add_epi32(_mm256_add_epi32(b, b), b);
-                        let hw =
-                            _mm512_mask_i32gather_pd::<8>(zero, has, pos, rims.weight.as_ptr());
-                        let pb = gather3(rest, b3, has);
-                        let cb = gather3(cur, b3, has);
-                        add_edge(&mut acc, &mut sq, has, hw, &pj, &pb, &cj, &cb);
+                let d = match folded {
+                    None => {
+                        let pj = gather3(rest, j3, live);
+                        add_edge(&mut acc, &mut sq, live, wk, &pi, &pj, &ci, &cj)
                     }
-                }
+                    Some(folded) => {
+                        let pos3 = _mm256_add_epi32(_mm256_add_epi32(pos, pos), pos);
+                        let f = gather3(folded.as_ptr().cast(), pos3, live);
+                        add_folded(&mut acc, &mut sq, live, wk, &f, &ci, &cj)
+                    }
+                };
                 let up = _mm512_mask_cmpge_epi32_mask(live16, kk, upper) as __mmask8;
                 if up != 0 {
                     let at = _mm512_castsi512_si256(_mm512_add_epi32(inv_base, kk));

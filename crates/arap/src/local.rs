@@ -6,7 +6,7 @@
 //! and its own partial energy, and partials are summed in chunk order, so the results are
 //! bitwise the same for any thread count.
 
-use crate::rims::{self, Rims};
+use crate::rims::{self, Folded};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
 
@@ -87,7 +87,8 @@ impl SpokesRest {
 }
 
 /// Fits rotations `r` for a block of `count ≤ LANES` matrices `m`, stores them in `rot`
-/// when given, and returns `Σ max(0, q − 2 tr(Rᵀ M))` over the block.
+/// when given, and returns `Σ q − 2 tr(Rᵀ M)` over the block, each term clamped at 0 when
+/// `clamp` (cells whose energy is a sum of squares).
 #[inline(always)]
 fn finish_block(
     m: &Block,
@@ -95,6 +96,7 @@ fn finish_block(
     count: usize,
     r: &mut Block,
     rot: Option<&mut [[f64; 9]]>,
+    clamp: bool,
 ) -> f64 {
     svd3::rotations_block(m, r);
     if let Some(rot) = rot {
@@ -113,7 +115,7 @@ fn finish_block(
         // A cell's energy is a sum of squares; clamp the rounding of the expansion (and
         // keep a NaN a NaN, so that an overflowed shape shows in the energy).
         let e = q[lane] - 2.0 * tr;
-        energy += if e < 0.0 { 0.0 } else { e };
+        energy += if clamp && e < 0.0 { 0.0 } else { e };
     }
     energy
 }
@@ -150,6 +152,11 @@ pub fn spokes(
 /// Vertex i's cell: its covariance (row-major 3x3), `Σ w·|d|²` over its terms, and its
 /// edge-length error sum (see [`EdgeLengths::vertex_sum`]).
 trait Cells {
+    /// Whether the cells are folded spokes-and-rims cells (see [`crate::rims`]): their
+    /// `Σ w·|d|²` is scaled by [`rims::CUR_SQ_SCALE`], and their energies are not each a
+    /// sum of squares (only the total is clamped at 0).
+    const FOLDED: bool = false;
+
     fn cell(&self, i: usize) -> ([f64; 9], f64, f64);
 
     /// The cells of vertices `start .. start + count` (`count ≤ LANES`): covariances into
@@ -166,7 +173,6 @@ trait Cells {
     ) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if let Some(e) = wide_block::<WIDE>(&self.wide_input(), start, count, m, cur_sq) {
-            self.after_wide(start, count, m, cur_sq);
             return e;
         }
         scalar_block(self, start, count, m, cur_sq)
@@ -175,13 +181,6 @@ trait Cells {
     /// What the AVX-512 kernel reads for these cells.
     #[cfg(target_arch = "x86_64")]
     fn wide_input(&self) -> crate::cells_x8::CellsIn<'_>;
-
-    /// Adds what the AVX-512 kernel leaves out to the block it filled (nothing by
-    /// default).
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn after_wide(&self, _start: usize, _count: usize, _m: &mut Block, _cur_sq: &mut [f64; LANES]) {
-    }
 }
 
 /// [`Cells::block`] one [`Cells::cell`] at a time.
@@ -230,7 +229,8 @@ fn wide_block<const WIDE: bool>(
         edge_sum: &mut edge_sum,
     };
     // SAFETY: `WIDE` says the CPU has AVX-512F; `fits` was checked just above, the
-    // solver's adjacency only holds vertex indices below n, and its rims are built on it.
+    // solver's adjacency only holds vertex indices below n, and its folded edges (if
+    // any) are one per slot of it.
     unsafe { crate::cells_x8::cells_block(input, start, count, m, out) };
     Some(edge_sum[..count].iter().fold(0.0, |s, &e| s + e))
 }
@@ -271,7 +271,7 @@ impl Cells for SpokesCells<'_> {
             adj: self.adj,
             w: self.w,
             edges: self.edges,
-            rims: None,
+            folded: None,
         }
     }
 }
@@ -466,7 +466,16 @@ where
             pass.all::<false>(rot, &mut fixed.sums, partials, sink);
         }
     }
-    partials.iter().fold(LocalSums::default(), |a, &b| a + b)
+    let sums = partials.iter().fold(LocalSums::default(), |a, &b| a + b);
+    if C::FOLDED && sums.energy < 0.0 {
+        // Rounding below zero near a rigid motion (a NaN stays a NaN).
+        LocalSums {
+            energy: 0.0,
+            ..sums
+        }
+    } else {
+        sums
+    }
 }
 
 /// Blocks per chunk.
@@ -542,7 +551,11 @@ impl<C: Cells> Pass<'_, C> {
             let count = rot_block.len();
             let edge_error_sum = self.cells.block::<WIDE>(start, count, &mut m, &mut q);
             for (lane, q) in q.iter_mut().enumerate().take(count) {
-                *q += self.rest_sq[start + lane];
+                *q = if C::FOLDED {
+                    rims::CUR_SQ_SCALE * *q + self.rest_sq[start + lane]
+                } else {
+                    *q + self.rest_sq[start + lane]
+                };
             }
             let store = if store_rot {
                 Some(&mut *rot_block)
@@ -550,7 +563,7 @@ impl<C: Cells> Pass<'_, C> {
                 None
             };
             let block = LocalSums {
-                energy: finish_block(&m, &q, count, &mut r, store),
+                energy: finish_block(&m, &q, count, &mut r, store, !C::FOLDED),
                 edge_error_sum,
             };
             sink.block(start, &r, count);
@@ -610,77 +623,17 @@ fn accumulate_edge(
     *cur_sq += f[0] * d[0] + f[1] * d[1] + f[2] * d[2];
 }
 
-/// Rest-shape data of the spokes-and-rims local step.
-#[derive(Clone, Debug, Default)]
-pub struct RimsRest {
-    /// `Σ_{t∋i} Σ_k h_t,k ‖e_k‖²` per vertex, length n, computed as the spokes'
-    /// `Σ_j w_ij ‖e_ij‖²` plus each incident triangle's rim `h_t,i ‖e_opp‖²`.
-    pub rest_sq: Vec<f64>,
-}
-
-impl RimsRest {
-    /// Precomputes the rest terms from the adjacency weights `w` (`w_ij = Σ_{t∋ij} h`),
-    /// the rims (see [`crate::rims`]), the triangles and their weights `h` (m × 3).
-    pub fn new(
-        rest_pos: &[[f64; 3]],
-        adj: &Csr,
-        w: &[f64],
-        rims: &Rims,
-        triangles: &[[u32; 3]],
-        h: &[[f64; 3]],
-    ) -> Self {
-        let spokes = SpokesRest::new(rest_pos, adj, w);
-        let sq = |a: [f64; 3], b: [f64; 3]| {
-            let e = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-            e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
-        };
-        let rest_sq = spokes
-            .rest_sq
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| {
-                let r = adj.range(i);
-                let row = &adj.items[r.clone()];
-                let mut acc = s;
-                for ((&a, &nx), &hw) in row.iter().zip(&rims.next[r.clone()]).zip(&rims.weight[r]) {
-                    if nx != rims::NONE {
-                        let b = row[nx as usize];
-                        acc += hw * sq(rest_pos[a as usize], rest_pos[b as usize]);
-                    }
-                }
-                for &c in rims.extra.row(i) {
-                    let (t, k) = (c as usize / 3, c as usize % 3);
-                    let tri = triangles[t];
-                    let a = rest_pos[tri[rims::NEXT[k]] as usize];
-                    let b = rest_pos[tri[rims::PREV[k]] as usize];
-                    acc += h[t][k] * sq(a, b);
-                }
-                acc
-            })
-            .collect();
-        Self { rest_sq }
-    }
-}
-
 /// Spokes-and-rims local step: `M_i = Σ_{t∋i} Σ_k h_t,k e'_k e_kᵀ` over the three edges of
 /// every triangle incident to i, `rot[i]` its best rotation, and returns the energy
-/// `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`.
-///
-/// The two edges of a triangle at i are spokes: summed over the triangles they are the
-/// spokes term with the adjacency weights `w_ij = Σ_{t∋ij} h_t,ij` (one accumulation per
-/// neighbour instead of two); then each incident triangle adds its rim, the edge opposite
-/// i, read from the adjacency slots (see [`crate::rims`]; triangles with a repeated vertex
-/// have no rim). No per-triangle storage. `fixed` and `use_cache` as in [`spokes`].
+/// `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`, each cell from its spokes and the folded
+/// rest edges `folded` (see [`crate::rims`]). `fixed`, `use_cache` and `sink` as in
+/// [`spokes`].
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
-    rest_pos: &[[f64; 3]],
     cur_pos: &[[f64; 3]],
     adj: &Csr,
     w: &[f64],
-    rims: &Rims,
-    triangles: &[[u32; 3]],
-    h: &[[f64; 3]],
-    rest: &RimsRest,
+    folded: &Folded,
     edges: &EdgeLengths,
     rot: &mut [[f64; 9]],
     partials: &mut [LocalSums],
@@ -689,111 +642,71 @@ pub fn spokes_and_rims(
     sink: &mut dyn BlockSink,
 ) -> LocalSums {
     let cells = RimsCells {
-        rest_pos,
         cur_pos,
         adj,
         w,
-        rims,
-        triangles,
-        h,
+        folded: &folded.edge,
         edges,
     };
-    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, cells, sink)
+    local_pass(
+        rot,
+        partials,
+        fixed,
+        use_cache,
+        &folded.rest_sq,
+        cells,
+        sink,
+    )
 }
 
-/// The cells of the spokes-and-rims energy.
+/// The cells of the spokes-and-rims energy, folded onto the spokes.
 struct RimsCells<'a> {
-    rest_pos: &'a [[f64; 3]],
     cur_pos: &'a [[f64; 3]],
     adj: &'a Csr,
     w: &'a [f64],
-    rims: &'a Rims,
-    triangles: &'a [[u32; 3]],
-    h: &'a [[f64; 3]],
+    /// [`Folded::edge`].
+    folded: &'a [[f64; 3]],
     edges: &'a EdgeLengths,
 }
 
 impl Cells for RimsCells<'_> {
+    const FOLDED: bool = true;
+
     #[inline(always)]
     fn cell(&self, i: usize) -> ([f64; 9], f64, f64) {
-        let RimsCells {
-            rest_pos,
-            cur_pos,
-            adj,
-            w,
-            rims,
-            triangles: _,
-            h: _,
-            edges,
-        } = *self;
+        let (cur_pos, adj) = (self.cur_pos, self.adj);
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
-        let pi = rest_pos[i];
         let ci = cur_pos[i];
         let r = adj.range(i);
-        let row = &adj.items[r.clone()];
-        let slots = row
+        let slots = adj.items[r.clone()]
             .iter()
-            .zip(&w[r.clone()])
-            .zip(&rims.next[r.clone()])
-            .zip(&rims.weight[r]);
-        for (((&j, &wk), &nx), &hw) in slots {
-            let pj = rest_pos[j as usize];
+            .zip(&self.w[r.clone()])
+            .zip(&self.folded[r]);
+        for ((&j, &wk), f) in slots {
             let cj = cur_pos[j as usize];
-            accumulate_edge(&mut acc, &mut cur_sq, wk, pi, pj, ci, cj);
-            if nx != rims::NONE {
-                let b = row[nx as usize] as usize;
-                let (pb, cb) = (rest_pos[b], cur_pos[b]);
-                accumulate_edge(&mut acc, &mut cur_sq, hw, pj, pb, cj, cb);
+            let d = [ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]];
+            for r in 0..3 {
+                for s in 0..3 {
+                    acc[r * 3 + s] += d[r] * f[s];
+                }
             }
+            let g = [wk * d[0], wk * d[1], wk * d[2]];
+            cur_sq += g[0] * d[0] + g[1] * d[1] + g[2] * d[2];
         }
-        self.add_extras(i, &mut acc, &mut cur_sq);
-        (acc, cur_sq, edges.vertex_sum(cur_pos, adj, i))
+        (acc, cur_sq, self.edges.vertex_sum(cur_pos, adj, i))
     }
 
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn wide_input(&self) -> crate::cells_x8::CellsIn<'_> {
         crate::cells_x8::CellsIn {
-            rest_pos: self.rest_pos,
+            rest_pos: &[],
             cur_pos: self.cur_pos,
             adj: self.adj,
             w: self.w,
             edges: self.edges,
-            rims: Some(self.rims),
-        }
-    }
-
-    /// The rims not stored on slots come last, as in `cell`.
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    fn after_wide(&self, start: usize, count: usize, m: &mut Block, cur_sq: &mut [f64; LANES]) {
-        for lane in 0..count {
-            let i = start + lane;
-            if !self.rims.extra.row(i).is_empty() {
-                let mut acc: [f64; 9] = std::array::from_fn(|k| m[k][lane]);
-                self.add_extras(i, &mut acc, &mut cur_sq[lane]);
-                for k in 0..9 {
-                    m[k][lane] = acc[k];
-                }
-            }
-        }
-    }
-}
-
-impl RimsCells<'_> {
-    /// Adds vertex i's rims that are not stored on its slots (`Rims::extra`).
-    #[inline(always)]
-    fn add_extras(&self, i: usize, acc: &mut [f64; 9], cur_sq: &mut f64) {
-        let (rest_pos, cur_pos, h) = (self.rest_pos, self.cur_pos, self.h);
-        for &cn in self.rims.extra.row(i) {
-            let (t, k) = (cn as usize / 3, cn as usize % 3);
-            let tri = self.triangles[t];
-            let a = tri[rims::NEXT[k]] as usize;
-            let bb = tri[rims::PREV[k]] as usize;
-            let (pa, pb) = (rest_pos[a], rest_pos[bb]);
-            let (ca, cb) = (cur_pos[a], cur_pos[bb]);
-            accumulate_edge(acc, cur_sq, h[t][k], pa, pb, ca, cb);
+            folded: Some(self.folded),
         }
     }
 }
@@ -802,7 +715,7 @@ impl RimsCells<'_> {
 mod tests {
     use super::*;
     use crate::options::{EnergyKind, WeightKind};
-    use crate::{topology, weights};
+    use crate::{svd3, topology, weights};
 
     /// Compares both paths of `cells.block` over vertices 0..n bitwise; returns the
     /// number of blocks with a non-zero edge error and covariance terms.
@@ -826,16 +739,10 @@ mod tests {
         blocks
     }
 
-    /// Compares both paths of the spokes and the spokes-and-rims cells on `rest`, `tris`
-    /// at a randomly displaced shape, with cotangent weights (negative ones included);
-    /// returns the smaller number of non-trivial blocks and the number of rims not
-    /// stored on slots.
-    fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> (usize, usize) {
+    /// A randomly displaced copy of `rest` (z stretched by 2).
+    fn displaced(rest: &[[f64; 3]]) -> Vec<[f64; 3]> {
         let mut rand = crate::test_rng::uniform(0x9e37_79b9_7f4a_7c15_u64);
-        let n = rest.len();
-        let adj = topology::adjacency(n, tris);
-        let cur: Vec<[f64; 3]> = rest
-            .iter()
+        rest.iter()
             .map(|p| {
                 [
                     p[0] + 0.1 * rand(),
@@ -843,7 +750,16 @@ mod tests {
                     2.0 * p[2] + 0.1 * rand(),
                 ]
             })
-            .collect();
+            .collect()
+    }
+
+    /// Compares both paths of the spokes and the spokes-and-rims cells on `rest`, `tris`
+    /// at a randomly displaced shape, with cotangent weights (negative ones included);
+    /// returns the smaller number of non-trivial blocks.
+    fn check_block_paths_agree(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> usize {
+        let n = rest.len();
+        let adj = topology::adjacency(n, tris);
+        let cur = displaced(rest);
         let edges = EdgeLengths::new(rest, &adj);
         let w = weights::build(rest, tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
         let spokes = SpokesCells {
@@ -861,19 +777,16 @@ mod tests {
             EnergyKind::SpokesAndRims,
             WeightKind::Cotan,
         );
-        let rims = Rims::new(&adj, tris, &wts.triangle).expect("small mesh");
+        let folded = Folded::new(rest, &adj, &wts.adjacency, tris, &wts.triangle);
         let cells = RimsCells {
-            rest_pos: rest,
             cur_pos: &cur,
             adj: &adj,
             w: &wts.adjacency,
-            rims: &rims,
-            triangles: tris,
-            h: &wts.triangle,
+            folded: &folded.edge,
             edges: &edges,
         };
         let rim_blocks = compare_paths(&cells, n);
-        (blocks.min(rim_blocks), rims.extra.items.len())
+        blocks.min(rim_blocks)
     }
 
     /// The AVX-512 gather kernels of the spokes and spokes-and-rims cells give the scalar
@@ -894,7 +807,7 @@ mod tests {
         let mesh = cactus_mesh::load_path(std::path::Path::new(path))
             .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
             .mesh;
-        let (blocks, _) = check_block_paths_agree(&mesh.positions, &mesh.triangles);
+        let blocks = check_block_paths_agree(&mesh.positions, &mesh.triangles);
         assert!(blocks > 50);
         // A fan around vertex 0 with rim 1..=40, the rim's vertex 7 repeated as 41.
         let mut rest = vec![[0.0, 0.0, 0.2]];
@@ -906,11 +819,132 @@ mod tests {
         let mut tris: Vec<[u32; 3]> = (0..40u32).map(|k| [0, 1 + k, 1 + (k + 1) % 40]).collect();
         tris.push([7, 41, 8]);
         tris.push([0, 1, 2]);
-        let (blocks, extra) = check_block_paths_agree(&rest, &tris);
+        let blocks = check_block_paths_agree(&rest, &tris);
         assert_eq!(blocks, 2);
+    }
+
+    /// Triangles of bunny_3k, with every ninth one reversed and a fin (three triangles on
+    /// one edge) and a triangle with a repeated vertex added.
+    fn awkward_bunny() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/meshes/real/bunny_3k.off"
+        );
+        let mesh = cactus_mesh::load_path(std::path::Path::new(path))
+            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
+            .mesh;
+        let mut rest = mesh.positions;
+        let mut tris: Vec<[u32; 3]> = mesh
+            .triangles
+            .iter()
+            .enumerate()
+            .map(|(t, &[a, b, c])| if t % 9 == 4 { [a, c, b] } else { [a, b, c] })
+            .collect();
+        let [a, b, _] = tris[100];
+        let (pa, pb) = (rest[a as usize], rest[b as usize]);
+        rest.push([
+            0.5 * (pa[0] + pb[0]) + 0.01,
+            0.5 * (pa[1] + pb[1]) - 0.02,
+            0.5 * (pa[2] + pb[2]) + 0.03,
+        ]);
+        tris.push([a, b, rest.len() as u32 - 1]);
+        let [c, d, e] = tris[200];
+        tris.push([c, c, d]);
+        tris.push([e, d, c]);
+        (rest, tris)
+    }
+
+    /// The folded spokes-and-rims cells are the per-triangle cells: every covariance is
+    /// `Σ_{t∋i} Σ_(a,b) h (c_a − c_b)(p_a − p_b)ᵀ` to rounding, and the energies add up to
+    /// `Σ_i Σ_{t∋i} Σ_(a,b) h ‖(c_a − c_b) − R_i (p_a − p_b)‖²` with each cell's best
+    /// rotation, on a mesh that is not consistently oriented and not manifold.
+    #[test]
+    fn folded_cells_are_the_per_triangle_cells() {
+        let (rest, tris) = awkward_bunny();
+        let n = rest.len();
+        let adj = topology::adjacency(n, &tris);
+        let cur = displaced(&rest);
+        let edges = EdgeLengths::new(&rest, &adj);
+        let wts = weights::build(
+            &rest,
+            &tris,
+            &adj,
+            EnergyKind::SpokesAndRims,
+            WeightKind::CotanClamped,
+        );
+        let folded = Folded::new(&rest, &adj, &wts.adjacency, &tris, &wts.triangle);
+        let cells = RimsCells {
+            cur_pos: &cur,
+            adj: &adj,
+            w: &wts.adjacency,
+            folded: &folded.edge,
+            edges: &edges,
+        };
+        let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        // The cells of each vertex: (triangle, edge) pairs of its triangles; a triangle
+        // with a repeated vertex has no rim (its edges at i count as spokes only).
+        let mut cell_terms: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+        for (t, tri) in tris.iter().enumerate() {
+            let repeated = tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2];
+            let mut corners = tri.to_vec();
+            corners.sort_unstable();
+            corners.dedup();
+            for &i in &corners {
+                for k in 0..3 {
+                    let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                    if a != b && (!repeated || a == i || b == i) {
+                        cell_terms[i as usize].push((t, k));
+                    }
+                }
+            }
+        }
+        let edge_of = |t: usize, k: usize| {
+            let tri = tris[t];
+            let (a, b) = (tri[(k + 1) % 3] as usize, tri[(k + 2) % 3] as usize);
+            (
+                sub(cur[a], cur[b]),
+                sub(rest[a], rest[b]),
+                wts.triangle[t][k],
+            )
+        };
+        let (mut got_energy, mut want_energy, mut scale) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let mut want = [0.0; 9];
+            for &(t, k) in &cell_terms[i] {
+                let (d, e, h) = edge_of(t, k);
+                for r in 0..3 {
+                    for s in 0..3 {
+                        want[r * 3 + s] += h * d[r] * e[s];
+                    }
+                }
+            }
+            let (m, cur_sq, _) = cells.cell(i);
+            let size = want.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            for k in 0..9 {
+                assert!(
+                    (m[k] - want[k]).abs() <= 1e-12 * size,
+                    "vertex {i}: {m:?} against {want:?}"
+                );
+            }
+            let r = svd3::best_rotation(&m);
+            let tr: f64 = (0..9).map(|k| r[k] * m[k]).sum();
+            got_energy += rims::CUR_SQ_SCALE * cur_sq - 2.0 * tr + folded.rest_sq[i];
+            for &(t, k) in &cell_terms[i] {
+                let (d, e, h) = edge_of(t, k);
+                let re = [
+                    r[0] * e[0] + r[1] * e[1] + r[2] * e[2],
+                    r[3] * e[0] + r[4] * e[1] + r[5] * e[2],
+                    r[6] * e[0] + r[7] * e[1] + r[8] * e[2],
+                ];
+                let x = sub(d, re);
+                want_energy += h * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+                scale += h * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            }
+        }
+        assert!(want_energy > 1e-3 * scale, "a real deformation");
         assert!(
-            extra >= 3,
-            "the repeated triangle's rims do not fit on slots"
+            (got_energy - want_energy).abs() <= 1e-10 * scale,
+            "energy {got_energy} against {want_energy}"
         );
     }
 }

@@ -1,11 +1,15 @@
 //! The global step's right-hand side from the fitted rotations.
 //!
 //! Spokes: `b_i = Σ_j (w_ij/2)(R_i + R_j)(p_i − p_j)`.
-//! Spokes-and-rims: `b_a = Σ_{t∋a} Σ_{b∈t} (h_t,ab/3)(R_t1 + R_t2 + R_t3)(p_a − p_b)`.
-//! Both pair with the same Laplacian `L_ij = −w_ij` built from the same weights.
+//! Spokes-and-rims: `b_a = Σ_{t∋a} Σ_{b∈t} (h_t,ab/3)(R_t1 + R_t2 + R_t3)(p_a − p_b)`, from
+//! the folded rest edges (see [`crate::rims`]).
+//! Both pair with the same Laplacian `L_ij = −w_ij` built from the same weights. Both are
+//! the same sum: vertex j's rotation sends `R_j g_ji` to every neighbour's row i (a rest
+//! vector per adjacency slot, [`Sent`]) and `R_j own_j` to its own row.
 
 use crate::local::{CHUNK, for_chunks_each};
-use crate::svd3::Block;
+use crate::rims;
+use crate::svd3::{Block, LANES};
 use crate::topology::Csr;
 
 #[inline(always)]
@@ -17,23 +21,82 @@ fn mat_vec(r: &[f64; 9], v: &[f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// Rest data of the spokes right-hand side.
-#[derive(Clone, Debug, Default)]
-pub struct SpokesRhs {
-    /// `½ Σ_j w_ij (p_i − p_j)` per vertex.
-    pub half_lap: Vec<[f64; 3]>,
+/// The rest vectors `g_ji` that vertex j's rotation sends to its neighbours' rows.
+#[derive(Clone, Copy, Debug)]
+pub enum Sent<'a> {
+    /// Spokes: `g_ji = (w_ij/2)(p_i − p_j)`, from the rest positions (n × 3) and the
+    /// adjacency weights (one per slot).
+    Spokes {
+        /// Rest positions, n × 3.
+        rest_pos: &'a [[f64; 3]],
+        /// One weight per adjacency slot.
+        w: &'a [f64],
+    },
+    /// Spokes-and-rims: `g_ji = −f_ji / 3` from the folded rest edges (one per slot,
+    /// [`rims::Folded::edge`]).
+    Folded(&'a [[f64; 3]]),
 }
 
-impl SpokesRhs {
-    /// `b_i = ½ R_i c_i + Σ_j R_j (w_ij/2)(p_i − p_j)` for every vertex with `free[i]`
-    /// (the others' rows are left as they are), from `rot` (row-major per vertex),
-    /// gathering over each vertex's neighbours in fixed chunks (parallel with the
+impl Sent<'_> {
+    /// `g_ji` for slot `k` of row j, whose entry is i.
+    #[inline(always)]
+    fn at(&self, j: usize, i: usize, k: usize) -> [f64; 3] {
+        match *self {
+            Sent::Spokes { rest_pos, w } => half_edge(rest_pos[i], rest_pos[j], w[k]),
+            Sent::Folded(f) => f[k].map(|x| rims::SENT_SCALE * x),
+        }
+    }
+}
+
+/// Rest data of the right-hand side besides [`Sent`].
+#[derive(Clone, Debug, Default)]
+pub struct Rhs {
+    /// What each vertex's rotation sends to its own row, per vertex: `½ Σ_j w_ij (p_i − p_j)`
+    /// (spokes) or `(1/3) Σ_j f_ij` (spokes-and-rims, [`Rhs::folded`]).
+    pub own: Vec<[f64; 3]>,
+}
+
+impl Rhs {
+    /// The spokes right-hand side with `own` the half Laplacian of the rest shape.
+    pub fn spokes(rest_pos: &[[f64; 3]], adj: &Csr, w: &[f64]) -> Self {
+        let own = (0..rest_pos.len())
+            .map(|i| {
+                let mut c = [0.0; 3];
+                for k in adj.range(i) {
+                    let e = half_edge(rest_pos[i], rest_pos[adj.items[k] as usize], w[k]);
+                    c = add3(c, e);
+                }
+                c
+            })
+            .collect();
+        Self { own }
+    }
+
+    /// The spokes-and-rims right-hand side with `own_i = (1/3) Σ_j f_ij` from the folded
+    /// rest edges (one per slot of `adj`, [`rims::Folded::edge`]).
+    pub fn folded(adj: &Csr, edge: &[[f64; 3]]) -> Self {
+        let n = adj.offsets.len().saturating_sub(1);
+        let own = (0..n)
+            .map(|i| {
+                let mut c = [0.0; 3];
+                for f in &edge[adj.range(i)] {
+                    c = add3(c, *f);
+                }
+                c.map(|x| x * (1.0 / 3.0))
+            })
+            .collect();
+        Self { own }
+    }
+
+    /// Spokes only: `b_i = R_i own_i + Σ_j R_j (w_ij/2)(p_i − p_j)` for every vertex with
+    /// `free[i]` (the others' rows are left as they are), from `rot` (row-major per
+    /// vertex), gathering over each vertex's neighbours in fixed chunks (parallel with the
     /// `parallel` feature, same bits either way).
     ///
-    /// The terms are added in the order in which [`SpokesRhs::scatter_block`] adds them
+    /// The terms are added in the order in which [`Rhs::scatter_block`] adds them
     /// (neighbours in increasing index, the vertex's own term where its index falls), so
     /// both give the same bits.
-    pub fn assemble(
+    pub fn gather_spokes(
         &self,
         rest_pos: &[[f64; 3]],
         adj: &Csr,
@@ -61,7 +124,7 @@ impl SpokesRhs {
                 for (&j, &wk) in row[..split].iter().zip(&wr[..split]) {
                     acc = add3(acc, term(j, wk));
                 }
-                acc = add3(acc, mat_vec(&rot[i], &self.half_lap[i]));
+                acc = add3(acc, mat_vec(&rot[i], &self.own[i]));
                 for (&j, &wk) in row[split..].iter().zip(&wr[split..]) {
                     acc = add3(acc, term(j, wk));
                 }
@@ -72,19 +135,18 @@ impl SpokesRhs {
 
     /// The contributions of one block of fitted rotations to the right-hand side, for the
     /// local pass to hand on as it goes: vertex `j = start + l` (`l < count`) with
-    /// rotation `r[·][l]` (struct-of-arrays, row-major entries) adds `½ R_j c_j` to its
-    /// own row and `R_j (w_ij/2)(p_i − p_j)` to every neighbour's row, free rows only.
-    /// Fed every vertex in increasing order, starting from zero rows, this gives
-    /// [`SpokesRhs::assemble`]'s result bitwise; vertices whose neighbours are all
-    /// constrained may be left out (they add to no free row).
+    /// rotation `r[·][l]` (struct-of-arrays, row-major entries) adds `R_j own_j` to its
+    /// own row and `R_j g_ji` to every neighbour's row, free rows only. Fed every vertex
+    /// in increasing order, starting from zero rows, this gives [`Rhs::gather_spokes`]'s
+    /// result bitwise; vertices whose neighbours are all constrained may be left out (they
+    /// add to no free row).
     // `l` indexes the lanes of all nine entry rows of `r`.
     #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
     #[inline]
     pub fn scatter_block(
         &self,
-        rest_pos: &[[f64; 3]],
         adj: &Csr,
-        w: &[f64],
+        sent: Sent<'_>,
         free: &[bool],
         start: usize,
         r: &Block,
@@ -94,17 +156,38 @@ impl SpokesRhs {
         for l in 0..count {
             let rj: [f64; 9] = std::array::from_fn(|k| r[k][l]);
             let j = start + l;
-            let pj = rest_pos[j];
             if free[j] {
-                b[j] = add3(b[j], mat_vec(&rj, &self.half_lap[j]));
+                b[j] = add3(b[j], mat_vec(&rj, &self.own[j]));
             }
-            let rg = adj.range(j);
-            for (&i, &wk) in adj.items[rg.clone()].iter().zip(&w[rg]) {
-                let i = i as usize;
+            for k in adj.range(j) {
+                let i = adj.items[k] as usize;
                 if free[i] {
-                    b[i] = add3(b[i], mat_vec(&rj, &half_edge(rest_pos[i], pj, wk)));
+                    b[i] = add3(b[i], mat_vec(&rj, &sent.at(j, i, k)));
                 }
             }
+        }
+    }
+
+    /// The whole right-hand side from `rot` (row-major per vertex): zeroes `b` and feeds
+    /// [`Rhs::scatter_block`] every block of [`LANES`] vertices in order, so it gives the
+    /// bits that the local pass's blocks give (serially).
+    pub fn scatter_all(
+        &self,
+        adj: &Csr,
+        sent: Sent<'_>,
+        rot: &[[f64; 9]],
+        free: &[bool],
+        b: &mut [[f64; 3]],
+    ) {
+        b.iter_mut().for_each(|x| *x = [0.0; 3]);
+        let mut soa: Block = [[0.0; LANES]; 9];
+        for (blk, rows) in rot.chunks(LANES).enumerate() {
+            for (l, m) in rows.iter().enumerate() {
+                for k in 0..9 {
+                    soa[k][l] = m[k];
+                }
+            }
+            self.scatter_block(adj, sent, free, blk * LANES, &soa, rows.len(), b);
         }
     }
 }
@@ -125,71 +208,18 @@ fn add3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-/// The spokes-and-rims right-hand side (no stored data: edge vectors are recomputed).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct RimsRhs;
-
-impl RimsRhs {
-    /// `b = Σ …` for every vertex with `free[i]` (length n; the other rows are only
-    /// partly summed) from `rot`, the per-triangle weights `h` (m × 3) and the rest
-    /// positions. Triangles without a free vertex are skipped.
-    pub fn assemble(
-        &self,
-        rest_pos: &[[f64; 3]],
-        triangles: &[[u32; 3]],
-        h: &[[f64; 3]],
-        rot: &[[f64; 9]],
-        free: &[bool],
-        b: &mut [[f64; 3]],
-    ) {
-        b.iter_mut().for_each(|x| *x = [0.0; 3]);
-        for (tri, ht) in triangles.iter().zip(h) {
-            if !(free[tri[0] as usize] | free[tri[1] as usize] | free[tri[2] as usize]) {
-                continue;
-            }
-            let (r0, r1, r2) = (
-                &rot[tri[0] as usize],
-                &rot[tri[1] as usize],
-                &rot[tri[2] as usize],
-            );
-            let mut rs = [0.0; 9];
-            for k in 0..9 {
-                rs[k] = r0[k] + r1[k] + r2[k];
-            }
-            for k in 0..3 {
-                let a = tri[(k + 1) % 3] as usize;
-                let bb = tri[(k + 2) % 3] as usize;
-                if a == bb {
-                    continue;
-                }
-                let s = ht[k] * (1.0 / 3.0);
-                let (pa, pb) = (rest_pos[a], rest_pos[bb]);
-                let g = [
-                    s * (pa[0] - pb[0]),
-                    s * (pa[1] - pb[1]),
-                    s * (pa[2] - pb[2]),
-                ];
-                let v = mat_vec(&rs, &g);
-                for d in 0..3 {
-                    b[a][d] += v[d];
-                    b[bb][d] -= v[d];
-                }
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::options::{EnergyKind, WeightKind};
     use crate::{svd3, topology, weights};
 
-    /// A bumpy grid of `nx × nx` vertices (two triangles per square), its cotangent
-    /// weights, rotations fitted to random matrices, and a free mask with the first row
-    /// constrained.
+    /// A bumpy grid of `nx × nx` vertices (two triangles per square, the squares of
+    /// every fifth row with their diagonal flipped and one triangle of every seventh
+    /// square with its orientation reversed), rotations fitted to random matrices, and a
+    /// free mask with the first row constrained.
     #[allow(clippy::type_complexity)]
-    fn setup(nx: usize) -> (Vec<[f64; 3]>, Csr, Vec<f64>, Vec<[f64; 9]>, Vec<bool>) {
+    fn setup(nx: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Csr, Vec<[f64; 9]>, Vec<bool>) {
         let mut rand = crate::test_rng::uniform(0x2545_f491_4f6c_dd1d_u64);
         let rest: Vec<[f64; 3]> = (0..nx * nx)
             .map(|v| [(v % nx) as f64, (v / nx) as f64, 0.3 * rand()])
@@ -199,61 +229,46 @@ mod tests {
             for i in 0..nx - 1 {
                 let v = (j * nx + i) as u32;
                 let n = nx as u32;
-                tris.push([v, v + 1, v + n + 1]);
-                tris.push([v, v + n + 1, v + n]);
+                let (t0, t1) = if j % 5 == 2 {
+                    ([v, v + 1, v + n], [v + 1, v + n + 1, v + n])
+                } else {
+                    ([v, v + 1, v + n + 1], [v, v + n + 1, v + n])
+                };
+                tris.push(t0);
+                tris.push(if (j * nx + i) % 7 == 3 {
+                    [t1[0], t1[2], t1[1]]
+                } else {
+                    t1
+                });
             }
         }
         let adj = topology::adjacency(rest.len(), &tris);
-        let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
         let rot = (0..rest.len())
             .map(|_| svd3::best_rotation(&std::array::from_fn(|_| rand())))
             .collect();
         let free = (0..rest.len()).map(|v| v >= nx).collect();
-        (rest, adj, w, rot, free)
+        (rest, tris, adj, rot, free)
     }
 
-    fn half_lap(rest: &[[f64; 3]], adj: &Csr, w: &[f64]) -> Vec<[f64; 3]> {
-        (0..rest.len())
-            .map(|i| {
-                let mut c = [0.0; 3];
-                for k in adj.range(i) {
-                    let j = adj.items[k] as usize;
-                    c = add3(c, half_edge(rest[i], rest[j], w[k]));
-                }
-                c
-            })
-            .collect()
+    fn max_abs(b: &[[f64; 3]]) -> f64 {
+        b.iter().flatten().fold(0.0, |m, x| m.max(x.abs()))
     }
 
     #[test]
-    fn scattered_blocks_give_the_assembled_rhs_bitwise() {
-        let (rest, adj, w, rot, free) = setup(37);
-        let rhs = SpokesRhs {
-            half_lap: half_lap(&rest, &adj, &w),
-        };
+    fn scattered_blocks_give_the_gathered_spokes_rhs_bitwise() {
+        let (rest, tris, adj, rot, free) = setup(37);
+        let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let rhs = Rhs::spokes(&rest, &adj, &w);
         let mut gathered = vec![[0.0; 3]; rest.len()];
-        rhs.assemble(&rest, &adj, &w, &rot, &free, &mut gathered);
+        rhs.gather_spokes(&rest, &adj, &w, &rot, &free, &mut gathered);
         // Blocks of LANES, as the local pass hands them on (the last one shorter).
         let mut scattered = vec![[0.0; 3]; rest.len()];
-        for (b, block) in rot.chunks(svd3::LANES).enumerate() {
-            let mut soa: Block = [[0.0; svd3::LANES]; 9];
-            for (l, m) in block.iter().enumerate() {
-                for k in 0..9 {
-                    soa[k][l] = m[k];
-                }
-            }
-            let start = b * svd3::LANES;
-            rhs.scatter_block(
-                &rest,
-                &adj,
-                &w,
-                &free,
-                start,
-                &soa,
-                block.len(),
-                &mut scattered,
-            );
-        }
+        let sent = Sent::Spokes {
+            rest_pos: &rest,
+            w: &w,
+        };
+        rhs.scatter_all(&adj, sent, &rot, &free, &mut scattered);
+        let scale = max_abs(&gathered);
         for i in (0..rest.len()).filter(|&i| free[i]) {
             assert_eq!(gathered[i], scattered[i], "row {i}");
             // And both are the formula, b_i = Σ_j (w_ij/2)(R_i + R_j)(p_i − p_j).
@@ -264,7 +279,50 @@ mod tests {
                 want = add3(want, add3(mat_vec(&rot[i], &e), mat_vec(&rot[j], &e)));
             }
             for d in 0..3 {
-                assert!((want[d] - gathered[i][d]).abs() <= 1e-12, "row {i}");
+                assert!((want[d] - gathered[i][d]).abs() <= 1e-12 * scale, "row {i}");
+            }
+        }
+    }
+
+    /// The folded spokes-and-rims right-hand side is libigl's per-triangle formula,
+    /// `b_a = Σ_{t∋a} Σ_{b∈t} (h_t,ab/3)(R_t1 + R_t2 + R_t3)(p_a − p_b)`, also where the
+    /// triangles are not consistently oriented.
+    #[test]
+    fn folded_rims_give_the_per_triangle_rhs() {
+        let (rest, tris, adj, rot, free) = setup(23);
+        let wts = weights::build(
+            &rest,
+            &tris,
+            &adj,
+            EnergyKind::SpokesAndRims,
+            WeightKind::Cotan,
+        );
+        let folded = rims::Folded::new(&rest, &adj, &wts.adjacency, &tris, &wts.triangle);
+        let rhs = Rhs::folded(&adj, &folded.edge);
+        let mut got = vec![[0.0; 3]; rest.len()];
+        rhs.scatter_all(&adj, Sent::Folded(&folded.edge), &rot, &free, &mut got);
+        let mut want = vec![[0.0; 3]; rest.len()];
+        for (tri, ht) in tris.iter().zip(&wts.triangle) {
+            let [r0, r1, r2] = tri.map(|v| rot[v as usize]);
+            let rs: [f64; 9] = std::array::from_fn(|k| r0[k] + r1[k] + r2[k]);
+            for k in 0..3 {
+                let (a, bb) = (tri[(k + 1) % 3] as usize, tri[(k + 2) % 3] as usize);
+                let g: [f64; 3] = std::array::from_fn(|d| ht[k] / 3.0 * (rest[a][d] - rest[bb][d]));
+                let v = mat_vec(&rs, &g);
+                want[a] = add3(want[a], v);
+                want[bb] = add3(want[bb], v.map(|x| -x));
+            }
+        }
+        let scale = max_abs(&want);
+        assert!(scale > 0.1);
+        for i in (0..rest.len()).filter(|&i| free[i]) {
+            for d in 0..3 {
+                assert!(
+                    (want[i][d] - got[i][d]).abs() <= 1e-12 * scale,
+                    "row {i}: {:?} against {:?}",
+                    got[i],
+                    want[i]
+                );
             }
         }
     }

@@ -4,11 +4,11 @@
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
-use crate::local::{self, EdgeLengths, FixedBlocks, LocalSums, RimsRest, SpokesRest};
+use crate::local::{self, EdgeLengths, FixedBlocks, LocalSums, SpokesRest};
 use crate::options::{EnergyKind, Init, SolverOptions};
 use crate::ordering;
-use crate::rhs::{RimsRhs, SpokesRhs};
-use crate::rims::Rims;
+use crate::rhs::{Rhs, Sent};
+use crate::rims::Folded;
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
 use crate::weights;
@@ -60,46 +60,29 @@ struct HandleData {
     transform: RigidTransform,
 }
 
-/// Feeds the spokes right-hand side from the local pass's blocks.
+/// Feeds the right-hand side from the local pass's blocks.
 struct RhsSink<'a> {
-    rhs: &'a SpokesRhs,
-    rest_pos: &'a [[f64; 3]],
+    rhs: &'a Rhs,
     adj: &'a Csr,
-    w: &'a [f64],
+    sent: Sent<'a>,
     free: &'a [bool],
     b: &'a mut [[f64; 3]],
 }
 
 impl local::BlockSink for RhsSink<'_> {
     fn block(&mut self, start: usize, r: &crate::svd3::Block, count: usize) {
-        self.rhs.scatter_block(
-            self.rest_pos,
-            self.adj,
-            self.w,
-            self.free,
-            start,
-            r,
-            count,
-            self.b,
-        );
+        self.rhs
+            .scatter_block(self.adj, self.sent, self.free, start, r, count, self.b);
     }
-    // The right-hand side is the rotations' only consumer in a serial spokes solver.
+    // The right-hand side is the rotations' only consumer in a serial solver.
     fn needs_rot(&self) -> bool {
         false
     }
 }
 
 enum EnergyData {
-    Spokes {
-        rest: SpokesRest,
-        rhs: SpokesRhs,
-    },
-    Rims {
-        h: Vec<[f64; 3]>,
-        rims: Rims,
-        rest: RimsRest,
-        rhs: RimsRhs,
-    },
+    Spokes { rest: SpokesRest, rhs: Rhs },
+    Rims { folded: Folded, rhs: Rhs },
 }
 
 fn default_clock() -> Option<fn() -> f64> {
@@ -129,7 +112,6 @@ fn default_clock() -> Option<fn() -> f64> {
 pub struct ArapSolver {
     options: SolverOptions,
     rest_pos: Vec<[f64; 3]>,
-    triangles: Vec<[u32; 3]>,
     int_roles: Vec<VertexRole>,
     roles: Vec<VertexRole>,
     order: Vec<u32>,
@@ -152,7 +134,7 @@ pub struct ArapSolver {
     energy: EnergyData,
     factor: Factor,
     /// Fitted rotations per vertex (row-major), read by `global` when it assembles the
-    /// right-hand side itself; serial spokes solvers feed the right-hand side from the
+    /// right-hand side itself; serial solvers feed the right-hand side from the
     /// local pass instead and do not store them (see [`local::BlockSink::needs_rot`]).
     rot: Vec<[f64; 9]>,
     partials: Vec<LocalSums>,
@@ -351,38 +333,18 @@ impl ArapSolver {
         }
 
         let edges = EdgeLengths::new(rest_pos, &adj);
-        let mut half_lap = vec![[0.0; 3]; n];
-        let spokes = options.energy == EnergyKind::Spokes;
-        if spokes {
-            for i in 0..n {
-                for k in adj.range(i) {
-                    let e = weights::sub(rest_pos[i], rest_pos[adj.items[k] as usize]);
-                    for d in 0..3 {
-                        half_lap[i][d] += 0.5 * w[k] * e[d];
-                    }
-                }
-            }
-        }
-
-        let energy = if spokes {
-            EnergyData::Spokes {
+        let energy = match options.energy {
+            EnergyKind::Spokes => EnergyData::Spokes {
                 rest: SpokesRest::new(rest_pos, &adj, &w),
-                rhs: SpokesRhs { half_lap },
-            }
-        } else {
-            let h = wts.triangle;
-            let rims =
-                Rims::new(&adj, triangles, &h).ok_or_else(|| ArapError::FactorizationFailed {
-                    detail: "too many triangles for 32-bit corner indices".into(),
-                })?;
-            let rest = RimsRest::new(rest_pos, &adj, &w, &rims, triangles, &h);
-            EnergyData::Rims {
-                h,
-                rims,
-                rest,
-                rhs: RimsRhs,
+                rhs: Rhs::spokes(rest_pos, &adj, &w),
+            },
+            EnergyKind::SpokesAndRims => {
+                let folded = Folded::new(rest_pos, &adj, &w, triangles, &wts.triangle);
+                let rhs = Rhs::folded(&adj, &folded.edge);
+                EnergyData::Rims { folded, rhs }
             }
         };
+        drop(tri_int);
 
         let fixed = FixedBlocks::new(&adj, |v| roles[v].is_free());
         let free_mask: Vec<bool> = roles.iter().map(|r| r.is_free()).collect();
@@ -391,7 +353,6 @@ impl ArapSolver {
         let mut solver = Self {
             options: *options,
             rest_pos: rest_int,
-            triangles: tri_int,
             int_roles: roles,
             roles: roles_orig,
             cur,
@@ -658,35 +619,36 @@ impl ArapSolver {
     }
 
     /// Local step on the internal positions: fits the rotations (into `self.rot`, or for
-    /// a serial spokes solver straight into the right-hand side `self.b`) and returns the
+    /// a serial solver straight into the right-hand side `self.b`) and returns the
     /// energy and the edge-length error sum.
     /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
     /// pass, which must have seen the constrained vertices at the current targets.
     fn local(&mut self, use_cache: bool) -> LocalSums {
         let cur_pos = &self.cur;
+        // Serially, each block's rotations go straight into the right-hand side while its
+        // rows are in cache, instead of a separate pass in `global` (which rewrites every
+        // row it reads when the sink is not fed).
+        if local::FEEDS_SINK && !self.b_zero {
+            self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+        }
+        self.b_zero = false;
+        self.rhs_fresh = local::FEEDS_SINK;
+        let (adj, w) = (&self.adj, &self.w[..]);
         match &mut self.energy {
             EnergyData::Spokes { rest, rhs } => {
-                // Serially, each block's rotations go straight into the right-hand side
-                // while its rows are in cache, instead of a separate pass in `global`
-                // (which rewrites every row it reads when the sink is not fed).
-                if local::FEEDS_SINK && !self.b_zero {
-                    self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
-                }
-                self.b_zero = false;
+                let rest_pos = &self.rest_pos[..];
                 let mut sink = RhsSink {
                     rhs,
-                    rest_pos: &self.rest_pos,
-                    adj: &self.adj,
-                    w: &self.w,
+                    adj,
+                    sent: Sent::Spokes { rest_pos, w },
                     free: &self.free_mask,
                     b: &mut self.b,
                 };
-                self.rhs_fresh = local::FEEDS_SINK;
                 local::spokes(
-                    &self.rest_pos,
+                    rest_pos,
                     cur_pos,
-                    &self.adj,
-                    &self.w,
+                    adj,
+                    w,
                     rest,
                     &self.edges,
                     &mut self.rot,
@@ -696,24 +658,25 @@ impl ArapSolver {
                     &mut sink,
                 )
             }
-            EnergyData::Rims { h, rims, rest, .. } => {
-                self.rhs_fresh = false;
-                self.b_zero = false;
+            EnergyData::Rims { folded, rhs } => {
+                let mut sink = RhsSink {
+                    rhs,
+                    adj,
+                    sent: Sent::Folded(&folded.edge),
+                    free: &self.free_mask,
+                    b: &mut self.b,
+                };
                 local::spokes_and_rims(
-                    &self.rest_pos,
                     cur_pos,
-                    &self.adj,
-                    &self.w,
-                    rims,
-                    &self.triangles,
-                    h,
-                    rest,
+                    adj,
+                    w,
+                    folded,
                     &self.edges,
                     &mut self.rot,
                     &mut self.partials,
                     &mut self.fixed,
                     use_cache,
-                    &mut local::NoSink,
+                    &mut sink,
                 )
             }
         }
@@ -733,8 +696,8 @@ impl ArapSolver {
     fn global(&mut self) -> Result<(), ArapError> {
         let cur_pos = &mut self.cur;
         match &self.energy {
-            EnergyData::Spokes { .. } if self.rhs_fresh => {}
-            EnergyData::Spokes { rhs, .. } => rhs.assemble(
+            _ if self.rhs_fresh => {}
+            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
                 &self.rest_pos,
                 &self.adj,
                 &self.w,
@@ -742,10 +705,9 @@ impl ArapSolver {
                 &self.free_mask,
                 &mut self.b,
             ),
-            EnergyData::Rims { rhs, h, .. } => rhs.assemble(
-                &self.rest_pos,
-                &self.triangles,
-                h,
+            EnergyData::Rims { folded, rhs } => rhs.scatter_all(
+                &self.adj,
+                Sent::Folded(&folded.edge),
                 &self.rot,
                 &self.free_mask,
                 &mut self.b,
