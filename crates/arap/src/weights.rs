@@ -30,29 +30,29 @@ pub fn half_cotangents(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f6
     triangles
         .iter()
         .map(|tri| {
-            let p = [
-                rest_pos[tri[0] as usize],
-                rest_pos[tri[1] as usize],
-                rest_pos[tri[2] as usize],
-            ];
+            let p = tri.map(|v| rest_pos[v as usize]);
+            // Edge k, opposite corner k; corner k lies between edges k+1 and k+2, and
+            // cot_k = −(e_{k+1}·e_{k+2}) / ‖e_{k+1} × e_{k+2}‖, where the cross product has
+            // the same length (twice the area) for every pair of edges.
+            let e = [sub(p[2], p[1]), sub(p[0], p[2]), sub(p[1], p[0])];
+            let len2 = e.map(|x| dot(x, x));
+            let cr = cross(e[1], e[2]);
+            let cn2 = dot(cr, cr);
             let mut h = [0.0; 3];
             for k in 0..3 {
-                let a = p[k];
-                let b = p[(k + 1) % 3];
-                let c = p[(k + 2) % 3];
-                let u = sub(b, a);
-                let v = sub(c, a);
-                let cr = cross(u, v);
-                let cn = dot(cr, cr).sqrt();
-                let scale = (dot(u, u) * dot(v, v)).sqrt();
-                if cn.is_nan() || cn <= DEGENERATE_SIN * scale {
+                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                // sin of the angle at corner k at most DEGENERATE_SIN (or NaN).
+                if cn2.is_nan() || cn2 <= DEGENERATE_SIN * DEGENERATE_SIN * (len2[a] * len2[b]) {
                     return [0.0; 3];
                 }
-                let cot = dot(u, v) / cn;
+            }
+            let inv = 1.0 / cn2.sqrt();
+            for (k, hk) in h.iter_mut().enumerate() {
+                let cot = -dot(e[(k + 1) % 3], e[(k + 2) % 3]) * inv;
                 if !cot.is_finite() {
                     return [0.0; 3];
                 }
-                h[k] = 0.5 * cot;
+                *hk = 0.5 * cot;
             }
             h
         })
