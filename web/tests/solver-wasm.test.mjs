@@ -43,14 +43,14 @@ function parse(stdout, cmd) {
   return { energies: line("energies"), shape: line("shape") };
 }
 
-function both(mesh, iterations) {
+function both(mesh, iterations, extra = []) {
   for (const f of [nativeBin, wasmBin]) {
     assert.ok(existsSync(f), `${f} is missing: run cargo test --workspace, then ` +
       "cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1");
   }
   const file = path.join(meshes, mesh);
   assert.ok(existsSync(file), `${file} is missing (the shared meshes sit beside the project)`);
-  const args = [file, String(iterations), "--bits"];
+  const args = [file, String(iterations), "--bits", ...extra];
   const native = run(nativeBin, args);
   const wasm = run(process.execPath, ["--no-warnings", runner, wasmBin, ...args]);
   assert.equal(native.energies.length, iterations + 1);
@@ -68,6 +68,16 @@ test("simplicial factor: wasm32 gives the native bits", () => {
   // 11k vertices, one boundary loop: faer picks a simplicial factor.
   const { native, wasm } = both("real/camelhead_11381_boundary.off", 8);
   assert.deepEqual(wasm.energies, native.energies);
+  assert.equal(wasm.shape.length, native.shape.length);
+  assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+});
+
+test("simplicial factor, spokes-and-rims: wasm32 gives the native bits", () => {
+  // The folded spokes-and-rims cells: AVX-512 gathers natively, the scalar loop on wasm32.
+  const { native, wasm } = both("real/camelhead_11381_boundary.off", 8, ["--energy", "spokes-and-rims"]);
+  assert.deepEqual(wasm.energies, native.energies);
+  const spokes = both("real/camelhead_11381_boundary.off", 1);
+  assert.notEqual(native.energies[0], spokes.native.energies[0], "the energy option was ignored");
   assert.equal(wasm.shape.length, native.shape.length);
   assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
 });

@@ -2,27 +2,51 @@
 //! same code can run natively and as wasm32-wasip1 under Node:
 //!
 //! ```text
-//! cargo run --release -p cactus-arap --example iterate -- MESH [ITERATIONS [--bits]]
+//! cargo run --release -p cactus-arap --example iterate -- MESH [ITERATIONS] [--bits] [--energy spokes-and-rims]
 //! cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
 //! node crates/arap/examples/run_wasi.mjs target/wasm32-wasip1/release/examples/iterate.wasm MESH
 //! ```
 //! Prints setup, factorization, median and minimum per-iteration milliseconds and the final
 //! energy; with `--bits`, then every energy and the final shape as the hex bits of each
-//! `f64` (for comparing builds exactly).
+//! `f64` (for comparing builds exactly). `--energy` picks the energy (default `spokes`).
 
 use std::io::Write;
 use std::time::Instant;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, Init, SolverOptions};
+use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions};
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let Some(path) = args.get(1) else {
-        eprintln!("usage: iterate MESH [ITERATIONS [--bits]]");
+    let usage = || -> ! {
+        eprintln!("usage: iterate MESH [ITERATIONS] [--bits] [--energy spokes|spokes-and-rims]");
         std::process::exit(2);
     };
-    let iterations: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
+    let mut positional = Vec::new();
+    let mut bits = false;
+    let mut options = SolverOptions::default();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--bits" => bits = true,
+            "--energy" => {
+                options.energy = match args.next().as_deref() {
+                    Some("spokes") => EnergyKind::Spokes,
+                    Some("spokes-and-rims") => EnergyKind::SpokesAndRims,
+                    _ => usage(),
+                }
+            }
+            _ if a.starts_with("--") => usage(),
+            _ => positional.push(a),
+        }
+    }
+    let Some(path) = positional.first() else {
+        usage()
+    };
+    let iterations: usize = match positional.get(1).map(|s| s.parse()) {
+        None => 20,
+        Some(Ok(k)) => k,
+        Some(Err(_)) => usage(),
+    };
     let loaded = match std::fs::read(path)
         .map_err(|e| e.to_string())
         .and_then(|b| cactus_mesh::load_bytes(path, &b).map_err(|e| e.to_string()))
@@ -37,12 +61,7 @@ fn main() {
     let referenced = cactus_mesh::referenced_mask(&mesh);
     let cons = benchmark_constraints(&mesh.positions, Some(&referenced));
     let t = Instant::now();
-    let mut solver = match ArapSolver::new(
-        &mesh.positions,
-        &mesh.triangles,
-        &cons,
-        &SolverOptions::default(),
-    ) {
+    let mut solver = match ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &options) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("{path}: {e}");
@@ -78,7 +97,7 @@ fn main() {
         mesh.positions.len(),
         energy.to_bits()
     );
-    if args.get(3).map(String::as_str) != Some("--bits") {
+    if !bits {
         std::process::exit(0);
     }
     // For comparing builds (web/tests/solver-wasm.test.mjs): every energy, and the final
