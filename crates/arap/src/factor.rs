@@ -1,6 +1,8 @@
 //! The global step's matrix over the free vertices and its sparse Cholesky factorization
-//! (faer, supernodal or simplicial as faer picks, AMD fill-reducing ordering), and this
-//! crate's triangular solves over it (three right-hand sides at once).
+//! (faer's symbolic analysis, supernodal or simplicial as faer picks, AMD fill-reducing
+//! ordering; the numeric factorization of a supernodal factor in [`crate::multifrontal`],
+//! of a simplicial one by faer), and this crate's triangular solves over it (three
+//! right-hand sides at once).
 
 use std::mem::MaybeUninit;
 
@@ -17,6 +19,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
 
 use crate::error::ArapError;
+use crate::multifrontal;
 use crate::topology::Csr;
 
 /// Supernode amalgamation: two adjacent supernodes of `n` columns in all are merged while
@@ -138,28 +141,47 @@ impl Factor {
             },
         )
         .map_err(fail)?;
-        // faer zeroes the values itself before it adds the matrix in.
         let mut values = zeroed_values(symbolic.len_val())?;
-        let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
-        let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
-        let mat = SparseColMatRef::new(sym, &vals);
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                mat,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
-            .map_err(fail)?;
+        match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(ssym) => {
+                let perm = symbolic.perm().map(|p| p.arrays().1);
+                let a = permuted_lower(&col_ptr, &row_idx, &vals, perm);
+                drop((col_ptr, row_idx, vals));
+                let lower = multifrontal::LowerCsc {
+                    col_ptr: &a.0,
+                    row_idx: &a.1,
+                    val: &a.2,
+                };
+                multifrontal::factorize(&mut values, &lower, ssym).map_err(|e| {
+                    ArapError::FactorizationFailed {
+                        detail: format!("non-positive pivot in factor column {}", e.index),
+                    }
+                })?;
+            }
+            SymbolicCholeskyRaw::Simplicial(_) => {
+                // faer zeroes the values itself before it adds the matrix in.
+                let req =
+                    symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
+                let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
+                let mat = SparseColMatRef::new(sym, &vals);
+                symbolic
+                    .factorize_numeric_llt(
+                        &mut values,
+                        mat,
+                        Side::Lower,
+                        LltRegularization::default(),
+                        Par::Seq,
+                        MemStack::new(&mut buf),
+                        Default::default(),
+                    )
+                    .map_err(fail)?;
+            }
+        }
         if let Some(bad) = values.iter().position(|x| !x.is_finite()) {
             return Err(ArapError::FactorizationFailed {
                 detail: format!("non-finite factor entry at position {bad}"),
             });
         }
-        drop(buf);
         #[cfg(test)]
         let faer_values = values.clone();
         let packed_starts = match symbolic.raw() {
@@ -610,6 +632,48 @@ fn backward_group<const B: usize, P: BelowRows>(
     }
 }
 
+/// The lower triangle `col_ptr`/`row_idx`/`val` (column j: rows i ≥ j) symmetrically
+/// permuted: entry (i, j) moves to `(inv[i], inv[j])`, stored in the lower triangle
+/// (rows within a column unsorted). `None`: the identity.
+fn permuted_lower(
+    col_ptr: &[u32],
+    row_idx: &[u32],
+    val: &[f64],
+    inv: Option<&[u32]>,
+) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
+    let Some(inv) = inv else {
+        return (col_ptr.to_vec(), row_idx.to_vec(), val.to_vec());
+    };
+    let n = col_ptr.len() - 1;
+    let at = |i: u32, j: usize| {
+        let (pi, pj) = (inv[i as usize], inv[j]);
+        if pi >= pj { (pi, pj) } else { (pj, pi) }
+    };
+    let mut start = vec![0u32; n + 1];
+    for j in 0..n {
+        for &i in &row_idx[col_ptr[j] as usize..col_ptr[j + 1] as usize] {
+            start[at(i, j).1 as usize + 1] += 1;
+        }
+    }
+    for j in 0..n {
+        start[j + 1] += start[j];
+    }
+    let mut fill = start.clone();
+    let mut rows = vec![0u32; row_idx.len()];
+    let mut vals = vec![0.0; row_idx.len()];
+    for j in 0..n {
+        let r = col_ptr[j] as usize..col_ptr[j + 1] as usize;
+        for (&i, &v) in row_idx[r.clone()].iter().zip(&val[r]) {
+            let (pi, pj) = at(i, j);
+            let slot = &mut fill[pj as usize];
+            rows[*slot as usize] = pi;
+            vals[*slot as usize] = v;
+            *slot += 1;
+        }
+    }
+    (start, rows, vals)
+}
+
 /// Rewrites every supernode's values in place from faer's column-major
 /// `nrows × ncols` block into the layout of the triangular-solve kernels: for each
 /// group of [`GROUP`] columns `jb..jb+B` in turn, rows `jb..nrows` with the group's `B`
@@ -768,5 +832,176 @@ mod tests {
             assert!(worst < 1e-10, "nx {nx}: {worst}");
         }
         assert!(kinds.contains(&true) && kinds.contains(&false), "{kinds:?}");
+    }
+
+    /// The lower triangle (column j: rows ≥ j) of `shift·I + L` for the Laplacian `L` of
+    /// the nx × ny × nz lattice with weights varying along the edges.
+    fn lattice(nx: usize, ny: usize, nz: usize, shift: f64) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
+        let n = nx * ny * nz;
+        let id = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+        let mut cols: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let mut diag = vec![shift; n];
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let v = id(x, y, z);
+                    let mut up = Vec::new();
+                    if x + 1 < nx {
+                        up.push(id(x + 1, y, z));
+                    }
+                    if y + 1 < ny {
+                        up.push(id(x, y + 1, z));
+                    }
+                    if z + 1 < nz {
+                        up.push(id(x, y, z + 1));
+                    }
+                    for u in up {
+                        let w = 1.0 + ((u * 7 + v * 3) % 5) as f64 * 0.1;
+                        diag[v] += w;
+                        diag[u] += w;
+                        cols[v].push((u as u32, -w));
+                    }
+                }
+            }
+        }
+        let (mut col_ptr, mut rows, mut vals) = (vec![0u32], Vec::new(), Vec::new());
+        for (v, col) in cols.iter().enumerate() {
+            rows.push(v as u32);
+            vals.push(diag[v]);
+            for &(u, w) in col {
+                rows.push(u);
+                vals.push(w);
+            }
+            col_ptr.push(rows.len() as u32);
+        }
+        (col_ptr, rows, vals)
+    }
+
+    /// faer's supernodal symbolic analysis (AMD) of a lower triangle, and its numeric
+    /// factor by faer's own left-looking code and by `multifrontal` (or its error).
+    #[allow(clippy::type_complexity)]
+    fn both_factors(
+        col_ptr: &[u32],
+        rows: &[u32],
+        vals: &[f64],
+    ) -> (
+        SymbolicCholesky<u32>,
+        Vec<f64>,
+        Result<Vec<f64>, multifrontal::NotPositiveDefinite>,
+    ) {
+        let n = col_ptr.len() - 1;
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, rows);
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams {
+                supernodal_params: SymbolicSupernodalParams {
+                    relax: Some(SUPERNODE_RELAX),
+                },
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
+        )
+        .expect("symbolic");
+        let mut reference = vec![0.0; symbolic.len_val()];
+        let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
+        let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
+        let faer_ok = symbolic
+            .factorize_numeric_llt(
+                &mut reference,
+                SparseColMatRef::new(sym, vals),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .is_ok();
+        let SymbolicCholeskyRaw::Supernodal(ssym) = symbolic.raw() else {
+            panic!("forced supernodal");
+        };
+        let a = permuted_lower(col_ptr, rows, vals, symbolic.perm().map(|p| p.arrays().1));
+        let lower = multifrontal::LowerCsc {
+            col_ptr: &a.0,
+            row_idx: &a.1,
+            val: &a.2,
+        };
+        let mut ours = vec![f64::NAN; symbolic.len_val()];
+        let ours = multifrontal::factorize(&mut ours, &lower, ssym).map(|()| ours);
+        assert_eq!(
+            faer_ok,
+            ours.is_ok(),
+            "faer and multifrontal disagree on success"
+        );
+        (symbolic, reference, ours)
+    }
+
+    /// The multifrontal factor is faer's left-looking one to rounding, on a 2D grid (many
+    /// small supernodes: the plain loops) and a 3D lattice (large separators: faer's dense
+    /// kernels), every stored value written.
+    #[test]
+    fn multifrontal_factor_is_faers_factor() {
+        for (nx, ny, nz) in [(90, 70, 1), (13, 12, 11)] {
+            let (col_ptr, rows, vals) = lattice(nx, ny, nz, 1e-3);
+            let (symbolic, reference, ours) = both_factors(&col_ptr, &rows, &vals);
+            let ours = ours.expect("positive definite");
+            let SymbolicCholeskyRaw::Supernodal(ssym) = symbolic.raw() else {
+                unreachable!()
+            };
+            let widest = (0..ssym.n_supernodes())
+                .map(|s| ssym.supernode_end()[s] - ssym.supernode_begin()[s])
+                .max()
+                .unwrap_or(0);
+            // Entries on and below the diagonal (the diagonal blocks' upper triangles are
+            // not part of the factor).
+            let (reference, ours) = (
+                multifrontal::lower_entries(&reference, ssym),
+                multifrontal::lower_entries(&ours, ssym),
+            );
+            let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = reference
+                .iter()
+                .zip(&ours)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(ours.iter().all(|x| x.is_finite()), "every value written");
+            assert!(
+                worst <= 1e-12 * scale,
+                "{nx}x{ny}x{nz}: values differ by {worst} (largest {scale}, widest supernode {widest})"
+            );
+            if nz > 1 {
+                assert!(widest > 8, "the dense-kernel path is exercised ({widest})");
+            }
+        }
+    }
+
+    /// A matrix that is not positive definite (a vertex whose row is all zeros) is an
+    /// error at that vertex's factor column, not a NaN factor.
+    #[test]
+    fn multifrontal_reports_the_failing_pivot() {
+        let (col_ptr, rows, mut vals) = lattice(30, 30, 1, 0.0);
+        // Vertex 0 is a corner: its column holds its diagonal and two edges; remove them
+        // from every column (its diagonal and the edges' ends) so its row is zero.
+        let ends: Vec<u32> = rows[col_ptr[0] as usize + 1..col_ptr[1] as usize].to_vec();
+        for k in col_ptr[0] as usize..col_ptr[1] as usize {
+            let u = rows[k] as usize;
+            if u != 0 {
+                let d = col_ptr[u] as usize;
+                vals[d] += vals[k];
+            }
+            vals[k] = 0.0;
+        }
+        assert_eq!(ends.len(), 2);
+        // Shift the rest so that it stays positive definite.
+        for j in 1..col_ptr.len() - 1 {
+            vals[col_ptr[j] as usize] += 1e-3;
+        }
+        let (symbolic, _, ours) = both_factors(&col_ptr, &rows, &vals);
+        let err = ours.expect_err("a zero pivot");
+        let inv = symbolic
+            .perm()
+            .map(|p| p.arrays().1[0] as usize)
+            .unwrap_or(0);
+        assert_eq!(err.index, inv, "the pivot of vertex 0");
     }
 }

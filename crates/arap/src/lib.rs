@@ -4,8 +4,9 @@
 //! # Use
 //! - [`ArapSolver::new`] does the setup once per set of constrained vertices: weights
 //!   ([`WeightKind`]), the Laplacian over the free vertices and its sparse Cholesky
-//!   factorization (faer's symbolic analysis with AMD ordering, and its supernodal or
-//!   simplicial numeric factorization; the triangular solves are this crate's, three right-hand sides at once).
+//!   factorization (faer's symbolic analysis with AMD ordering; a supernodal factor's
+//!   numeric factorization is this crate's, multifrontal, a simplicial one faer's; the
+//!   triangular solves are this crate's, three right-hand sides at once).
 //! - [`ArapSolver::set_handle_transforms`] moves handles: only the right-hand side
 //!   changes, nothing is refactorized.
 //! - [`ArapSolver::iterate`] runs one local (batched 3x3 SVD) + global iteration on the
@@ -58,6 +59,7 @@ mod constraints;
 mod error;
 mod factor;
 pub mod local;
+mod multifrontal;
 mod options;
 mod ordering;
 pub mod protocol;

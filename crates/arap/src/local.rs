@@ -276,7 +276,7 @@ impl Cells for SpokesCells<'_> {
     }
 }
 
-/// Whether [`local_pass`] (through [`spokes`] and [`spokes_and_rims`]) feeds its
+/// Whether `local_pass` (through [`spokes`] and [`spokes_and_rims`]) feeds its
 /// [`BlockSink`]: only when it runs serially, without the `parallel` feature (a sink
 /// that adds into shared rows cannot run on several threads).
 pub const FEEDS_SINK: bool = cfg!(not(feature = "parallel"));

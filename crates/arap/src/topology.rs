@@ -92,7 +92,7 @@ pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
 
 /// Connected components of the triangle graph, from the components of its vertex
 /// adjacency in breadth-first order (`order`, `starts` of
-/// [`crate::ordering::breadth_first`]): `labels[v]` is the component id of v (ids are
+/// `ordering::breadth_first`): `labels[v]` is the component id of v (ids are
 /// dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
 /// references. Returns `(labels, component_count)`.
 pub fn components(triangles: &[[u32; 3]], order: &[u32], starts: &[usize]) -> (Vec<u32>, usize) {
