@@ -124,20 +124,12 @@ impl Factor {
             });
         }
         let sym = SymbolicSparseColMatRef::new_checked(nf, nf, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(
+        let symbolic = analyse(
             sym,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams {
-                supernodal_params: SymbolicSupernodalParams {
-                    relax: Some(SUPERNODE_RELAX),
-                },
-                supernodal_flop_ratio_threshold: if nf >= SUPERNODAL_FROM {
-                    SupernodalThreshold::FORCE_SUPERNODAL
-                } else {
-                    SupernodalThreshold::AUTO
-                },
-                ..Default::default()
+            if nf >= SUPERNODAL_FROM {
+                SupernodalThreshold::FORCE_SUPERNODAL
+            } else {
+                SupernodalThreshold::AUTO
             },
         )
         .map_err(fail)?;
@@ -632,6 +624,26 @@ fn backward_group<const B: usize, P: BelowRows>(
     }
 }
 
+/// faer's symbolic analysis of the lower triangle `sym`: AMD ordering, this crate's
+/// supernode amalgamation, supernodal or simplicial by `supernodal`.
+fn analyse(
+    sym: SymbolicSparseColMatRef<'_, u32>,
+    supernodal: SupernodalThreshold,
+) -> Result<SymbolicCholesky<u32>, faer::sparse::FaerError> {
+    factorize_symbolic_cholesky(
+        sym,
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        CholeskySymbolicParams {
+            supernodal_params: SymbolicSupernodalParams {
+                relax: Some(SUPERNODE_RELAX),
+            },
+            supernodal_flop_ratio_threshold: supernodal,
+            ..Default::default()
+        },
+    )
+}
+
 /// The lower triangle `col_ptr`/`row_idx`/`val` (column j: rows i ≥ j) symmetrically
 /// permuted: entry (i, j) moves to `(inv[i], inv[j])`, stored in the lower triangle
 /// (rows within a column unsorted). `None`: the identity.
@@ -891,19 +903,7 @@ mod tests {
     ) {
         let n = col_ptr.len() - 1;
         let sym = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, rows);
-        let symbolic = factorize_symbolic_cholesky(
-            sym,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams {
-                supernodal_params: SymbolicSupernodalParams {
-                    relax: Some(SUPERNODE_RELAX),
-                },
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
-                ..Default::default()
-            },
-        )
-        .expect("symbolic");
+        let symbolic = analyse(sym, SupernodalThreshold::FORCE_SUPERNODAL).expect("symbolic");
         let mut reference = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];

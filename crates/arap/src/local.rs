@@ -717,6 +717,17 @@ mod tests {
     use crate::options::{EnergyKind, WeightKind};
     use crate::{svd3, topology, weights};
 
+    /// bunny_3k from the shared meshes.
+    fn bunny() -> cactus_mesh::TriMesh {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/meshes/real/bunny_3k.off"
+        );
+        cactus_mesh::load_path(std::path::Path::new(path))
+            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
+            .mesh
+    }
+
     /// Compares both paths of `cells.block` over vertices 0..n bitwise; returns the
     /// number of blocks with a non-zero edge error and covariance terms.
     fn compare_paths<C: Cells>(cells: &C, n: usize) -> usize {
@@ -800,13 +811,7 @@ mod tests {
             eprintln!("no AVX-512F here: the wide path is never taken");
             return;
         }
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/meshes/real/bunny_3k.off"
-        );
-        let mesh = cactus_mesh::load_path(std::path::Path::new(path))
-            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
-            .mesh;
+        let mesh = bunny();
         let blocks = check_block_paths_agree(&mesh.positions, &mesh.triangles);
         assert!(blocks > 50);
         // A fan around vertex 0 with rim 1..=40, the rim's vertex 7 repeated as 41.
@@ -826,13 +831,7 @@ mod tests {
     /// Triangles of bunny_3k, with every ninth one reversed and a fin (three triangles on
     /// one edge) and a triangle with a repeated vertex added.
     fn awkward_bunny() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/meshes/real/bunny_3k.off"
-        );
-        let mesh = cactus_mesh::load_path(std::path::Path::new(path))
-            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
-            .mesh;
+        let mesh = bunny();
         let mut rest = mesh.positions;
         let mut tris: Vec<[u32; 3]> = mesh
             .triangles
