@@ -63,7 +63,10 @@ pub fn factorize(
     let cp_row = sym.col_ptr_for_row_idx();
     let cp_val = sym.col_ptr_for_val();
     let row_idx = sym.row_idx();
-    let pattern = |s: usize| &row_idx[cp_row[s] as usize..cp_row[s + 1] as usize];
+    let nnz = sym.nnz_per_super();
+    // The rows below supernode s's diagonal block, increasing; a parent always comes after
+    // its children (it holds a later column), so the loop below meets children first.
+    let pattern = |s: usize| &row_idx[cp_row[s] as usize..][..nnz[s] as usize];
 
     // The supernodal elimination tree: the parent of s holds its first pattern row.
     let mut super_of = vec![0u32; n];
