@@ -35,6 +35,7 @@ version = "0.0.0"
 edition = "2024"
 [dependencies]
 $(sed -n '/^faer = /p; /^serde = /p; /^serde_json = /p' "$ROOT/Cargo.toml")
+cactus-topology = { path = "$ROOT/crates/topology" }
 EOT
 done
 cp "$ROOT/scripts/ab-bench/main.rs" "$work/src/main.rs"

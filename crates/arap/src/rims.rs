@@ -46,8 +46,8 @@ pub const PREV: [usize; 3] = [2, 0, 1];
 /// The folded spokes-and-rims cells of a mesh (see the module docs).
 #[derive(Clone, Debug, Default)]
 pub struct Folded {
-    /// Per adjacency slot (aligned with `Csr::items`): `f_ix`, model units² (weight ×
-    /// length).
+    /// Per adjacency slot (aligned with `Csr::items`): `f_ix`, in model units (weights are
+    /// dimensionless).
     pub edge: Vec<[f64; 3]>,
     /// Per vertex i: `2 Σ_x E_x·f_ix − (3/2) Σ_x w_ix ‖E_x‖²`, the cell's rest term. With
     /// the current shape at rest and identity rotations the cell's energy,
