@@ -136,13 +136,19 @@ impl Factor {
         let mut values = zeroed_values(symbolic.len_val())?;
         match symbolic.raw() {
             SymbolicCholeskyRaw::Supernodal(ssym) => {
-                let perm = symbolic.perm().map(|p| p.arrays().1);
-                let a = permuted_lower(&col_ptr, &row_idx, &vals, perm);
-                drop((col_ptr, row_idx, vals));
+                // The permuted copy replaces the matrix (freed before the factorization).
+                let (cp, rows, vs) = match symbolic.perm() {
+                    Some(p) => {
+                        let permuted = permuted_lower(&col_ptr, &row_idx, &vals, p.arrays().1);
+                        drop((col_ptr, row_idx, vals));
+                        permuted
+                    }
+                    None => (col_ptr, row_idx, vals),
+                };
                 let lower = multifrontal::LowerCsc {
-                    col_ptr: &a.0,
-                    row_idx: &a.1,
-                    val: &a.2,
+                    col_ptr: &cp,
+                    row_idx: &rows,
+                    val: &vs,
                 };
                 multifrontal::factorize(&mut values, &lower, ssym).map_err(|e| {
                     ArapError::FactorizationFailed {
@@ -646,16 +652,13 @@ fn analyse(
 
 /// The lower triangle `col_ptr`/`row_idx`/`val` (column j: rows i ≥ j) symmetrically
 /// permuted: entry (i, j) moves to `(inv[i], inv[j])`, stored in the lower triangle
-/// (rows within a column unsorted). `None`: the identity.
+/// (rows within a column unsorted).
 fn permuted_lower(
     col_ptr: &[u32],
     row_idx: &[u32],
     val: &[f64],
-    inv: Option<&[u32]>,
+    inv: &[u32],
 ) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
-    let Some(inv) = inv else {
-        return (col_ptr.to_vec(), row_idx.to_vec(), val.to_vec());
-    };
     let n = col_ptr.len() - 1;
     let at = |i: u32, j: usize| {
         let (pi, pj) = (inv[i as usize], inv[j]);
@@ -921,7 +924,8 @@ mod tests {
         let SymbolicCholeskyRaw::Supernodal(ssym) = symbolic.raw() else {
             panic!("forced supernodal");
         };
-        let a = permuted_lower(col_ptr, rows, vals, symbolic.perm().map(|p| p.arrays().1));
+        let inv = symbolic.perm().expect("AMD gives a permutation").arrays().1;
+        let a = permuted_lower(col_ptr, rows, vals, inv);
         let lower = multifrontal::LowerCsc {
             col_ptr: &a.0,
             row_idx: &a.1,
@@ -953,6 +957,10 @@ mod tests {
                 .map(|s| ssym.supernode_end()[s] - ssym.supernode_begin()[s])
                 .max()
                 .unwrap_or(0);
+            assert!(
+                ours.iter().all(|x| x.is_finite()),
+                "every stored value written"
+            );
             // Entries on and below the diagonal (the diagonal blocks' upper triangles are
             // not part of the factor).
             let (reference, ours) = (
@@ -964,7 +972,6 @@ mod tests {
                 .iter()
                 .zip(&ours)
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            assert!(ours.iter().all(|x| x.is_finite()), "every value written");
             assert!(
                 worst <= 1e-12 * scale,
                 "{nx}x{ny}x{nz}: values differ by {worst} (largest {scale}, widest supernode {widest})"
