@@ -1,6 +1,5 @@
-// The solver compiled to wasm32 gives the native build's results: the same bits with a
-// simplicial factor, the same up to rounding with a supernodal one (faer's dense kernels
-// use FMA natively). Runs crates/arap/examples/iterate natively (built by
+// The solver compiled to wasm32 gives the native build's results, bit for bit, with a
+// simplicial factor (faer's) and with a supernodal one (the crate's multifrontal code). Runs crates/arap/examples/iterate natively (built by
 // `cargo test --workspace`) and as wasm32-wasip1 (scripts/test.sh builds it) under Node's
 // WASI and in headless Chromium, on real meshes from ../shared/meshes.
 import { test } from "node:test";
@@ -58,12 +57,6 @@ function both(mesh, iterations, extra = []) {
   return { native, wasm };
 }
 
-const value = (hex) => {
-  const b = new DataView(new ArrayBuffer(8));
-  b.setBigUint64(0, BigInt("0x" + hex));
-  return b.getFloat64(0);
-};
-
 test("simplicial factor: wasm32 gives the native bits", () => {
   // 11k vertices, one boundary loop: faer picks a simplicial factor.
   const { native, wasm } = both("real/camelhead_11381_boundary.off", 8);
@@ -101,23 +94,13 @@ test("in Chromium too, wasm32 gives the native bits", async () => {
   }
 });
 
-test("supernodal factor: wasm32 agrees with native to rounding", () => {
-  const { native, wasm } = both("real/armadillo_43k.obj", 8);
-  // The starting energy needs no factor: the same bits.
-  assert.equal(wasm.energies[0], native.energies[0]);
-  for (let k = 1; k < native.energies.length; k++) {
-    const a = value(native.energies[k]);
-    const b = value(wasm.energies[k]);
-    assert.ok(Math.abs(a - b) <= 1e-11 * Math.abs(a), `iteration ${k}: ${a} vs ${b}`);
-  }
-  const xs = native.shape.map(value);
-  const ys = wasm.shape.map(value);
-  let extent = 0;
-  let worst = 0;
-  for (let k = 0; k < xs.length; k++) {
-    extent = Math.max(extent, Math.abs(xs[k]));
-    worst = Math.max(worst, Math.abs(xs[k] - ys[k]));
-  }
-  assert.ok(worst <= 1e-10 * extent, `positions differ by ${worst} (extent ${extent})`);
-  console.log(`armadillo_43k: largest position difference ${worst} (extent ${extent})`);
+test("supernodal factor: wasm32 gives the native bits", () => {
+  // 43k vertices: a supernodal factor, whose large fronts go through the crate's tiled
+  // dense kernels (AVX-512 natively, SIMD128 on wasm32) in one fixed order of operations.
+  const { native, wasm } = both("real/armadillo_43k.obj", 6);
+  assert.deepEqual(wasm.energies, native.energies);
+  assert.equal(wasm.shape.length, native.shape.length);
+  assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+  // The run moved the mesh: the comparison is not of two starting shapes.
+  assert.notEqual(native.energies[6], native.energies[0]);
 });

@@ -58,6 +58,8 @@ mod cells_x8;
 mod constraints;
 mod error;
 mod factor;
+mod front;
+mod lanes;
 pub mod local;
 mod multifrontal;
 mod options;

@@ -12,21 +12,12 @@
 //!    (`L₂₁ = A₂₁ L₁₁⁻ᵀ`) and subtracts `L₂₁ L₂₁ᵀ` from its update block, which waits for
 //!    its parent.
 //!
-//! Small supernodes use plain loops; large ones faer's dense kernels.
+//! The dense steps are [`front::factor_front`]'s: one fixed order of IEEE operations on
+//! every target, so the factor's bits are the same natively and on wasm32.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::{
-    LltRegularization, cholesky_in_place, cholesky_in_place_scratch,
-};
-use faer::linalg::matmul::triangular::BlockStructure;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
-use faer::{Accum, MatMut, Par};
 
-/// Supernodes with at most this many columns and pattern rows use the plain loops.
-const SMALL_COLS: usize = 8;
-const SMALL_ROWS: usize = 48;
+use crate::front;
 
 /// The lower triangle of a symmetric matrix in factor order, column by column: column j
 /// holds `(i, a_ij)` with `i ≥ j`, in any order.
@@ -95,15 +86,6 @@ pub fn factorize(
     drop(fill);
     drop(super_of);
 
-    let max_cols = (0..ns)
-        .map(|s| (end[s] - begin[s]) as usize)
-        .max()
-        .unwrap_or(0);
-    let mut scratch = MemBuffer::new(cholesky_in_place_scratch::<f64>(
-        max_cols,
-        Par::Seq,
-        Default::default(),
-    ));
     // Update blocks waiting for their parent, p × p column-major (lower triangle used).
     let mut pending: Vec<Vec<f64>> = vec![Vec::new(); ns];
     let mut local = vec![u32::MAX; n];
@@ -155,94 +137,14 @@ pub fn factorize(
                 }
             }
         }
-        if k <= SMALL_COLS && p <= SMALL_ROWS {
-            small_front(ls, &mut upd, k, p, s0)?;
-        } else {
-            let mut lmat = MatMut::from_column_major_slice_mut(ls, m, k);
-            let (mut top, mut bot) = lmat.rb_mut().split_at_row_mut(k);
-            cholesky_in_place(
-                top.rb_mut(),
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut scratch),
-                Default::default(),
-            )
-            .map_err(|e| match e {
-                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
-                    NotPositiveDefinite { index: s0 + index }
-                }
-            })?;
-            solve_lower_triangular_in_place(top.rb(), bot.rb_mut().transpose_mut(), Par::Seq);
-            if p > 0 {
-                let bot = bot.rb();
-                let u = MatMut::from_column_major_slice_mut(&mut upd, p, p);
-                faer::linalg::matmul::triangular::matmul(
-                    u,
-                    BlockStructure::TriangularLower,
-                    Accum::Add,
-                    bot,
-                    BlockStructure::Rectangular,
-                    bot.transpose(),
-                    BlockStructure::Rectangular,
-                    -1.0,
-                    Par::Seq,
-                );
-            }
-        }
+        front::factor_front(ls, &mut upd, k, p).map_err(|e| NotPositiveDefinite {
+            index: s0 + e.index,
+        })?;
         for &r in pat {
             local[r as usize] = u32::MAX;
         }
         if p > 0 {
             pending[s] = upd;
-        }
-    }
-    Ok(())
-}
-
-/// [`factorize`]'s dense steps for one small supernode: `ls` (`m × k`, column-major,
-/// `m = k + p`) becomes its factor columns and `upd` (`p × p`) gets `−L₂₁ L₂₁ᵀ` (lower
-/// triangle). `s0` is its first column (for the error).
-fn small_front(
-    ls: &mut [f64],
-    upd: &mut [f64],
-    k: usize,
-    p: usize,
-    s0: usize,
-) -> Result<(), NotPositiveDefinite> {
-    let m = k + p;
-    // Left-looking Cholesky of the columns, pattern rows included.
-    for j in 0..k {
-        for c in 0..j {
-            let ljc = ls[c * m + j];
-            if ljc != 0.0 {
-                for i in j..m {
-                    ls[j * m + i] -= ls[c * m + i] * ljc;
-                }
-            }
-        }
-        let d = ls[j * m + j];
-        // Not `d <= 0.0`: a NaN pivot fails too.
-        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-            return Err(NotPositiveDefinite { index: s0 + j });
-        }
-        let d = d.sqrt();
-        ls[j * m + j] = d;
-        let inv = 1.0 / d;
-        for i in j + 1..m {
-            ls[j * m + i] *= inv;
-        }
-    }
-    // upd −= L₂₁ L₂₁ᵀ (lower triangle).
-    for c in 0..k {
-        let col = &ls[c * m + k..(c + 1) * m];
-        for b in 0..p {
-            let lb = col[b];
-            if lb != 0.0 {
-                let dst = &mut upd[b * p..(b + 1) * p];
-                for a in b..p {
-                    dst[a] -= col[a] * lb;
-                }
-            }
         }
     }
     Ok(())
