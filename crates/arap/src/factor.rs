@@ -19,6 +19,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
 
 use crate::error::ArapError;
+use crate::lanes::prefetch;
 use crate::multifrontal;
 use crate::topology::Csr;
 
@@ -496,18 +497,6 @@ impl BelowRows for Scattered<'_> {
             t[d] -= acc[d];
         }
     }
-}
-
-/// Hints the cache to fetch the line at `p` (no-op off x86-64).
-#[inline(always)]
-fn prefetch(p: *const f64) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching never faults, whatever the address.
-    unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
 }
 
 /// Distance of the software prefetches ahead of the rows being read, in `f64`s.

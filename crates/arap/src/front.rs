@@ -21,6 +21,9 @@ use crate::lanes::{self, Lanes};
 const SMALL_COLS: usize = 8;
 const SMALL_ROWS: usize = 48;
 
+/// How many source columns ahead a tile prefetches.
+const PREFETCH_COLS: usize = 8;
+
 /// A non-positive (or NaN) pivot at column `index` of the front.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BadPivot {
@@ -336,6 +339,14 @@ unsafe fn tile<L: Lanes, const NV: usize, const T: usize>(at: Tile) {
         }
         for c in 0..at.cols {
             let col = at.src.add(c * at.lds);
+            // The columns are a stride apart, too far for the hardware prefetcher.
+            let ahead = col.wrapping_add(PREFETCH_COLS * at.lds);
+            for r in (0..NV * L::W).step_by(8) {
+                lanes::prefetch(ahead.wrapping_add(at.s0 + r));
+            }
+            lanes::prefetch(ahead.wrapping_add(at.s0 + NV * L::W - 1));
+            lanes::prefetch(ahead.wrapping_add(at.b0));
+            lanes::prefetch(ahead.wrapping_add(at.b0 + T - 1));
             let mut a = [L::splat(0.0); NV];
             for v in 0..NV {
                 a[v] = L::load(col.add(at.s0 + v * L::W));

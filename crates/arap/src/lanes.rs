@@ -151,3 +151,16 @@ lanes!(
     f64x2_mul,
     f64x2_sub
 );
+
+/// Hints the cache to fetch the line at `p` (no-op off x86-64). Any address: prefetching
+/// never faults.
+#[inline(always)]
+pub fn prefetch(p: *const f64) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching never faults, whatever the address.
+    unsafe {
+        arch::_mm_prefetch::<{ arch::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
