@@ -247,7 +247,7 @@ impl Factor {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::lanes::use_avx2() {
                 // SAFETY: the CPU supports AVX2, checked just above.
                 unsafe { self.solve_avx2(x) };
                 return;

@@ -44,11 +44,11 @@ pub fn factor_front(ls: &mut [f64], upd: &mut [f64], k: usize, p: usize) -> Resu
     }
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::lanes::use_avx512f() {
             // SAFETY: the CPU supports AVX-512F, checked just above.
             return unsafe { large_front_avx512(ls, upd, k, p) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::lanes::use_avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { large_front_avx2(ls, upd, k, p) };
         }

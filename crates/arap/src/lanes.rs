@@ -1,5 +1,7 @@
-//! SIMD vectors of `f64` for the dense kernels of [`crate::front`]: the few operations
-//! they need, on AVX-512, AVX2, SSE2 (x86-64), SIMD128 (wasm32) and plain `f64`.
+//! The instruction sets of the crate's kernels: which ones they may use ([`use_avx512f`],
+//! [`use_avx2`]; never with the `narrow` feature), prefetches, and SIMD vectors of `f64`
+//! for the dense kernels of [`crate::front`] (the few operations they need, on AVX-512,
+//! AVX2, SSE2, SIMD128 and plain `f64`).
 //!
 //! Every lane does the same IEEE operation as the plain `f64` path (a multiplication,
 //! then a subtraction: never fused), so the width changes no result bit.
@@ -156,11 +158,26 @@ lanes!(
 /// never faults.
 #[inline(always)]
 pub fn prefetch(p: *const f64) {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", not(feature = "narrow")))]
     // SAFETY: prefetching never faults, whatever the address.
     unsafe {
         arch::_mm_prefetch::<{ arch::_MM_HINT_T0 }>(p.cast());
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(any(not(target_arch = "x86_64"), feature = "narrow"))]
     let _ = p;
+}
+
+/// Whether the kernels may use AVX-512F: the CPU has it and the `narrow` feature (native
+/// code restricted to what wasm32 offers, for benchmarks) is off.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn use_avx512f() -> bool {
+    !cfg!(feature = "narrow") && std::arch::is_x86_feature_detected!("avx512f")
+}
+
+/// Whether the kernels may use AVX2 (see [`use_avx512f`]).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn use_avx2() -> bool {
+    !cfg!(feature = "narrow") && std::arch::is_x86_feature_detected!("avx2")
 }

@@ -453,7 +453,7 @@ where
     #[cfg(not(feature = "parallel"))]
     {
         #[cfg(target_arch = "x86_64")]
-        let wide = std::arch::is_x86_feature_detected!("avx512f");
+        let wide = crate::lanes::use_avx512f();
         #[cfg(not(target_arch = "x86_64"))]
         let wide = false;
         if wide {
@@ -807,7 +807,7 @@ mod tests {
     #[test]
     fn wide_cells_give_the_scalar_bits() {
         #[cfg(target_arch = "x86_64")]
-        if !std::arch::is_x86_feature_detected!("avx512f") {
+        if !crate::lanes::use_avx512f() {
             eprintln!("no AVX-512F here: the wide path is never taken");
             return;
         }

@@ -25,10 +25,10 @@ pub const JACOBI_SWEEPS: usize = 4;
 /// operation, which hides the latency of the square roots and divisions), 4 on wasm32
 /// (two SIMD128 registers per value: wider blocks spill more than they hide there).
 /// The width changes no result bit: every operation is per lane.
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(not(any(target_arch = "wasm32", feature = "narrow")))]
 pub const WIDTH: usize = 16;
-/// Width of [`Wide`] (see the native definition).
-#[cfg(target_arch = "wasm32")]
+/// Width of [`Wide`] (see the native definition; also with the `narrow` feature).
+#[cfg(any(target_arch = "wasm32", feature = "narrow"))]
 pub const WIDTH: usize = 4;
 
 /// Number of matrices processed together by [`rotations_block`].
@@ -383,12 +383,12 @@ fn rotations_block_simd128(m: &Block, r: &mut Block) {
 pub fn rotations_block(m: &Block, r: &mut Block) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::lanes::use_avx512f() {
             // SAFETY: the CPU supports AVX-512F, checked just above.
             unsafe { rotations_block_avx512(m, r) };
             return;
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::lanes::use_avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
             unsafe { rotations_block_avx2(m, r) };
             return;
