@@ -390,9 +390,39 @@ mod tests {
         (ls, upd)
     }
 
+    type FrontFn = fn(&mut [f64], &mut [f64], usize, usize) -> Result<(), BadPivot>;
+
+    /// Every tiled path this CPU can run, by name: the dispatched one, and each
+    /// instruction set's on its own (a CPU with AVX-512 would never take the AVX2 one).
+    fn tiled_paths() -> Vec<(&'static str, FrontFn)> {
+        let mut paths: Vec<(&'static str, FrontFn)> = vec![("dispatched", factor_front)];
+        // SAFETY (all): plain f64, or an instruction set checked before its path is listed.
+        paths.push(("scalar", |l, u, k, p| unsafe {
+            large_front::<lanes::Scalar, 4, 4>(l, u, k, p)
+        }));
+        #[cfg(target_arch = "x86_64")]
+        {
+            paths.push(("sse2", |l, u, k, p| unsafe {
+                large_front::<lanes::Sse2, 2, 4>(l, u, k, p)
+            }));
+            if std::arch::is_x86_feature_detected!("avx2") {
+                paths.push(("avx2", |l, u, k, p| unsafe { large_front_avx2(l, u, k, p) }));
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                paths.push(("avx512", |l, u, k, p| unsafe {
+                    large_front_avx512(l, u, k, p)
+                }));
+            }
+        }
+        paths
+    }
+
+    /// Each tiled path gives the plain loops' bits (factor columns and update block), keeps
+    /// the diagonal block's upper triangle zero, and factorizes: `L Lᵀ` is the front.
     #[test]
-    fn tiled_front_gives_the_plain_loops_bits() {
+    fn tiled_fronts_give_the_plain_loops_bits() {
         let mut rng = uniform(7);
+        let paths = tiled_paths();
         // Shapes around every tile edge: full tiles, partial column blocks, remainder rows.
         for &(k, p) in &[
             (9, 0),
@@ -404,30 +434,40 @@ mod tests {
             (64, 64),
         ] {
             let (ls0, upd0) = random_front(k, p, &mut rng);
-            let (mut a, mut ua) = (ls0.clone(), upd0.clone());
-            let (mut b, mut ub) = (ls0.clone(), upd0.clone());
-            small_front(&mut a, &mut ua, k, p).expect("positive definite");
-            factor_front(&mut b, &mut ub, k, p).expect("positive definite");
             let m = k + p;
-            for j in 0..k {
-                for i in j..m {
-                    assert_eq!(
-                        a[j * m + i].to_bits(),
-                        b[j * m + i].to_bits(),
-                        "L[{i},{j}] at k={k} p={p}"
-                    );
+            let (mut a, mut ua) = (ls0.clone(), upd0.clone());
+            small_front(&mut a, &mut ua, k, p).expect("positive definite");
+            for &(name, path) in &paths {
+                let (mut b, mut ub) = (ls0.clone(), upd0.clone());
+                path(&mut b, &mut ub, k, p).expect("positive definite");
+                for j in 0..k {
+                    for i in 0..j {
+                        assert_eq!(b[j * m + i], 0.0, "{name}: upper [{i},{j}] at k={k} p={p}");
+                    }
+                    for i in j..m {
+                        let (x, y) = (a[j * m + i], b[j * m + i]);
+                        assert_eq!(
+                            x.to_bits(),
+                            y.to_bits(),
+                            "{name}: L[{i},{j}] at k={k} p={p}"
+                        );
+                    }
                 }
-            }
-            for bcol in 0..p {
-                for r in bcol..p {
-                    let (x, y) = (ua[bcol * p + r], ub[bcol * p + r]);
-                    assert_eq!(x.to_bits(), y.to_bits(), "upd[{r},{bcol}] at k={k} p={p}");
+                for bcol in 0..p {
+                    for r in bcol..p {
+                        let (x, y) = (ua[bcol * p + r], ub[bcol * p + r]);
+                        assert_eq!(
+                            x.to_bits(),
+                            y.to_bits(),
+                            "{name}: upd[{r},{bcol}] at k={k} p={p}"
+                        );
+                    }
                 }
             }
             // And the factor is one: L Lᵀ gives back the front's columns.
             for j in 0..k {
                 for i in j..m {
-                    let s: f64 = (0..=j).map(|c| b[c * m + i] * b[c * m + j]).sum();
+                    let s: f64 = (0..=j).map(|c| a[c * m + i] * a[c * m + j]).sum();
                     let want = ls0[j * m + i];
                     assert!(
                         (s - want).abs() <= 1e-12 * want.abs().max(m as f64),
