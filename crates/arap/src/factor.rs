@@ -931,8 +931,8 @@ mod tests {
     }
 
     /// The multifrontal factor is faer's left-looking one to rounding, on a 2D grid (many
-    /// small supernodes: the plain loops) and a 3D lattice (large separators: faer's dense
-    /// kernels), every stored value written.
+    /// small supernodes: the plain loops) and a 3D lattice (large separators: the tiled
+    /// fronts), every stored value written.
     #[test]
     fn multifrontal_factor_is_faers_factor() {
         for (nx, ny, nz) in [(90, 70, 1), (13, 12, 11)] {

@@ -5,7 +5,8 @@
 //! - [`ArapSolver::new`] does the setup once per set of constrained vertices: weights
 //!   ([`WeightKind`]), the Laplacian over the free vertices and its sparse Cholesky
 //!   factorization (faer's symbolic analysis with AMD ordering; a supernodal factor's
-//!   numeric factorization is this crate's, multifrontal, a simplicial one faer's; the
+//!   numeric factorization is this crate's, multifrontal, with its own dense kernels, a
+//!   simplicial one faer's; the
 //!   triangular solves are this crate's, three right-hand sides at once).
 //! - [`ArapSolver::set_handle_transforms`] moves handles: only the right-hand side
 //!   changes, nothing is refactorized.
@@ -41,15 +42,13 @@
 //! (AVX-512/AVX2 chosen at run time on x86-64, SIMD128 on wasm32) with the same IEEE
 //! operations as the scalar path and no FMA. Blocks of cells whose vertices and neighbours
 //! are all constrained are fitted once per set of targets and kept (the same bits as
-//! refitting them). Native and wasm32 results are bitwise identical with a simplicial
-//! factor (below 16k free vertices faer picks simplicial or supernodal by its flop ratio;
-//! `web/tests/solver-wasm.test.mjs` checks camelhead_11381). With a supernodal factor
-//! (always from 16k free vertices on, where this crate's supernodal solves are faster)
-//! faer's dense kernels use FMA where the CPU has it, so the factor, and every later
-//! iterate, agree only to rounding (energies about 1e-13 relative after 30 iterations at
-//! 43k and 200k vertices). The `parallel` feature runs the per-vertex passes on rayon over
-//! fixed chunks with per-chunk partial sums added in order, so results do not depend on the
-//! thread count. Timings use `std::time::Instant`, except on wasm32-unknown-unknown where
+//! refitting them). Native and wasm32 results are bitwise identical: no kernel uses FMA,
+//! each vector kernel does its scalar path's IEEE operations in the same order, and the
+//! dense steps of a supernodal factor are this crate's (`front.rs`), not faer's FMA
+//! kernels (`web/tests/solver-wasm.test.mjs` checks camelhead_11381, simplicial, and
+//! armadillo_43k, supernodal). The `parallel` feature runs the per-vertex passes on
+//! rayon over fixed chunks with per-chunk partial sums added in order, so results do not
+//! depend on the thread count. Timings use `std::time::Instant`, except on wasm32-unknown-unknown where
 //! [`ArapSolver::new_with_clock`] or [`ArapSolver::set_clock`] supply one (e.g.
 //! `performance.now`).
 
