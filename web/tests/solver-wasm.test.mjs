@@ -76,19 +76,25 @@ test("simplicial factor, spokes-and-rims: wasm32 gives the native bits", () => {
 });
 
 test("in Chromium too, wasm32 gives the native bits", async () => {
-  const mesh = "real/camelhead_11381_boundary.off";
-  const file = path.join(meshes, mesh);
+  // camelhead: a simplicial factor (faer's); armadillo_43k: a supernodal one (the crate's).
+  const cases = [
+    ["real/camelhead_11381_boundary.off", "mesh.off", 8],
+    ["real/armadillo_43k.obj", "mesh.obj", 4],
+  ];
   assert.ok(existsSync(nativeBin) && existsSync(wasmBin), "build the native and wasm32 examples first");
-  const native = run(nativeBin, [file, "8", "--bits"]);
-  const page = await openWasiPage(readFileSync(wasmBin), { "mesh.off": readFileSync(file) });
+  const files = Object.fromEntries(cases.map(([mesh, name]) => [name, readFileSync(path.join(meshes, mesh))]));
+  const page = await openWasiPage(readFileSync(wasmBin), files);
   try {
-    const out = await page.run(["iterate", "/mesh.off", "8", "--bits"]);
-    assert.equal(out.exitCode, 0, out.stderr);
-    const browser = parse(out.stdout, page.version);
-    assert.equal(browser.energies.length, 9);
-    assert.deepEqual(browser.energies, native.energies);
-    assert.equal(browser.shape.length, native.shape.length);
-    assert.ok(browser.shape.every((x, k) => x === native.shape[k]), "shapes differ");
+    for (const [mesh, name, iterations] of cases) {
+      const native = run(nativeBin, [path.join(meshes, mesh), String(iterations), "--bits"]);
+      const out = await page.run(["iterate", `/${name}`, String(iterations), "--bits"]);
+      assert.equal(out.exitCode, 0, out.stderr);
+      const browser = parse(out.stdout, page.version);
+      assert.equal(browser.energies.length, iterations + 1, mesh);
+      assert.deepEqual(browser.energies, native.energies, mesh);
+      assert.equal(browser.shape.length, native.shape.length, mesh);
+      assert.ok(browser.shape.every((x, k) => x === native.shape[k]), `${mesh}: shapes differ`);
+    }
   } finally {
     await page.close();
   }
