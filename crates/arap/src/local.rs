@@ -717,14 +717,61 @@ mod tests {
     use crate::options::{EnergyKind, WeightKind};
     use crate::{svd3, topology, weights};
 
-    /// bunny_3k from the shared meshes.
-    fn bunny() -> cactus_mesh::TriMesh {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/meshes/real/bunny_3k.off"
-        );
-        cactus_mesh::load_path(std::path::Path::new(path))
-            .unwrap_or_else(|e| panic!("cannot load {path}: {e}"))
+    /// The real-mesh corpus directory for a test of the corpus suite: `CACTUS_MESHES`
+    /// (relative to the repository root), by default `../shared/meshes` beside the
+    /// repository; `None` when it is missing, and the test returns early. Either way one
+    /// line goes to stderr past the test harness's capture (scripts/test.sh counts them),
+    /// as `tests/common/mod.rs` of the integration tests does.
+    fn corpus() -> Option<std::path::PathBuf> {
+        use std::io::Write as _;
+        use std::path::{Component, Path, PathBuf};
+        let normalize = |p: &Path| {
+            let mut out = PathBuf::new();
+            for c in p.components() {
+                match c {
+                    Component::ParentDir => {
+                        out.pop();
+                    }
+                    Component::CurDir => {}
+                    c => out.push(c),
+                }
+            }
+            out
+        };
+        let root = normalize(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
+        let dir = match std::env::var_os("CACTUS_MESHES") {
+            Some(d) if !d.is_empty() => normalize(&root.join(d)),
+            _ => normalize(&root.join("../shared/meshes")),
+        };
+        let thread = std::thread::current();
+        let test = thread.name().unwrap_or("a test");
+        let found = dir.is_dir();
+        let line = if found {
+            format!("corpus: running {test} on {}\n", dir.display())
+        } else {
+            format!(
+                "corpus: skipped {test}: {} not found (the real-mesh corpus; set \
+                 CACTUS_MESHES to its directory to run it)\n",
+                dir.display()
+            )
+        };
+        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+        found.then_some(dir)
+    }
+
+    /// bunny_3k from the corpus directory `dir`.
+    fn bunny(dir: &std::path::Path) -> cactus_mesh::TriMesh {
+        let path = dir.join("real/bunny_3k.off");
+        cactus_mesh::load_path(&path)
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()))
+            .mesh
+    }
+
+    /// The cactus demo model (generated in code; 4738 vertices, closed, irregular after
+    /// its subdivision): the default suite's stand-in for bunny_3k.
+    fn cactus_demo() -> cactus_mesh::TriMesh {
+        cactus_mesh::demo::build("cactus")
+            .expect("cactus demo")
             .mesh
     }
 
@@ -801,9 +848,25 @@ mod tests {
     }
 
     /// The AVX-512 gather kernels of the spokes and spokes-and-rims cells give the scalar
-    /// path's bits: on a real mesh, and on a fan with a vertex of valence 40, a repeated
-    /// vertex position (zero rest lengths), a repeated triangle (rims that do not fit on
-    /// slots) and a partial last block.
+    /// path's bits on a real mesh (the corpus suite); see
+    /// [`wide_cells_give_the_scalar_bits`] for the same on generated meshes.
+    #[test]
+    fn wide_cells_give_the_scalar_bits_on_a_real_mesh() {
+        #[cfg(target_arch = "x86_64")]
+        if !crate::lanes::use_avx512f() {
+            eprintln!("no AVX-512F here: the wide path is never taken");
+            return;
+        }
+        let Some(dir) = corpus() else { return };
+        let mesh = bunny(&dir);
+        let blocks = check_block_paths_agree(&mesh.positions, &mesh.triangles);
+        assert!(blocks > 50);
+    }
+
+    /// The AVX-512 gather kernels of the spokes and spokes-and-rims cells give the scalar
+    /// path's bits: on the cactus demo, and on a fan with a vertex of valence 40, a
+    /// repeated vertex position (zero rest lengths), a repeated triangle (rims that do not
+    /// fit on slots) and a partial last block.
     #[test]
     fn wide_cells_give_the_scalar_bits() {
         #[cfg(target_arch = "x86_64")]
@@ -811,7 +874,7 @@ mod tests {
             eprintln!("no AVX-512F here: the wide path is never taken");
             return;
         }
-        let mesh = bunny();
+        let mesh = cactus_demo();
         let blocks = check_block_paths_agree(&mesh.positions, &mesh.triangles);
         assert!(blocks > 50);
         // A fan around vertex 0 with rim 1..=40, the rim's vertex 7 repeated as 41.
@@ -828,10 +891,9 @@ mod tests {
         assert_eq!(blocks, 2);
     }
 
-    /// Triangles of bunny_3k, with every ninth one reversed and a fin (three triangles on
+    /// Triangles of `mesh`, with every ninth one reversed and a fin (three triangles on
     /// one edge) and a triangle with a repeated vertex added.
-    fn awkward_bunny() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let mesh = bunny();
+    fn awkward(mesh: cactus_mesh::TriMesh) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         let mut rest = mesh.positions;
         let mut tris: Vec<[u32; 3]> = mesh
             .triangles
@@ -853,13 +915,25 @@ mod tests {
         (rest, tris)
     }
 
+    /// The folded spokes-and-rims cells are the per-triangle cells, on bunny_3k made
+    /// awkward (the corpus suite).
+    #[test]
+    fn folded_cells_are_the_per_triangle_cells_on_a_real_mesh() {
+        let Some(dir) = corpus() else { return };
+        check_folded_cells_are_the_per_triangle_cells(awkward(bunny(&dir)));
+    }
+
+    /// The same on the cactus demo made awkward (always).
+    #[test]
+    fn folded_cells_are_the_per_triangle_cells() {
+        check_folded_cells_are_the_per_triangle_cells(awkward(cactus_demo()));
+    }
+
     /// The folded spokes-and-rims cells are the per-triangle cells: every covariance is
     /// `Σ_{t∋i} Σ_(a,b) h (c_a − c_b)(p_a − p_b)ᵀ` to rounding, and the energies add up to
     /// `Σ_i Σ_{t∋i} Σ_(a,b) h ‖(c_a − c_b) − R_i (p_a − p_b)‖²` with each cell's best
     /// rotation, on a mesh that is not consistently oriented and not manifold.
-    #[test]
-    fn folded_cells_are_the_per_triangle_cells() {
-        let (rest, tris) = awkward_bunny();
+    fn check_folded_cells_are_the_per_triangle_cells((rest, tris): (Vec<[f64; 3]>, Vec<[u32; 3]>)) {
         let n = rest.len();
         let adj = topology::adjacency(n, &tris);
         let cur = displaced(&rest);

@@ -1,5 +1,6 @@
-//! Agreement with an independent dense reference implementation (nalgebra) on small real
-//! meshes, for both energies.
+//! Agreement with an independent dense reference implementation (nalgebra) for both
+//! energies: on small real meshes (the corpus suite, skipped without the corpus; see
+//! `common::corpus`) and on small meshes generated in code (always).
 
 mod common;
 
@@ -225,14 +226,40 @@ fn assert_matches_dense(
     cur
 }
 
+/// Both energies match the dense reference, and the deformation is not trivial.
+fn assert_both_energies_match_dense(label: &str, rest: &[[f64; 3]], tris: &[[u32; 3]]) {
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        let cur = assert_matches_dense(label, rest, tris, energy);
+        // And the deformation is not trivial.
+        assert!(max_dist(&cur, rest) > 0.05 * extent(rest), "{label}");
+    }
+}
+
 #[test]
 fn sparse_solver_matches_dense_reference() {
+    let Some(dir) = corpus() else { return };
     for mesh in ["real/decimated-knight.off", "real/armadillo_1k.off"] {
-        let (rest, tris) = load(mesh);
-        for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            let cur = assert_matches_dense(mesh, &rest, &tris, energy);
-            // And the deformation is not trivial.
-            assert!(max_dist(&cur, &rest) > 0.05 * extent(&rest));
+        let (rest, tris) = load(&dir, mesh);
+        assert_both_energies_match_dense(mesh, &rest, &tris);
+    }
+}
+
+/// The same on a closed irregular mesh and a genus-1 one, generated in code.
+#[test]
+fn sparse_solver_matches_dense_reference_on_generated_meshes() {
+    for (label, (rest, tris)) in [
+        ("lumpy sphere", lumpy_sphere()),
+        ("lumpy torus (genus 1)", lumpy_torus()),
+    ] {
+        assert_both_energies_match_dense(label, &rest, &tris);
+    }
+}
+
+/// Every 7th triangle flipped.
+fn flip_every_7th(tris: &mut [[u32; 3]]) {
+    for (t, tri) in tris.iter_mut().enumerate() {
+        if t % 7 == 0 {
+            tri.swap(1, 2);
         }
     }
 }
@@ -241,14 +268,23 @@ fn sparse_solver_matches_dense_reference() {
 /// `cactus_arap::rims`): the result must not change.
 #[test]
 fn inconsistent_orientation_matches_dense_reference() {
-    let (rest, mut tris) = load("real/decimated-knight.off");
-    for (t, tri) in tris.iter_mut().enumerate() {
-        if t % 7 == 0 {
-            tri.swap(1, 2);
-        }
-    }
+    let Some(dir) = corpus() else { return };
+    let (rest, mut tris) = load(&dir, "real/decimated-knight.off");
+    flip_every_7th(&mut tris);
     assert_matches_dense(
         "knight, every 7th triangle flipped",
+        &rest,
+        &tris,
+        EnergyKind::SpokesAndRims,
+    );
+}
+
+#[test]
+fn inconsistent_orientation_matches_dense_reference_on_a_generated_mesh() {
+    let (rest, mut tris) = lumpy_sphere();
+    flip_every_7th(&mut tris);
+    assert_matches_dense(
+        "lumpy sphere, every 7th triangle flipped",
         &rest,
         &tris,
         EnergyKind::SpokesAndRims,

@@ -1,4 +1,6 @@
-//! Monotone energy, rigid invariance, exact constraints and convergence on real meshes.
+//! Monotone energy, rigid invariance, exact constraints and convergence: on real meshes
+//! (the corpus suite, skipped without the corpus; see `common::corpus`) and on meshes
+//! generated in code (always).
 
 mod common;
 
@@ -18,28 +20,41 @@ fn options(energy: EnergyKind, weights: WeightKind) -> SolverOptions {
 
 #[test]
 fn energy_never_increases_on_real_meshes() {
+    let Some(dir) = corpus() else { return };
     for mesh in SMALL_REAL {
-        let (rest, tris) = load(mesh);
-        let cons = benchmark_constraints(&rest, None);
-        for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            for weights in [WeightKind::CotanClamped, WeightKind::Uniform] {
-                let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, weights))
-                    .unwrap_or_else(|e| panic!("{mesh}: {e}"));
-                let mut cur = s.init_positions(Init::Rest);
-                let report = s.solve(&mut cur, 25, 0.0).expect("solve");
-                let e = &report.energy;
-                assert_eq!(e.len(), 26);
-                for k in 1..e.len() {
-                    assert!(
-                        e[k] <= e[k - 1] + 1e-10 * e[0],
-                        "{mesh} {energy:?} {weights:?}: energy rose at iteration {k}: {} -> {}",
-                        e[k - 1],
-                        e[k]
-                    );
-                }
-                assert!(e[25] < 0.5 * e[0], "{mesh}: energy barely decreased: {e:?}");
-                assert!(cur.iter().flatten().all(|x| x.is_finite()));
+        check_energy_never_increases(mesh, load(&dir, mesh));
+    }
+}
+
+#[test]
+fn energy_never_increases_on_generated_meshes() {
+    for (mesh, m) in small_generated() {
+        check_energy_never_increases(mesh, m);
+    }
+}
+
+/// 25 iterations under the benchmark constraints, both energies, clamped cotangent and
+/// uniform weights: the energy never rises and at least halves.
+fn check_energy_never_increases(mesh: &str, (rest, tris): Mesh) {
+    let cons = benchmark_constraints(&rest, None);
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        for weights in [WeightKind::CotanClamped, WeightKind::Uniform] {
+            let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, weights))
+                .unwrap_or_else(|e| panic!("{mesh}: {e}"));
+            let mut cur = s.init_positions(Init::Rest);
+            let report = s.solve(&mut cur, 25, 0.0).expect("solve");
+            let e = &report.energy;
+            assert_eq!(e.len(), 26);
+            for k in 1..e.len() {
+                assert!(
+                    e[k] <= e[k - 1] + 1e-10 * e[0],
+                    "{mesh} {energy:?} {weights:?}: energy rose at iteration {k}: {} -> {}",
+                    e[k - 1],
+                    e[k]
+                );
             }
+            assert!(e[25] < 0.5 * e[0], "{mesh}: energy barely decreased: {e:?}");
+            assert!(cur.iter().flatten().all(|x| x.is_finite()));
         }
     }
 }
@@ -48,86 +63,106 @@ fn energy_never_increases_on_real_meshes() {
 /// with zero energy, and a solve from rest converges to it.
 #[test]
 fn rigid_motion_of_all_constraints_gives_that_motion() {
+    let Some(dir) = corpus() else { return };
     for mesh in ["real/armadillo_1k.off", "real/camelhead_11381_boundary.off"] {
-        let (rest, tris) = load(mesh);
-        let proto = benchmark_constraints(&rest, None);
-        let rotation = RigidTransform::rotation_from_axis_degrees([1.0, 2.0, 0.5], 40.0).unwrap();
-        let motion = RigidTransform {
-            rotation,
-            translation: [0.3, -0.2, 0.1],
-            pivot: Some([0.1, 0.2, 0.3]),
+        check_rigid_motion(mesh, load(&dir, mesh));
+    }
+}
+
+/// The same on a closed mesh and on one with a boundary, generated in code.
+#[test]
+fn rigid_motion_of_all_constraints_gives_that_motion_on_generated_meshes() {
+    check_rigid_motion("lumpy sphere", lumpy_sphere());
+    check_rigid_motion("lumpy tube (boundary)", lumpy_tube());
+}
+
+fn check_rigid_motion(mesh: &str, (rest, tris): Mesh) {
+    let proto = benchmark_constraints(&rest, None);
+    let rotation = RigidTransform::rotation_from_axis_degrees([1.0, 2.0, 0.5], 40.0).unwrap();
+    let motion = RigidTransform {
+        rotation,
+        translation: [0.3, -0.2, 0.1],
+        pivot: Some([0.1, 0.2, 0.3]),
+    };
+    let cons = ConstraintSet {
+        static_vertices: vec![],
+        handles: vec![
+            Handle {
+                vertices: proto.static_vertices.clone(),
+                transform: motion,
+            },
+            Handle {
+                vertices: proto.handles[0].vertices.clone(),
+                transform: motion,
+            },
+        ],
+    };
+    let expected: Vec<[f64; 3]> = rest
+        .iter()
+        .map(|&p| motion.apply([0.1, 0.2, 0.3], p))
+        .collect();
+    let ext = extent(&rest);
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        let mut s = ArapSolver::new(
+            &rest,
+            &tris,
+            &cons,
+            &options(energy, WeightKind::CotanClamped),
+        )
+        .expect("setup");
+        let at_rest = s.energy(&rest).expect("energy");
+        // Fixed point.
+        let mut cur = expected.clone();
+        let st = s.step(&mut cur).expect("step");
+        assert!(
+            max_dist(&cur, &expected) < 1e-10 * ext,
+            "{mesh}: moved off the rigid motion"
+        );
+        let moved_energy = {
+            // Energy of a non-rigid shape, to scale "about zero".
+            let mut stretched = rest.clone();
+            stretched.iter_mut().for_each(|p| p[0] *= 1.1);
+            s.energy(&stretched).expect("energy")
         };
-        let cons = ConstraintSet {
-            static_vertices: vec![],
-            handles: vec![
-                Handle {
-                    vertices: proto.static_vertices.clone(),
-                    transform: motion,
-                },
-                Handle {
-                    vertices: proto.handles[0].vertices.clone(),
-                    transform: motion,
-                },
-            ],
-        };
-        let expected: Vec<[f64; 3]> = rest
-            .iter()
-            .map(|&p| motion.apply([0.1, 0.2, 0.3], p))
-            .collect();
-        let ext = extent(&rest);
-        for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            let mut s = ArapSolver::new(
-                &rest,
-                &tris,
-                &cons,
-                &options(energy, WeightKind::CotanClamped),
-            )
-            .expect("setup");
-            let at_rest = s.energy(&rest).expect("energy");
-            // Fixed point.
-            let mut cur = expected.clone();
-            let st = s.step(&mut cur).expect("step");
-            assert!(
-                max_dist(&cur, &expected) < 1e-10 * ext,
-                "{mesh}: moved off the rigid motion"
-            );
-            let moved_energy = {
-                // Energy of a non-rigid shape, to scale "about zero".
-                let mut stretched = rest.clone();
-                stretched.iter_mut().for_each(|p| p[0] *= 1.1);
-                s.energy(&stretched).expect("energy")
-            };
-            assert!(
-                at_rest.abs() < 1e-12 * moved_energy,
-                "rest energy {at_rest}"
-            );
-            assert!(
-                st.energy.abs() < 1e-12 * moved_energy,
-                "{mesh}: energy {} vs {moved_energy}",
-                st.energy
-            );
-            assert!(st.rms_edge_error < 1e-10);
-            // From rest, the solve converges to the motion.
-            let mut cur = s.init_positions(Init::Rest);
-            let rep = s.solve(&mut cur, 300, 1e-14).expect("solve");
-            let last = rep.energy[rep.energy.len() - 1];
-            assert!(
-                last < 1e-6 * rep.energy[0],
-                "{mesh} {energy:?}: final energy {last} vs {}",
-                rep.energy[0]
-            );
-            assert!(
-                max_dist(&cur, &expected) < 1e-2 * ext,
-                "{mesh}: {} off",
-                max_dist(&cur, &expected) / ext
-            );
-        }
+        assert!(
+            at_rest.abs() < 1e-12 * moved_energy,
+            "rest energy {at_rest}"
+        );
+        assert!(
+            st.energy.abs() < 1e-12 * moved_energy,
+            "{mesh}: energy {} vs {moved_energy}",
+            st.energy
+        );
+        assert!(st.rms_edge_error < 1e-10);
+        // From rest, the solve converges to the motion.
+        let mut cur = s.init_positions(Init::Rest);
+        let rep = s.solve(&mut cur, 300, 1e-14).expect("solve");
+        let last = rep.energy[rep.energy.len() - 1];
+        assert!(
+            last < 1e-6 * rep.energy[0],
+            "{mesh} {energy:?}: final energy {last} vs {}",
+            rep.energy[0]
+        );
+        assert!(
+            max_dist(&cur, &expected) < 1e-2 * ext,
+            "{mesh}: {} off",
+            max_dist(&cur, &expected) / ext
+        );
     }
 }
 
 #[test]
 fn constraints_are_met_exactly() {
-    let (rest, tris) = load("real/bar1_722.off");
+    let Some(dir) = corpus() else { return };
+    check_constraints_are_met_exactly(load(&dir, "real/bar1_722.off"));
+}
+
+#[test]
+fn constraints_are_met_exactly_on_the_bar_demo() {
+    check_constraints_are_met_exactly(demo("bar"));
+}
+
+fn check_constraints_are_met_exactly((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Laplacian);
@@ -161,7 +196,16 @@ fn constraints_are_met_exactly() {
 /// after setup gives bitwise the same iterates as one set up with the new transform.
 #[test]
 fn moving_a_handle_matches_a_fresh_setup() {
-    let (rest, tris) = load("real/armadillo_1k.off");
+    let Some(dir) = corpus() else { return };
+    check_moving_a_handle_matches_a_fresh_setup(load(&dir, "real/armadillo_1k.off"));
+}
+
+#[test]
+fn moving_a_handle_matches_a_fresh_setup_on_a_generated_mesh() {
+    check_moving_a_handle_matches_a_fresh_setup(lumpy_sphere());
+}
+
+fn check_moving_a_handle_matches_a_fresh_setup((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut moved = cons.clone();
     moved.handles[0].transform.translation[0] += 0.2;
@@ -186,7 +230,16 @@ fn moving_a_handle_matches_a_fresh_setup() {
 /// new problem's (targets written first), and the iteration continues decreasing.
 #[test]
 fn warm_start_after_handle_move() {
-    let (rest, tris) = load("real/armadillo_1k.off");
+    let Some(dir) = corpus() else { return };
+    check_warm_start_after_handle_move(load(&dir, "real/armadillo_1k.off"));
+}
+
+#[test]
+fn warm_start_after_handle_move_on_a_generated_mesh() {
+    check_warm_start_after_handle_move(lumpy_sphere());
+}
+
+fn check_warm_start_after_handle_move((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Rest);
@@ -206,7 +259,16 @@ fn warm_start_after_handle_move() {
 
 #[test]
 fn laplacian_init_solves_the_laplacian_system() {
-    let (rest, tris) = load("real/decimated-knight.off");
+    let Some(dir) = corpus() else { return };
+    check_laplacian_init(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn laplacian_init_solves_the_laplacian_system_on_a_generated_mesh() {
+    check_laplacian_init(lumpy_sphere());
+}
+
+fn check_laplacian_init((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let x = s.init_positions(Init::Laplacian);
@@ -239,7 +301,16 @@ fn laplacian_init_solves_the_laplacian_system() {
 
 #[test]
 fn solve_stops_at_tolerance() {
-    let (rest, tris) = load("real/decimated-knight.off");
+    let Some(dir) = corpus() else { return };
+    check_solve_stops_at_tolerance(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn solve_stops_at_tolerance_on_a_generated_mesh() {
+    check_solve_stops_at_tolerance(lumpy_sphere());
+}
+
+fn check_solve_stops_at_tolerance((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Rest);
@@ -279,12 +350,21 @@ fn solver_is_send_and_static() {
 /// Timings come from the clock given at setup.
 #[test]
 fn explicit_clock_is_used() {
+    let Some(dir) = corpus() else { return };
+    check_explicit_clock_is_used(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn explicit_clock_is_used_on_a_generated_mesh() {
+    check_explicit_clock_is_used(lumpy_sphere());
+}
+
+fn check_explicit_clock_is_used((rest, tris): Mesh) {
     fn fake_clock() -> f64 {
         use std::sync::atomic::{AtomicU64, Ordering};
         static T: AtomicU64 = AtomicU64::new(0);
         T.fetch_add(5, Ordering::Relaxed) as f64
     }
-    let (rest, tris) = load("real/decimated-knight.off");
     let cons = benchmark_constraints(&rest, None);
     let mut s =
         ArapSolver::new_with_clock(&rest, &tris, &cons, &SolverOptions::default(), fake_clock)

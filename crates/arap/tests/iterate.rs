@@ -1,5 +1,7 @@
 //! The solver's own-shape loop (`iterate`, `set_positions`, `positions`) against the
-//! caller-owned `step`, and the per-iteration edge-length error against its definition.
+//! caller-owned `step`, and the per-iteration edge-length error against its definition:
+//! on real meshes (the corpus suite, skipped without the corpus; see `common::corpus`)
+//! and on meshes generated in code (always).
 
 mod common;
 
@@ -44,8 +46,7 @@ fn rms_edge_error(rest: &[[f64; 3]], tris: &[[u32; 3]], cur: &[[f64; 3]]) -> f64
 }
 
 /// The rest shape of `mesh` and two identical solvers of it (benchmark constraints).
-fn twin_solvers(mesh: &str, energy: EnergyKind) -> (Vec<[f64; 3]>, ArapSolver, ArapSolver) {
-    let (rest, tris) = load(mesh);
+fn twin_solvers((rest, tris): Mesh, energy: EnergyKind) -> (Vec<[f64; 3]>, ArapSolver, ArapSolver) {
     let cons = benchmark_constraints(&rest, None);
     let new = || ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
     let (a, b) = (new(), new());
@@ -61,8 +62,18 @@ fn bits(p: &[[f64; 3]]) -> Vec<[u64; 3]> {
 /// rotations), and `positions`/`positions_into` read out what `step` writes back.
 #[test]
 fn step_and_iterate_agree_and_positions_read_the_shape_out() {
+    let Some(dir) = corpus() else { return };
+    check_step_and_iterate_agree(|| load(&dir, "real/bunny_3k.off"));
+}
+
+#[test]
+fn step_and_iterate_agree_and_positions_read_the_shape_out_on_the_cactus_demo() {
+    check_step_and_iterate_agree(|| demo("cactus"));
+}
+
+fn check_step_and_iterate_agree(mesh: impl Fn() -> Mesh) {
     for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-        let (rest, mut a, mut b) = twin_solvers("real/bunny_3k.off", energy);
+        let (rest, mut a, mut b) = twin_solvers(mesh(), energy);
         let mut cur = a.init_positions(Init::Rest);
         b.init_positions(Init::Rest);
         for _ in 0..6 {
@@ -81,7 +92,17 @@ fn step_and_iterate_agree_and_positions_read_the_shape_out() {
 
 #[test]
 fn set_positions_restarts_from_the_given_shape() {
-    let (_, mut a, mut b) = twin_solvers("real/decimated-knight.off", EnergyKind::Spokes);
+    let Some(dir) = corpus() else { return };
+    check_set_positions_restarts(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn set_positions_restarts_from_the_given_shape_on_a_generated_mesh() {
+    check_set_positions_restarts(lumpy_sphere());
+}
+
+fn check_set_positions_restarts(mesh: Mesh) {
+    let (_, mut a, mut b) = twin_solvers(mesh, EnergyKind::Spokes);
     let mut cur = a.init_positions(Init::Rest);
     for _ in 0..3 {
         a.step(&mut cur).expect("step");
@@ -101,7 +122,16 @@ fn set_positions_restarts_from_the_given_shape() {
 
 #[test]
 fn bad_positions_are_refused_and_the_shape_kept() {
-    let (rest, tris) = load("real/decimated-knight.off");
+    let Some(dir) = corpus() else { return };
+    check_bad_positions_are_refused(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn bad_positions_are_refused_and_the_shape_kept_on_a_generated_mesh() {
+    check_bad_positions_are_refused(lumpy_sphere());
+}
+
+fn check_bad_positions_are_refused((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     s.init_positions(Init::Rest);
@@ -133,29 +163,40 @@ fn bad_positions_are_refused_and_the_shape_kept() {
 /// and after a handle moves.
 #[test]
 fn edge_error_follows_its_definition() {
+    let Some(dir) = corpus() else { return };
     for mesh in ["real/camelhead_11381_boundary.off", "real/bunny_3k.off"] {
-        let (rest, tris) = load(mesh);
-        let cons = benchmark_constraints(&rest, None);
-        for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-            let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
-            s.init_positions(Init::Rest);
-            for it in 0..8 {
-                if it == 4 {
-                    let t = RigidTransform {
-                        translation: [0.0, 0.1 * extent(&rest), 0.0],
-                        ..cons.handles[0].transform
-                    };
-                    s.set_handle_transforms(&[t]).expect("move");
-                }
-                let st = s.iterate().expect("iterate");
-                let want = rms_edge_error(&rest, &tris, &s.positions());
-                assert!(want > 1e-6, "{mesh}: the shape did not deform");
-                assert!(
-                    (st.rms_edge_error - want).abs() <= 1e-12 * want,
-                    "{mesh} {energy:?} iteration {it}: {} vs {want}",
-                    st.rms_edge_error
-                );
+        check_edge_error_follows_its_definition(mesh, load(&dir, mesh));
+    }
+}
+
+/// The same on a mesh with a boundary and a closed one, generated in code.
+#[test]
+fn edge_error_follows_its_definition_on_generated_meshes() {
+    check_edge_error_follows_its_definition("spiky-plane demo", demo("spiky-plane"));
+    check_edge_error_follows_its_definition("cactus demo", demo("cactus"));
+}
+
+fn check_edge_error_follows_its_definition(mesh: &str, (rest, tris): Mesh) {
+    let cons = benchmark_constraints(&rest, None);
+    for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
+        let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy)).expect("setup");
+        s.init_positions(Init::Rest);
+        for it in 0..8 {
+            if it == 4 {
+                let t = RigidTransform {
+                    translation: [0.0, 0.1 * extent(&rest), 0.0],
+                    ..cons.handles[0].transform
+                };
+                s.set_handle_transforms(&[t]).expect("move");
             }
+            let st = s.iterate().expect("iterate");
+            let want = rms_edge_error(&rest, &tris, &s.positions());
+            assert!(want > 1e-6, "{mesh}: the shape did not deform");
+            assert!(
+                (st.rms_edge_error - want).abs() <= 1e-12 * want,
+                "{mesh} {energy:?} iteration {it}: {} vs {want}",
+                st.rms_edge_error
+            );
         }
     }
 }
@@ -163,7 +204,17 @@ fn edge_error_follows_its_definition() {
 /// Evaluating another shape's energy does not move the solver off its own shape.
 #[test]
 fn energy_of_another_shape_keeps_the_current_one() {
-    let (rest, mut a, mut b) = twin_solvers("real/decimated-knight.off", EnergyKind::Spokes);
+    let Some(dir) = corpus() else { return };
+    check_energy_of_another_shape(load(&dir, "real/decimated-knight.off"));
+}
+
+#[test]
+fn energy_of_another_shape_keeps_the_current_one_on_a_generated_mesh() {
+    check_energy_of_another_shape(lumpy_sphere());
+}
+
+fn check_energy_of_another_shape(mesh: Mesh) {
+    let (rest, mut a, mut b) = twin_solvers(mesh, EnergyKind::Spokes);
     a.init_positions(Init::Rest);
     b.init_positions(Init::Rest);
     a.iterate().expect("iterate");
@@ -182,7 +233,16 @@ fn energy_of_another_shape_keeps_the_current_one() {
 /// finite (the previous shape), instead of reporting a converged NaN shape.
 #[test]
 fn overflowing_targets_fail_and_keep_finite_positions() {
-    let (rest, tris) = load("real/bunny_3k.off");
+    let Some(dir) = corpus() else { return };
+    check_overflowing_targets_fail(load(&dir, "real/bunny_3k.off"));
+}
+
+#[test]
+fn overflowing_targets_fail_and_keep_finite_positions_on_a_generated_mesh() {
+    check_overflowing_targets_fail(lumpy_sphere());
+}
+
+fn check_overflowing_targets_fail((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     s.init_positions(Init::Rest);
@@ -217,7 +277,17 @@ fn overflowing_targets_fail_and_keep_finite_positions() {
 /// Before any shape is set, iterations start from rest (as `Init::Rest`).
 #[test]
 fn iterate_without_a_shape_starts_from_rest() {
-    let (_, mut a, mut b) = twin_solvers("real/bunny_3k.off", EnergyKind::Spokes);
+    let Some(dir) = corpus() else { return };
+    check_iterate_without_a_shape_starts_from_rest(load(&dir, "real/bunny_3k.off"));
+}
+
+#[test]
+fn iterate_without_a_shape_starts_from_rest_on_a_generated_mesh() {
+    check_iterate_without_a_shape_starts_from_rest(lumpy_sphere());
+}
+
+fn check_iterate_without_a_shape_starts_from_rest(mesh: Mesh) {
+    let (_, mut a, mut b) = twin_solvers(mesh, EnergyKind::Spokes);
     b.init_positions(Init::Rest);
     let (sa, sb) = (a.iterate().expect("a"), b.iterate().expect("b"));
     assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());

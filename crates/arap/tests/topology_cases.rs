@@ -1,5 +1,6 @@
 //! Meshes with boundaries, several components, unreferenced vertices and degenerate
-//! triangles.
+//! triangles; the input numbering kept (on a real mesh in the corpus suite, skipped
+//! without the corpus, see `common::corpus`, and on a generated one).
 
 mod common;
 
@@ -185,7 +186,16 @@ fn degenerate_triangles_give_finite_weights() {
 /// its output even though it reorders internally.
 #[test]
 fn output_keeps_input_numbering() {
-    let (rest, tris) = load("real/armadillo_1k.off");
+    let Some(dir) = corpus() else { return };
+    check_output_keeps_input_numbering(load(&dir, "real/armadillo_1k.off"));
+}
+
+#[test]
+fn output_keeps_input_numbering_on_a_generated_mesh() {
+    check_output_keeps_input_numbering(lumpy_sphere());
+}
+
+fn check_output_keeps_input_numbering((rest, tris): Mesh) {
     // Reverse the numbering of the mesh and compare with the original.
     let n = rest.len();
     let rev: Vec<[f64; 3]> = rest.iter().rev().copied().collect();

@@ -1,27 +1,248 @@
 //! Shared test helpers: synthetic meshes, real-mesh loading, small vector maths.
+//!
+//! Tests that read the real-mesh corpus (the "corpus suite") get its directory from
+//! [`corpus`]: `CACTUS_MESHES` (a relative path is taken from the repository root),
+//! by default `../shared/meshes` beside the repository. A clone without it still passes:
+//! those tests print one line saying they were skipped, and the properties they check
+//! are also checked on meshes generated here ([`small_generated`], the demo models).
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::io::Write as _;
+use std::path::{Component, Path, PathBuf};
 
-/// Directory of the shared real test meshes.
-pub fn mesh_dir() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes"
-    ))
+/// `path` with `.` and `..` resolved lexically (for readable messages).
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
 }
 
-/// Loads a real mesh by path relative to the mesh directory: (rest_pos, triangles).
-pub fn load(rel: &str) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let path = mesh_dir().join(rel);
+/// The repository root.
+fn repository_root() -> PathBuf {
+    normalize(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+}
+
+/// Directory of the real-mesh corpus: `$CACTUS_MESHES` (relative to the repository
+/// root), by default `../shared/meshes`. It may not exist: see [`corpus`].
+pub fn mesh_dir() -> PathBuf {
+    let root = repository_root();
+    match std::env::var_os("CACTUS_MESHES") {
+        Some(dir) if !dir.is_empty() => normalize(&root.join(dir)),
+        _ => normalize(&root.join("../shared/meshes")),
+    }
+}
+
+/// The corpus directory for a test of the corpus suite, or `None` when it is missing:
+/// then the test returns early (it passes). Either way one line goes to stderr, past the
+/// test harness's capture, `corpus: running TEST on DIR` or `corpus: skipped TEST: …`
+/// (scripts/test.sh counts them).
+pub fn corpus() -> Option<PathBuf> {
+    let dir = mesh_dir();
+    let thread = std::thread::current();
+    let test = thread.name().unwrap_or("a test");
+    let found = dir.is_dir();
+    let line = if found {
+        format!("corpus: running {test} on {}\n", dir.display())
+    } else {
+        format!(
+            "corpus: skipped {test}: {} not found (the real-mesh corpus; set CACTUS_MESHES \
+             to its directory to run it)\n",
+            dir.display()
+        )
+    };
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    found.then_some(dir)
+}
+
+/// A triangle mesh: (rest_pos, triangles).
+pub type Mesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
+/// Loads a real mesh by path relative to the corpus directory `dir` (from [`corpus`]):
+/// (rest_pos, triangles).
+pub fn load(dir: &Path, rel: &str) -> Mesh {
+    let path = dir.join(rel);
     let loaded = cactus_mesh::load_path(&path)
         .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
     (loaded.mesh.positions, loaded.mesh.triangles)
 }
 
+/// A demo model of `cactus_mesh::demo` (generated in code): (rest_pos, triangles).
+pub fn demo(name: &str) -> Mesh {
+    let d = cactus_mesh::demo::build(name).unwrap_or_else(|| panic!("no demo {name}"));
+    (d.mesh.positions, d.mesh.triangles)
+}
+
+/// SplitMix64 values in [-1, 1), deterministic from `seed`.
+pub fn noise(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// Every vertex moved by up to `amount` along each axis (deterministic).
+pub fn jitter(pos: &mut [[f64; 3]], amount: f64, seed: u64) {
+    let mut rand = noise(seed);
+    for p in pos {
+        for x in p.iter_mut() {
+            *x += amount * rand();
+        }
+    }
+}
+
+/// A closed, consistently oriented (outward) icosphere: the icosahedron with each
+/// triangle split in four `levels` times, on the unit sphere (`10 · 4^levels + 2`
+/// vertices).
+pub fn icosphere(levels: u32) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let unit = |p: [f64; 3]| {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    };
+    let mut pos: Vec<[f64; 3]> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .map(unit)
+    .to_vec();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut split = |a: u32, b: u32, pos: &mut Vec<[f64; 3]>| {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let (p, q) = (pos[a as usize], pos[b as usize]);
+                pos.push(unit([p[0] + q[0], p[1] + q[1], p[2] + q[2]]));
+                pos.len() as u32 - 1
+            })
+        };
+        let mut next = Vec::with_capacity(4 * tris.len());
+        for [a, b, c] in tris {
+            let (ab, bc, ca) = (
+                split(a, b, &mut pos),
+                split(b, c, &mut pos),
+                split(c, a, &mut pos),
+            );
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    (pos, tris)
+}
+
+/// A closed torus (genus 1) around the z axis: `nu` vertices around the z axis, `nv`
+/// around the tube, radii `big` and `small`, oriented outward.
+pub fn torus(nu: usize, nv: usize, big: f64, small: f64) -> Mesh {
+    let mut pos = Vec::new();
+    for i in 0..nu {
+        let u = std::f64::consts::TAU * i as f64 / nu as f64;
+        for j in 0..nv {
+            let v = std::f64::consts::TAU * j as f64 / nv as f64;
+            let r = big + small * v.cos();
+            pos.push([r * u.cos(), r * u.sin(), small * v.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
+    let mut tris = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    (pos, tris)
+}
+
+/// A closed, irregular icosphere (3 levels, 642 vertices) stretched to an ellipsoid
+/// (1 × 1.6 × 0.8) with every vertex jittered: the default suite's stand-in for the
+/// small closed real meshes (knight, armadillo_1k).
+pub fn lumpy_sphere() -> Mesh {
+    let (mut pos, tris) = icosphere(3);
+    for p in &mut pos {
+        *p = [p[0], 1.6 * p[1], 0.8 * p[2]];
+    }
+    jitter(&mut pos, 0.02, 1);
+    (pos, tris)
+}
+
+/// A jittered torus (genus 1, 32 × 12 vertices), longest along x.
+pub fn lumpy_torus() -> Mesh {
+    let (mut pos, tris) = torus(32, 12, 1.0, 0.35);
+    for p in &mut pos {
+        p[0] *= 1.5;
+    }
+    jitter(&mut pos, 0.02, 2);
+    (pos, tris)
+}
+
+/// A jittered open tube (two boundary loops, 24 × 20 vertices), 2 wide and 3 long.
+pub fn lumpy_tube() -> Mesh {
+    let (mut pos, tris) = cylinder(24, 20, 3.0);
+    jitter(&mut pos, 0.02, 3);
+    (pos, tris)
+}
+
+/// Meshes generated here that cover what [`SMALL_REAL`] covers without the corpus:
+/// closed and irregular, a closed box, genus 1, and one boundary loop.
+pub fn small_generated() -> Vec<(&'static str, Mesh)> {
+    let (a, at) = lumpy_sphere();
+    let (b, bt) = demo("bar");
+    let (c, ct) = lumpy_torus();
+    let (d, dt) = demo("spiky-plane");
+    vec![
+        ("lumpy sphere", (a, at)),
+        ("bar demo", (b, bt)),
+        ("lumpy torus (genus 1)", (c, ct)),
+        ("spiky-plane demo (boundary)", (d, dt)),
+    ]
+}
+
 /// An open grid of `nx × ny` vertices over `[0, sx] × [0, sy]` at z = 0, with vertex index
 /// `offset` for the first vertex.
-pub fn grid(nx: usize, ny: usize, sx: f64, sy: f64, offset: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub fn grid(nx: usize, ny: usize, sx: f64, sy: f64, offset: u32) -> Mesh {
     let mut pos = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
@@ -45,7 +266,7 @@ pub fn grid(nx: usize, ny: usize, sx: f64, sy: f64, offset: u32) -> (Vec<[f64; 3
 
 /// An open cylinder around the z axis: `nu` vertices around, `nv` rings, radius 1,
 /// height `h`.
-pub fn cylinder(nu: usize, nv: usize, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+pub fn cylinder(nu: usize, nv: usize, h: f64) -> Mesh {
     let mut pos = Vec::new();
     for j in 0..nv {
         for i in 0..nu {
