@@ -1,7 +1,7 @@
 mod common;
 
 use cactus_pick::{Bvh, Hit, PickError, Ray};
-use common::{Rng, brute_force, dist, load_off, random_rays, uv_sphere};
+use common::{Rng, brute_force, bumpy_sphere, corpus, dist, load_off, random_rays, uv_sphere};
 
 /// Checks one BVH answer against the brute-force reference.
 fn assert_same(hit: Option<Hit>, reference: Option<(u32, f32)>, ray: &Ray) {
@@ -50,9 +50,20 @@ fn check_hit_fields(h: &Hit, pos: &[[f32; 3]], tris: &[[u32; 3]], ray: &Ray) {
     }
 }
 
+type Mesh = (Vec<[f32; 3]>, Vec<[u32; 3]>);
+
 #[test]
 fn raycast_matches_brute_force_on_bunny() {
-    let (pos, tris) = load_off("real/bunny_3k.off");
+    let Some(dir) = corpus() else { return };
+    check_raycast_matches_brute_force(load_off(&dir, "real/bunny_3k.off"));
+}
+
+#[test]
+fn raycast_matches_brute_force_on_a_bumpy_sphere() {
+    check_raycast_matches_brute_force(bumpy_sphere(40, 72));
+}
+
+fn check_raycast_matches_brute_force((pos, tris): Mesh) {
     let bvh = Bvh::build(&pos, &tris).expect("valid mesh");
     assert_eq!(bvh.triangle_count(), tris.len());
     bvh.check_invariants(&pos).expect("well-formed tree");
@@ -74,7 +85,16 @@ fn raycast_matches_brute_force_on_bunny() {
 
 #[test]
 fn raycast_within_and_any_hit_respect_t_max() {
-    let (pos, tris) = load_off("real/bunny_3k.off");
+    let Some(dir) = corpus() else { return };
+    check_t_max(load_off(&dir, "real/bunny_3k.off"));
+}
+
+#[test]
+fn raycast_within_and_any_hit_respect_t_max_on_a_bumpy_sphere() {
+    check_t_max(bumpy_sphere(40, 72));
+}
+
+fn check_t_max((pos, tris): Mesh) {
     let bvh = Bvh::build(&pos, &tris).expect("valid mesh");
     let mut rng = Rng(11);
     for ray in random_rays(&mut rng, &pos, &tris, 400) {
@@ -107,13 +127,24 @@ fn back_faces_count_from_inside_a_closed_sphere() {
 
 #[test]
 fn refit_after_deformation_matches_rebuild_and_brute_force() {
-    let (rest_pos, tris) = load_off("real/bunny_3k.off");
+    let Some(dir) = corpus() else { return };
+    check_refit(load_off(&dir, "real/bunny_3k.off"), 12.0);
+}
+
+#[test]
+fn refit_after_deformation_matches_rebuild_and_brute_force_on_a_bumpy_sphere() {
+    check_refit(bumpy_sphere(40, 72), 1.5);
+}
+
+/// Twists `rest_pos` by `twist` radians per unit of y, stretches it along y, and checks
+/// the refitted tree against a rebuilt one and brute force.
+fn check_refit((rest_pos, tris): Mesh, twist: f32) {
     let mut bvh = Bvh::build(&rest_pos, &tris).expect("valid mesh");
     // Twist and stretch: a smooth but large deformation.
     let cur_pos: Vec<[f32; 3]> = rest_pos
         .iter()
         .map(|p| {
-            let a = 12.0 * p[1];
+            let a = twist * p[1];
             let (s, c) = a.sin_cos();
             [c * p[0] - s * p[2], 1.8 * p[1] + 0.05, s * p[0] + c * p[2]]
         })

@@ -1,20 +1,71 @@
 //! Helpers shared by the integration tests: mesh loading and generation, a
 //! deterministic RNG, and brute-force reference queries.
+//!
+//! Tests that read the real-mesh corpus (the "corpus suite") get its directory from
+//! [`corpus`]: `CACTUS_MESHES` (a relative path is taken from the repository root), by
+//! default `../shared/meshes` beside the repository. A clone without it still passes:
+//! those tests print one line saying they were skipped, and what they check is also
+//! checked on meshes generated here ([`bumpy_sphere`], [`uv_sphere`]).
 #![allow(dead_code)]
+
+use std::io::Write as _;
+use std::path::{Component, Path, PathBuf};
 
 use cactus_pick::{Ray, intersect_triangle};
 
-/// Path of a file in the shared test meshes.
-pub fn mesh_path(rel: &str) -> String {
-    format!(
-        "{}/../../../shared/meshes/{rel}",
-        env!("CARGO_MANIFEST_DIR")
-    )
+/// `path` with `.` and `..` resolved lexically (for readable messages).
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
 }
 
-/// Minimal OFF reader (triangles only, no comments inside the data).
-pub fn load_off(rel: &str) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
-    let text = std::fs::read_to_string(mesh_path(rel)).expect("test mesh readable");
+/// Directory of the real-mesh corpus: `$CACTUS_MESHES` (relative to the repository
+/// root), by default `../shared/meshes`. It may not exist: see [`corpus`].
+pub fn mesh_dir() -> PathBuf {
+    let root = normalize(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
+    match std::env::var_os("CACTUS_MESHES") {
+        Some(dir) if !dir.is_empty() => normalize(&root.join(dir)),
+        _ => normalize(&root.join("../shared/meshes")),
+    }
+}
+
+/// The corpus directory for a test of the corpus suite, or `None` when it is missing:
+/// then the test returns early (it passes). Either way one line goes to stderr, past the
+/// test harness's capture, `corpus: running TEST on DIR` or `corpus: skipped TEST: …`
+/// (scripts/test.sh counts them).
+pub fn corpus() -> Option<PathBuf> {
+    let dir = mesh_dir();
+    let thread = std::thread::current();
+    let test = thread.name().unwrap_or("a test");
+    let found = dir.is_dir();
+    let line = if found {
+        format!("corpus: running {test} on {}\n", dir.display())
+    } else {
+        format!(
+            "corpus: skipped {test}: {} not found (the real-mesh corpus; set CACTUS_MESHES \
+             to its directory to run it)\n",
+            dir.display()
+        )
+    };
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    found.then_some(dir)
+}
+
+/// Minimal OFF reader (triangles only, no comments inside the data) of `rel` in the
+/// corpus directory `dir` (from [`corpus`]).
+pub fn load_off(dir: &Path, rel: &str) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let path = dir.join(rel);
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("test mesh {} not readable: {e}", path.display()));
     let mut tok = text.split_whitespace();
     assert_eq!(tok.next(), Some("OFF"));
     let mut num = || tok.next().expect("more tokens");
@@ -174,6 +225,24 @@ pub fn uv_sphere(radius: f32, rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<
             tris.push([a, c, d]);
             tris.push([a, d, b]);
         }
+    }
+    (pos, tris)
+}
+
+/// A closed, non-convex, irregular surface: a [`uv_sphere`] of radius 1 (`rings` ×
+/// `segments`) with the radius modulated by bumps (±30 %) and every vertex but the poles
+/// jittered, so rays from outside can cross it several times and triangles differ in
+/// size and shape. The default suite's stand-in for bunny_3k.
+pub fn bumpy_sphere(rings: u32, segments: u32) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let (mut pos, tris) = uv_sphere(1.0, rings, segments);
+    let mut rng = Rng(0xB0B);
+    let last = pos.len() - 1;
+    for (i, p) in pos.iter_mut().enumerate() {
+        let theta = p[2].clamp(-1.0, 1.0).acos();
+        let phi = p[1].atan2(p[0]);
+        let r = 1.0 + 0.3 * (3.0 * theta).sin() * (5.0 * phi).cos();
+        let jitter = if i == 0 || i == last { 0.0 } else { 0.01 };
+        *p = [0, 1, 2].map(|k| r * p[k] + jitter * rng.range(-1.0, 1.0));
     }
     (pos, tris)
 }
