@@ -1,9 +1,13 @@
 //! `cactus info FILE`: JSON report on success, one-line error and non-zero exit on a
-//! fatal problem.
+//! fatal problem. The report of a real mesh is checked in the corpus suite (skipped
+//! without the corpus; see `common::corpus`), those of generated meshes always.
+
+mod common;
 
 use std::process::Command;
 
-const MESHES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/meshes");
+use common::{corpus, demo, scratch, write_mesh};
+
 const BROKEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/broken");
 
 fn info(path: &str) -> std::process::Output {
@@ -15,7 +19,8 @@ fn info(path: &str) -> std::process::Output {
 
 #[test]
 fn prints_the_report_as_json() {
-    let path = format!("{MESHES}/real/camelhead_11381_boundary.off");
+    let Some(meshes) = corpus() else { return };
+    let path = format!("{}/real/camelhead_11381_boundary.off", meshes.display());
     let out = info(&path);
     assert!(
         out.status.success(),
@@ -34,6 +39,79 @@ fn prints_the_report_as_json() {
     assert_eq!(v["nonmanifold_edges"], 0);
     assert_eq!(v["repairs"]["faces_flipped"], 0);
     assert!(v["warnings"].as_array().is_some_and(|w| w.is_empty()));
+}
+
+/// The spiky-plane demo (one boundary loop, like camelhead) written as OFF.
+#[test]
+fn prints_the_report_of_a_generated_mesh_as_json() {
+    let dir = scratch("info", "plane");
+    let path = dir.join("spiky_plane.off");
+    write_mesh(&path, &demo("spiky-plane").mesh);
+    let path = path.to_string_lossy().into_owned();
+    let out = info(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["file"], path.as_str());
+    assert_eq!(v["format"], "off");
+    assert_eq!(v["gzipped"], false);
+    assert!(v["load_ms"].as_f64().is_some_and(|ms| ms >= 0.0));
+    assert_eq!(v["vertices"], 6561);
+    assert_eq!(v["faces"], 12800);
+    assert_eq!(v["boundary_loops"], 1);
+    assert_eq!(v["components"], 1);
+    assert_eq!(v["nonmanifold_edges"], 0);
+    assert_eq!(v["repairs"]["faces_flipped"], 0);
+    assert!(v["warnings"].as_array().is_some_and(|w| w.is_empty()));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Two components, one of them with a fin (an edge of three triangles): both counted,
+/// as PLY.
+#[test]
+fn counts_components_and_nonmanifold_edges() {
+    let dir = scratch("info", "fin");
+    let mut mesh = demo("bar").mesh;
+    let n = mesh.positions.len() as u32;
+    // A closed tetrahedron beside the bar, then a fin on the bar's first triangle's edge.
+    mesh.positions.extend([
+        [5.0, 0.0, 0.0],
+        [6.0, 0.0, 0.0],
+        [5.0, 1.0, 0.0],
+        [5.0, 0.0, 1.0],
+    ]);
+    mesh.triangles.extend([
+        [n, n + 2, n + 1],
+        [n, n + 1, n + 3],
+        [n, n + 3, n + 2],
+        [n + 1, n + 2, n + 3],
+    ]);
+    let [a, b, _] = mesh.triangles[0];
+    let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+    mesh.positions.push([
+        0.5 * (pa[0] + pb[0]) - 0.3,
+        0.5 * (pa[1] + pb[1]),
+        0.5 * (pa[2] + pb[2]) - 0.3,
+    ]);
+    mesh.triangles.push([b, a, n + 4]);
+    let path = dir.join("bar_and_tetrahedron.ply");
+    write_mesh(&path, &mesh);
+    let out = info(&path.to_string_lossy());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(v["format"], "ply");
+    assert_eq!(v["vertices"], 1666 + 5);
+    assert_eq!(v["faces"], 3328 + 5);
+    assert_eq!(v["components"], 2);
+    assert_eq!(v["nonmanifold_edges"], 1);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
