@@ -3,12 +3,22 @@
 # lavapipe rendering and egui_kittest snapshots), then the web build and the browser tests
 # under WebGPU and WebGL2 in headless Chromium, and the solver built for wasm32-wasip1
 # against the native one under Node. Installs what it needs first.
+#
+# The tests that read the real-mesh corpus (the "corpus suite") find it in CACTUS_MESHES
+# (relative to the repository root; by default ../shared/meshes beside it). Without it
+# they are skipped, each with a line "corpus: skipped ...", and everything else still
+# runs; the summary says how many corpus tests ran, or why none did.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 bash scripts/setup.sh test
 # From here on, run every stage even if one fails, and sum up at the end.
 set +e
+
+MESHES="${CACTUS_MESHES:-../shared/meshes}"
+case "$MESHES" in /*) ;; *) MESHES="$ROOT/$MESHES" ;; esac
+MESHES="$(realpath -m "$MESHES")"
+export CACTUS_MESHES="$MESHES"
 
 LOG_DIR="$ROOT/target/test-logs"
 mkdir -p "$LOG_DIR"
@@ -56,6 +66,18 @@ uncompiled=$(grep -c '^error: could not compile' "$LOG_DIR/cargo-test.log")
 failed=$(( failed + uncompiled ))
 [ "$cargo_rc" = 0 ] || [ "$failed" != 0 ] || failed=$(( failed + 1 ))
 
+# Each corpus test printed "corpus: running TEST on DIR" or "corpus: skipped TEST: why".
+corpus_count() { cat "$LOG_DIR/cargo-test.log" "$LOG_DIR/browser-test.log" 2>/dev/null | grep -o "corpus: $1 " | wc -l; }
+corpus_ran=$(corpus_count running)
+corpus_skipped=$(corpus_count skipped)
+
 stage "done"
+if [ -d "$MESHES" ]; then
+  corpus_line="corpus: $corpus_ran tests ran from $MESHES"
+  [ "$corpus_skipped" = 0 ] || corpus_line="$corpus_line ($corpus_skipped skipped)"
+else
+  corpus_line="corpus: skipped, $MESHES not found ($corpus_skipped tests skipped; set CACTUS_MESHES to the real-mesh corpus to run them)"
+fi
+echo "$corpus_line"
 echo "$passed passed, $failed failed"
 [ "$failed" = 0 ]
