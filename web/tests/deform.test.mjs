@@ -111,10 +111,12 @@ for (const backend of ['webgpu', 'webgl2']) {
         p: window.cactus.projectVertex(v), pos: Array.from(window.cactus.positions()),
         energy: window.cactus.energyHistory(),
       }), handleVertex);
-      if (before.p && after.p) {
-        const moved = Math.hypot(after.p[0] - before.p[0], after.p[1] - before.p[1]);
-        assert.ok(Math.abs(moved - dragPx) < dragPx * 0.25, `handle vertex moved ${moved} px for an ${dragPx} px drag`);
-      }
+      // The handle vertex is in view before and after (projectVertex gives null when it
+      // is not): otherwise the drag check cannot be made, and that is a failure.
+      assert.ok(before.p, `handle vertex ${handleVertex} projects into the view before the drag`);
+      assert.ok(after.p, `handle vertex ${handleVertex} projects into the view after the drag`);
+      const moved = Math.hypot(after.p[0] - before.p[0], after.p[1] - before.p[1]);
+      assert.ok(Math.abs(moved - dragPx) < dragPx * 0.25, `handle vertex moved ${moved} px for an ${dragPx} px drag`);
       // Free vertices followed.
       const constrained = new Set([...scene.static, ...scene.handles[0].vertices]);
       let freeMoved = 0;

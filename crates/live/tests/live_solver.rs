@@ -37,9 +37,15 @@ fn moved() -> RigidTransform {
 
 /// Pumps until idle; returns every progress event.
 fn run_to_idle(live: &mut LiveSolver) -> Vec<Progress> {
+    run_to_idle_in_slices_of(live, 1.0)
+}
+
+/// Pumps with `budget_ms` per slice until idle; returns every progress event. A budget
+/// of 0 ms makes every slice exactly one iteration, whatever the machine's speed.
+fn run_to_idle_in_slices_of(live: &mut LiveSolver, budget_ms: f64) -> Vec<Progress> {
     let mut out = Vec::new();
     for _ in 0..10_000 {
-        match live.pump(1.0) {
+        match live.pump(budget_ms) {
             Some(Event::Progress(p)) => out.push(*p),
             Some(other) => panic!("unexpected event {other:?}"),
             None => break,
@@ -56,7 +62,13 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     match live.handle(Command::Setup(Box::new(setup.clone()))) {
         Some(Event::Ready(r)) => {
             assert_eq!(r.epoch, 1);
-            assert!(r.free_vertices > 0 && r.factor_ms >= 0.0);
+            let fixed = setup.constraints.static_vertices.len()
+                + setup.constraints.handles[0].vertices.len();
+            assert_eq!(r.free_vertices, setup.rest_pos.len() - fixed);
+            assert!(r.unconstrained.is_empty(), "{:?}", r.unconstrained);
+            // factor_ms is setup plus factorization, timed around what setup_ms times.
+            assert!(r.setup_ms > 0.0 && r.factor_ms.is_finite(), "{r:?}");
+            assert!(r.factor_ms >= r.setup_ms - 1e-9, "{r:?}");
         }
         other => panic!("expected ready, got {other:?}"),
     }
@@ -64,12 +76,22 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     run_to_idle(&mut live);
     assert!(live.handle(Command::Transforms(vec![moved()])).is_none());
     assert!(!live.is_idle());
-    let progress = run_to_idle(&mut live);
-    assert!(progress.len() > 1, "several slices expected");
-    assert!(progress[0].episode_started);
-    assert!(progress[1..].iter().all(|p| !p.episode_started));
+    // Zero budget: one iteration per slice, so the slicing does not depend on timing.
+    let progress = run_to_idle_in_slices_of(&mut live, 0.0);
     let last = progress.last().expect("progress");
     assert!(last.converged);
+    assert!(progress.len() > 1, "several slices expected");
+    assert_eq!(
+        progress.len(),
+        last.episode_iterations,
+        "one iteration per slice"
+    );
+    assert!(progress[0].episode_started);
+    assert!(progress[1..].iter().all(|p| !p.episode_started));
+    // The first slice also carries the energy before the episode's first iteration.
+    assert_eq!(progress[0].energies.len(), 2);
+    assert!(progress[1..].iter().all(|p| p.energies.len() == 1));
+    assert!(progress[..progress.len() - 1].iter().all(|p| !p.converged));
 
     // The same iterations by hand.
     let mut solver = ArapSolver::new(

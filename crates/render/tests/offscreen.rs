@@ -125,10 +125,27 @@ fn sphere_covers_centre_with_vertex_colours_and_background_elsewhere() {
     assert!(left[0] > left[2] + 40, "left {left:?} should be red");
     assert!(right[2] > right[0] + 40, "right {right:?} should be blue");
 
-    // The background is a vertical gradient: top is lighter than bottom.
-    let top = px(&empty, size, w / 2, 2);
-    let bottom = px(&empty, size, w / 2, h - 3);
-    assert_ne!(top, bottom);
+    // The background is a vertical gradient: top is lighter than bottom. Whole rows are
+    // compared, so that a bright ground-grid line under one pixel cannot decide it.
+    let luminance = |p: [u8; 4]| p[0] as u32 + p[1] as u32 + p[2] as u32;
+    let row = |y: u32| {
+        (0..w)
+            .map(|x| luminance(px(&empty, size, x, y)))
+            .sum::<u32>()
+            / w
+    };
+    let (top, bottom) = (row(2), row(h - 3));
+    assert!(
+        top > bottom + 60,
+        "top row luminance {top} should be well above the bottom row's {bottom}"
+    );
+    // And it goes down steadily from top to bottom above the horizon.
+    let quarter = row(h / 4);
+    assert!(
+        top > quarter && quarter > row(h / 2 - 4),
+        "gradient: rows {top}, {quarter}, {}",
+        row(h / 2 - 4)
+    );
 }
 
 #[test]
