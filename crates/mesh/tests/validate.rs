@@ -1,6 +1,8 @@
 //! Validation and repair: degenerate and duplicate faces, orientation, topology counts.
 
-use cactus_mesh::{MeshError, Report, TriMesh, validate_and_repair};
+use std::time::{Duration, Instant};
+
+use cactus_mesh::{MeshError, Report, TriMesh, load_bytes, validate_and_repair};
 
 fn tet() -> TriMesh {
     TriMesh {
@@ -260,4 +262,84 @@ fn inward_closed_mesh_is_warned_about() {
         "{:?}",
         r.warnings
     );
+}
+
+/// Generous bound for the adversarial cases below (a few ms each in release; the
+/// quadratic passes they replace took 7 to 28 s at 50k to 100k faces).
+const FAST: Duration = Duration::from_secs(3);
+
+/// `k` copies of one triangle.
+fn copies(k: usize) -> TriMesh {
+    TriMesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        triangles: vec![[0, 1, 2]; k],
+    }
+}
+
+/// `k` triangles on the edge 0-1, each with its own apex.
+fn fan(k: usize) -> TriMesh {
+    let mut m = TriMesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        triangles: Vec::new(),
+    };
+    for i in 0..k {
+        let a = i as f64 / k as f64 * std::f64::consts::TAU;
+        m.positions.push([0.5, a.cos(), a.sin()]);
+        m.triangles.push([0, 1, i as u32 + 2]);
+    }
+    m
+}
+
+#[test]
+fn many_copies_of_one_triangle_are_dropped_fast() {
+    let t = Instant::now();
+    let (m, r) = run(copies(200_000));
+    assert!(t.elapsed() < FAST, "{:?}", t.elapsed());
+    assert_eq!(m.triangles, vec![[0, 1, 2]]);
+    assert_eq!(r.repairs.duplicate_faces_dropped, 199_999);
+    assert_eq!((r.edges, r.boundary_edges, r.nonmanifold_edges), (3, 3, 0));
+    // Copies in alternating orientation: duplicates either way round.
+    let mut m = copies(100_000);
+    for t in m.triangles.iter_mut().skip(1).step_by(2) {
+        t.swap(1, 2);
+    }
+    let (m, r) = run(m);
+    assert_eq!(
+        (m.triangles.len(), r.repairs.duplicate_faces_dropped),
+        (1, 99_999)
+    );
+}
+
+#[test]
+fn a_fan_of_many_faces_on_one_edge_is_fast() {
+    let k = 200_000;
+    let t = Instant::now();
+    let (m, r) = run(fan(k));
+    assert!(t.elapsed() < FAST, "{:?}", t.elapsed());
+    assert_eq!(m.triangles.len(), k);
+    assert_eq!(r.nonmanifold_edges, 1);
+    assert_eq!(r.nonmanifold_vertices, 2);
+    assert_eq!(r.edges, 1 + 2 * k);
+    assert_eq!(r.repairs.total(), 0);
+    // With every face also copied once, the copies are found among the k.
+    let mut m = fan(k / 2);
+    let extra = m.triangles.clone();
+    m.triangles.extend(extra);
+    let (m, r) = run(m);
+    assert_eq!(
+        (m.triangles.len(), r.repairs.duplicate_faces_dropped),
+        (k / 2, k / 2)
+    );
+}
+
+#[test]
+fn an_ascii_stl_of_copies_of_one_facet_loads_fast() {
+    let facet = "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";
+    let text = format!("solid copies\n{}endsolid copies\n", facet.repeat(100_000));
+    let t = Instant::now();
+    let l = load_bytes("copies.stl", text.as_bytes()).expect("loads");
+    assert!(t.elapsed() < FAST, "{:?}", t.elapsed());
+    assert_eq!((l.mesh.positions.len(), l.mesh.triangles.len()), (3, 1));
+    assert_eq!(l.report.vertices_welded, 299_997);
+    assert_eq!(l.report.repairs.duplicate_faces_dropped, 99_999);
 }

@@ -1,8 +1,10 @@
 //! The undirected edges of a triangle list and how faces meet along them.
 //!
 //! Half-edge `h = 3 t + k` runs from `triangles[t][k]` to `triangles[t][(k + 1) % 3]`.
-//! Built in linear time: half-edges are bucketed by their smaller endpoint (counting
-//! sort), each bucket (a vertex's few edges) is sorted by the larger endpoint.
+//! Built in O(n log n) worst case: half-edges are bucketed by their smaller endpoint
+//! (counting sort), each bucket (a vertex's edges) is sorted by the larger endpoint,
+//! and the faces of an edge with three or more are sorted by their third vertex to
+//! find copies, so k faces on one edge cost O(k log k), not O(k²).
 
 use super::union_find::UnionFind;
 
@@ -61,6 +63,8 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
     let from = |h: u32| triangles[h as usize / 3][h as usize % 3];
     let third = |h: u32| triangles[h as usize / 3][(h as usize + 2) % 3];
     let mut has_duplicates = false;
+    // Third vertices of the faces on one non-manifold edge (reused).
+    let mut thirds: Vec<u32> = Vec::new();
     let mut twin = vec![NO_TWIN; h_count];
     let mut boundary_uf = UnionFind::new(n);
     let mut on_boundary = vec![false; n];
@@ -68,7 +72,7 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
         (0, 0, 0, 0);
     for v in 0..n {
         let bucket = &mut packed[start[v] as usize..start[v + 1] as usize];
-        insertion_sort(bucket);
+        bucket.sort_unstable();
         let mut i = 0;
         while i < bucket.len() {
             let hi = (bucket[i] >> 32) as u32;
@@ -98,13 +102,11 @@ pub(crate) fn build(n: usize, triangles: &[[u32; 3]]) -> Edges {
                 }
                 _ => {
                     nonmanifold_edges += 1;
-                    let group = &bucket[i..j];
-                    for (a, &ga) in group.iter().enumerate() {
-                        for &gb in &group[a + 1..] {
-                            if third(ga as u32) == third(gb as u32) {
-                                has_duplicates = true;
-                            }
-                        }
+                    if !has_duplicates {
+                        thirds.clear();
+                        thirds.extend(bucket[i..j].iter().map(|&g| third(g as u32)));
+                        thirds.sort_unstable();
+                        has_duplicates = thirds.windows(2).any(|w| w[0] == w[1]);
                     }
                 }
             }
@@ -179,21 +181,4 @@ fn count_nonmanifold_vertices(n: usize, triangles: &[[u32; 3]], twin: &[u32]) ->
         fans[v as usize] = fans[v as usize].saturating_add(1);
     }
     fans.iter().filter(|&&f| f > 1).count()
-}
-
-/// Sorts a short slice (a vertex's edges, typically under 10).
-fn insertion_sort(a: &mut [u64]) {
-    if a.len() > 32 {
-        a.sort_unstable();
-        return;
-    }
-    for i in 1..a.len() {
-        let x = a[i];
-        let mut j = i;
-        while j > 0 && a[j - 1] > x {
-            a[j] = a[j - 1];
-            j -= 1;
-        }
-        a[j] = x;
-    }
 }
