@@ -108,7 +108,8 @@ pub enum MeshError {
         /// Why (e.g. "the file has 12 vertices and no faces").
         detail: String,
     },
-    /// A size past one of the limits in [`crate::limits`].
+    /// A size past one of the [`Limits`](crate::Limits), found as soon as it was
+    /// reached while reading.
     LimitExceeded {
         /// Where.
         at: Location,
@@ -118,10 +119,43 @@ pub enum MeshError {
         value: u64,
         /// The limit.
         limit: u64,
+        /// The [`Limits`](crate::Limits) field that sets it (`"max_vertices"`, ...).
+        setting: &'static str,
+    },
+    /// The mesh's estimated working set (see [`crate::working_set_bytes`]) is past
+    /// [`Limits::memory_budget_bytes`](crate::Limits::memory_budget_bytes); found
+    /// from a header's counts before anything is allocated, or as the counts grow.
+    OverBudget {
+        /// Where.
+        at: Location,
+        /// Vertices (claimed or read so far).
+        vertices: u64,
+        /// Triangles (claimed or read so far).
+        triangles: u64,
+        /// The estimate in bytes.
+        estimate: u64,
+        /// The budget in bytes.
+        budget: u64,
+    },
+    /// A gzip stream expands more than
+    /// [`Limits::max_expansion_ratio`](crate::Limits::max_expansion_ratio) times: a
+    /// decompression bomb.
+    DecompressionBomb {
+        /// Decompressed bytes produced so far.
+        decompressed: u64,
+        /// Compressed bytes they came from.
+        compressed: u64,
+        /// The most decompressed bytes allowed per compressed byte.
+        ratio: u64,
     },
     /// A gzip stream is corrupt.
     Gzip {
         /// Message from the decompressor.
+        msg: String,
+    },
+    /// A [`Limits`](crate::Limits) setting (or its environment variable) is invalid.
+    BadSetting {
+        /// Which and why.
         msg: String,
     },
     /// The file could not be read.
@@ -183,11 +217,38 @@ impl fmt::Display for MeshError {
                 what,
                 value,
                 limit,
+                setting,
             } => write!(
                 f,
-                "{at}{what} {value} exceeds the limit of {limit} (see cactus_mesh::limits)"
+                "{at}{what} {value} exceeds the limit of {limit} (cactus_mesh::Limits::{setting}; natively {})",
+                crate::limits::env_name(setting)
+            ),
+            MeshError::OverBudget {
+                at,
+                vertices,
+                triangles,
+                estimate,
+                budget,
+            } => write!(
+                f,
+                "{at}a mesh of {vertices} vertices and {triangles} triangles needs about {} once shown and solved, over the memory budget of {} (cactus_mesh::Limits::memory_budget_bytes; natively {})",
+                bytes(*estimate),
+                bytes(*budget),
+                crate::limits::env_name("memory_budget_bytes")
+            ),
+            MeshError::DecompressionBomb {
+                decompressed,
+                compressed,
+                ratio,
+            } => write!(
+                f,
+                "gzip data expands more than {ratio}-fold ({} from {} so far): refused as a decompression bomb (cactus_mesh::Limits::max_expansion_ratio; natively {})",
+                bytes(*decompressed),
+                bytes(*compressed),
+                crate::limits::env_name("max_expansion_ratio")
             ),
             MeshError::Gzip { msg } => write!(f, "corrupt gzip data: {msg}"),
+            MeshError::BadSetting { msg } => write!(f, "invalid loader limit: {msg}"),
             MeshError::Io { msg } => write!(f, "cannot read file: {msg}"),
             MeshError::InvalidInput { msg } => write!(f, "cannot write mesh: {msg}"),
         }
@@ -195,6 +256,24 @@ impl fmt::Display for MeshError {
 }
 
 impl std::error::Error for MeshError {}
+
+/// `bytes` in decimal units with three significant digits: `"812 B"`, `"16.8 MB"`,
+/// `"1.20 GB"`.
+fn bytes(n: u64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut value = n as f64;
+    let mut unit = 0;
+    while value >= 999.5 && unit + 1 < units.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    match unit {
+        0 => format!("{n} B"),
+        _ if value >= 99.95 => format!("{value:.0} {}", units[unit]),
+        _ if value >= 9.995 => format!("{value:.1} {}", units[unit]),
+        _ => format!("{value:.2} {}", units[unit]),
+    }
+}
 
 impl MeshError {
     /// Shorthand for a [`MeshError::Syntax`].
@@ -211,5 +290,22 @@ impl MeshError {
             at,
             msg: msg.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bytes;
+
+    #[test]
+    fn byte_counts_read_in_decimal_units() {
+        assert_eq!(bytes(0), "0 B");
+        assert_eq!(bytes(999), "999 B");
+        assert_eq!(bytes(1_000), "1.00 kB");
+        assert_eq!(bytes(16_777_216), "16.8 MB");
+        assert_eq!(bytes(1_200_000_000), "1.20 GB");
+        assert_eq!(bytes(2_147_483_648), "2.15 GB");
+        assert_eq!(bytes(999_999), "1.00 MB");
+        assert_eq!(bytes(u64::MAX), "18.4 EB");
     }
 }

@@ -73,7 +73,13 @@ pub fn is_gzip(bytes: &[u8]) -> bool {
 /// first lines. Returns `None` when nothing matches; callers then fall back to the
 /// extension.
 pub fn detect(bytes: &[u8]) -> Option<Format> {
-    let text = skip_bom(bytes);
+    detect_head(bytes, Some(bytes.len() as u64))
+}
+
+/// [`detect`] from the first bytes of a file (`head`: all of it, or at least its first
+/// 64 KiB) and its length when known or guessed (`len`, for binary STL).
+pub(crate) fn detect_head(head: &[u8], len: Option<u64>) -> Option<Format> {
+    let text = skip_bom(head);
     if text.starts_with(b"ply\n") || text.starts_with(b"ply\r\n") || text == b"ply" {
         return Some(Format::Ply);
     }
@@ -82,11 +88,8 @@ pub fn detect(bytes: &[u8]) -> Option<Format> {
     {
         return Some(Format::Off);
     }
-    if bytes.len() >= 84 {
-        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
-        if 84 + 50 * n == bytes.len() as u64 {
-            return Some(Format::Stl);
-        }
+    if crate::parse::stl::binary_size_matches(head, len) {
+        return Some(Format::Stl);
     }
     if text.len() >= 5 && text[..5].eq_ignore_ascii_case(b"solid") {
         return Some(Format::Stl);
@@ -96,6 +99,9 @@ pub fn detect(bytes: &[u8]) -> Option<Format> {
     }
     None
 }
+
+/// Bytes of a file's start that [`detect_head`] looks at, at most.
+pub(crate) const DETECT_BYTES: usize = 64 * 1024;
 
 /// Skips a UTF-8 byte order mark.
 fn skip_bom(bytes: &[u8]) -> &[u8] {
@@ -136,7 +142,7 @@ pub(crate) fn is_off_keyword(word: &[u8]) -> bool {
 
 /// Whether the first 64 KiB hold an OBJ `v` or `f` line and no NUL byte.
 fn looks_like_obj(text: &[u8]) -> bool {
-    let head = &text[..text.len().min(64 * 1024)];
+    let head = &text[..text.len().min(DETECT_BYTES)];
     if head.contains(&0) {
         return false;
     }

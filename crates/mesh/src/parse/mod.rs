@@ -2,6 +2,7 @@
 //! checked to be in range and whose coordinates are finite; topology is checked later
 //! by [`crate::validate`].
 
+pub(crate) mod lines;
 pub(crate) mod obj;
 pub(crate) mod off;
 pub(crate) mod ply;
@@ -9,10 +10,11 @@ pub(crate) mod stl;
 pub(crate) mod text;
 
 use crate::error::{Location, MeshError};
-use crate::limits::{MAX_ABS_COORDINATE, MAX_FACE_CORNERS, MAX_TRIANGLES, MAX_VERTICES};
+use crate::limits::{Limits, MAX_ABS_COORDINATE};
+use crate::working_set::{BYTES_PER_TRIANGLE, BYTES_PER_VERTEX, check_budget};
 
 /// What a parser hands to validation: positions in file order and triangles.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct Parsed {
     /// Vertex positions in file order, shape n × 3.
     pub positions: Vec<[f64; 3]>,
@@ -26,10 +28,42 @@ pub(crate) struct Parsed {
     pub vertices_welded: u64,
     /// Non-fatal notes (ignored data, unusual headers).
     pub warnings: Vec<String>,
+    /// The limits every push is checked against.
+    pub limits: Limits,
+    /// The working-set estimate of what has been pushed so far.
+    working_set: u64,
 }
 
 impl Parsed {
-    /// Appends a vertex, checking finiteness and the vertex limit.
+    /// An empty mesh to be filled under `limits`.
+    pub fn new(limits: &Limits) -> Self {
+        Parsed {
+            positions: Vec::new(),
+            triangles: Vec::new(),
+            short_faces_dropped: 0,
+            polygons_triangulated: 0,
+            vertices_welded: 0,
+            warnings: Vec::new(),
+            limits: *limits,
+            working_set: 0,
+        }
+    }
+
+    /// Checks counts a header claims against the memory budget, then reserves room
+    /// for them (the caller has checked them against the count limits).
+    pub fn reserve(
+        &mut self,
+        at: Location,
+        vertices: u64,
+        triangles: u64,
+    ) -> Result<(), MeshError> {
+        check_budget(at, vertices, triangles, &self.limits)?;
+        self.positions.reserve(vertices as usize);
+        self.triangles.reserve(triangles as usize);
+        Ok(())
+    }
+
+    /// Appends a vertex, checking finiteness, the vertex limit and the budget.
     pub fn push_vertex(&mut self, p: [f64; 3], at: Location) -> Result<(), MeshError> {
         if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
             return Err(MeshError::NonFinite {
@@ -44,14 +78,16 @@ impl Parsed {
                 value,
             });
         }
-        if self.positions.len() as u64 >= MAX_VERTICES {
+        if self.positions.len() as u64 >= self.limits.max_vertices {
             return Err(MeshError::LimitExceeded {
                 at,
                 what: "vertex count".into(),
                 value: self.positions.len() as u64 + 1,
-                limit: MAX_VERTICES,
+                limit: self.limits.max_vertices,
+                setting: "max_vertices",
             });
         }
+        self.grow(at, BYTES_PER_VERTEX, 1, 0)?;
         self.positions.push(p);
         Ok(())
     }
@@ -64,23 +100,20 @@ impl Parsed {
             self.short_faces_dropped += 1;
             return Ok(());
         }
-        if corners.len() as u64 > MAX_FACE_CORNERS {
-            return Err(MeshError::LimitExceeded {
-                at,
-                what: "face corner count".into(),
-                value: corners.len() as u64,
-                limit: MAX_FACE_CORNERS,
-            });
+        if corners.len() as u64 > self.limits.max_face_corners {
+            return Err(self.too_many_corners(at, corners.len() as u64));
         }
         let added = corners.len() as u64 - 2;
-        if self.triangles.len() as u64 + added > MAX_TRIANGLES {
+        if self.triangles.len() as u64 + added > self.limits.max_triangles {
             return Err(MeshError::LimitExceeded {
                 at,
                 what: "triangle count".into(),
                 value: self.triangles.len() as u64 + added,
-                limit: MAX_TRIANGLES,
+                limit: self.limits.max_triangles,
+                setting: "max_triangles",
             });
         }
+        self.grow(at, added * BYTES_PER_TRIANGLE, 0, added)?;
         if corners.len() > 3 {
             self.polygons_triangulated += 1;
         }
@@ -90,21 +123,57 @@ impl Parsed {
         }
         Ok(())
     }
+
+    /// The error for a polygon of `corners` corners, past `max_face_corners`.
+    pub fn too_many_corners(&self, at: Location, corners: u64) -> MeshError {
+        MeshError::LimitExceeded {
+            at,
+            what: "face corner count".into(),
+            value: corners,
+            limit: self.limits.max_face_corners,
+            setting: "max_face_corners",
+        }
+    }
+
+    /// Adds `bytes` to the working-set estimate for `vertices` and `triangles` more,
+    /// failing past the budget.
+    #[inline]
+    fn grow(
+        &mut self,
+        at: Location,
+        bytes: u64,
+        vertices: u64,
+        triangles: u64,
+    ) -> Result<(), MeshError> {
+        self.working_set += bytes;
+        if self.working_set > self.limits.memory_budget_bytes {
+            return check_budget(
+                at,
+                self.positions.len() as u64 + vertices,
+                self.triangles.len() as u64 + triangles,
+                &self.limits,
+            );
+        }
+        Ok(())
+    }
 }
 
-/// Checks a claimed element count against the bytes left (`min_bytes_each` is the
-/// least an element can occupy) and then against the limit, before anything is
-/// allocated. A claim the bytes cannot hold is reported as such even when it is also
-/// past the limit.
+/// Checks a claimed element count against the bytes left when they are known
+/// (`min_bytes_each` is the least an element can occupy) and then against `limit`
+/// (the value of the [`Limits`] field `setting`), before anything is allocated. A
+/// claim the bytes cannot hold is reported as such even when it is also past the
+/// limit.
 pub(crate) fn check_claim(
     at: Location,
     what: &str,
     claimed: u64,
-    limit: u64,
+    (limit, setting): (u64, &'static str),
     min_bytes_each: u64,
-    bytes_left: u64,
+    bytes_left: Option<u64>,
 ) -> Result<(), MeshError> {
-    if claimed.saturating_mul(min_bytes_each) > bytes_left {
+    if let Some(bytes_left) = bytes_left
+        && claimed.saturating_mul(min_bytes_each) > bytes_left
+    {
         return Err(MeshError::ClaimTooLarge {
             at,
             what: what.into(),
@@ -124,6 +193,7 @@ pub(crate) fn check_claim(
             what: noun,
             value: claimed,
             limit,
+            setting,
         });
     }
     Ok(())
@@ -145,7 +215,7 @@ pub(crate) fn check_index(index: i64, vertex_count: u64, at: Location) -> Result
             vertex_count,
         });
     }
-    // vertex_count <= MAX_VERTICES < u32::MAX, so this fits.
+    // vertex_count <= max_vertices <= VERTEX_CEILING = u32::MAX, so this fits.
     Ok(index as u32)
 }
 
@@ -153,9 +223,18 @@ pub(crate) fn check_index(index: i64, vertex_count: u64, at: Location) -> Result
 mod tests {
     use super::*;
 
+    const VERTICES: (u64, &str) = (crate::limits::MAX_VERTICES, "max_vertices");
+
     #[test]
     fn claim_past_the_bytes_is_reported_before_the_limit() {
-        let e = check_claim(Location::Line(2), "vertices", 1 << 31, MAX_VERTICES, 6, 100);
+        let e = check_claim(
+            Location::Line(2),
+            "vertices",
+            1 << 31,
+            VERTICES,
+            6,
+            Some(100),
+        );
         assert!(
             matches!(e, Err(MeshError::ClaimTooLarge { claimed, bytes_left: 100, .. }) if claimed == 1 << 31)
         );
@@ -166,22 +245,56 @@ mod tests {
         let e = check_claim(
             Location::Line(2),
             "vertices",
-            MAX_VERTICES + 1,
-            MAX_VERTICES,
+            VERTICES.0 + 1,
+            VERTICES,
             1,
-            u64::MAX,
+            None,
         )
         .unwrap_err();
-        assert!(matches!(e, MeshError::LimitExceeded { limit, .. } if limit == MAX_VERTICES));
+        assert!(matches!(e, MeshError::LimitExceeded { limit, .. } if limit == VERTICES.0));
+        let msg = e.to_string();
         assert!(
-            e.to_string()
-                .contains("vertex count 50000001 exceeds the limit of 50000000")
+            msg.contains("vertex count 3000001 exceeds the limit of 3000000"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("Limits::max_vertices; natively CACTUS_MAX_VERTICES"),
+            "{msg}"
         );
     }
 
     #[test]
     fn claim_within_bytes_and_limit_passes() {
-        assert!(check_claim(Location::File, "faces", 10, MAX_TRIANGLES, 8, 80).is_ok());
-        assert!(check_claim(Location::File, "faces", 11, MAX_TRIANGLES, 8, 80).is_err());
+        let t = (crate::limits::MAX_TRIANGLES, "max_triangles");
+        assert!(check_claim(Location::File, "faces", 10, t, 8, Some(80)).is_ok());
+        assert!(check_claim(Location::File, "faces", 11, t, 8, Some(80)).is_err());
+        assert!(check_claim(Location::File, "faces", 11, t, 8, None).is_ok());
+    }
+
+    #[test]
+    fn pushes_past_the_budget_are_refused_with_the_counts() {
+        let limits = Limits {
+            memory_budget_bytes: 10 * BYTES_PER_VERTEX + 2 * BYTES_PER_TRIANGLE,
+            ..Limits::default()
+        };
+        let mut p = Parsed::new(&limits);
+        for _ in 0..10 {
+            p.push_vertex([0.0; 3], Location::File).unwrap();
+        }
+        p.push_polygon(&[0, 1, 2, 3], Location::File).unwrap();
+        let e = p.push_polygon(&[0, 1, 2], Location::Line(7)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                MeshError::OverBudget {
+                    at: Location::Line(7),
+                    vertices: 10,
+                    triangles: 3,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(p.push_vertex([0.0; 3], Location::File).is_err());
     }
 }

@@ -8,13 +8,16 @@
 //! tolerated and ignored.
 
 use super::Parsed;
-use super::text::{Lines, parse_f64, parse_i64, show, strip_comment, tokens};
+use super::lines::Lines;
+use super::text::{parse_f64, parse_i64, show, strip_comment, tokens};
 use crate::error::{Location, MeshError};
+use crate::input::Input;
+use crate::limits::Limits;
 
 /// Parses OBJ text.
-pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
-    let mut out = Parsed::default();
-    let mut lines = Lines::new(bytes);
+pub(crate) fn parse(input: Input, limits: &Limits) -> Result<Parsed, MeshError> {
+    let mut out = Parsed::new(limits);
+    let mut lines = Lines::new(input, limits.max_line_bytes)?;
     let mut corners: Vec<u32> = Vec::new();
     // Largest 0-based index used by a face and the line of its first use; faces may
     // (rarely) refer to vertices defined further down, so range is checked at the end.
@@ -22,8 +25,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
     let mut ignored_lines = 0u64;
     let mut pending: Vec<u8> = Vec::new();
     let mut pending_line = 0usize;
-    while let Some(next) = lines.next_line() {
-        let (line_no, raw) = next?;
+    while let Some((line_no, raw)) = lines.next_line()? {
         let joined: Vec<u8>;
         // A trailing backslash continues the line.
         let (line_no, line): (usize, &[u8]) = if let Some(head) = raw.strip_suffix(b"\\") {
@@ -32,6 +34,15 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
             }
             pending.extend_from_slice(head);
             pending.push(b' ');
+            if pending.len() as u64 > limits.max_line_bytes {
+                return Err(MeshError::LimitExceeded {
+                    at: Location::Line(pending_line),
+                    what: "length in bytes of a line continued with `\\`".into(),
+                    value: pending.len() as u64,
+                    limit: limits.max_line_bytes,
+                    setting: "max_line_bytes",
+                });
+            }
             continue;
         } else if !pending.is_empty() {
             pending.extend_from_slice(raw);
@@ -81,7 +92,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
                             msg: "OBJ indices start at 1".into(),
                         });
                     };
-                    if abs as u64 >= crate::limits::MAX_VERTICES {
+                    if abs as u64 >= limits.max_vertices {
                         return Err(MeshError::IndexOutOfRange {
                             at,
                             index: idx,

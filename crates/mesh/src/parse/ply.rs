@@ -2,11 +2,18 @@
 //! any property; faces from a `vertex_indices` or `vertex_index` list; `tristrips`
 //! (with `-1` restarts); unknown elements and properties skipped.
 
+use std::collections::HashSet;
+
 use super::Parsed;
-use super::text::{Lines, TokenStream, parse_f64, parse_i64, show, tokens};
+use super::lines::Lines;
+use super::text::{TokenStream, parse_i64, show, tokens};
 use super::{check_claim, check_index};
 use crate::error::{Location, MeshError};
-use crate::limits::{MAX_TRIANGLES, MAX_VERTICES};
+use crate::input::{CHUNK, Input};
+use crate::limits::Limits;
+
+/// Longest PLY header accepted, in bytes: real ones take a few hundred.
+const MAX_HEADER_BYTES: u64 = 1 << 20;
 
 /// A PLY scalar type.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,28 +136,34 @@ enum Encoding {
     BigEndian,
 }
 
-/// The parsed header: encoding, elements, and the byte offset where the data starts.
+/// The parsed header: encoding and elements.
 struct Header {
     encoding: Encoding,
     elements: Vec<Element>,
-    data_start: usize,
-    data_line: usize,
 }
 
-fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
-    let mut lines = Lines::new(bytes);
+/// Reads the header from `lines`, leaving them just after `end_header`.
+fn parse_header(lines: &mut Lines) -> Result<Header, MeshError> {
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
+    let mut names: HashSet<Vec<u8>> = HashSet::new();
     let mut magic_seen = false;
+    let mut header_bytes = 0u64;
     loop {
-        let Some(next) = lines.next_line() else {
+        let Some((n, line)) = lines.next_line()? else {
             return Err(MeshError::truncated(
                 Location::File,
                 "the PLY header has no `end_header` line",
             ));
         };
-        let (n, line) = next?;
         let at = Location::Line(n);
+        header_bytes += line.len() as u64 + 1;
+        if header_bytes > MAX_HEADER_BYTES {
+            return Err(MeshError::syntax(
+                at,
+                format!("the PLY header runs past {MAX_HEADER_BYTES} bytes without `end_header`"),
+            ));
+        }
         let mut toks = tokens(line);
         let Some(word) = toks.next() else { continue };
         if !magic_seen {
@@ -183,7 +196,7 @@ fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
                     .next()
                     .ok_or_else(|| MeshError::syntax(at, "`element` needs a name and a count"))?;
                 let count = parse_i64(count_tok, at, "an element count")?;
-                if elements.iter().any(|e| e.name == name) {
+                if !names.insert(name.to_vec()) {
                     return Err(MeshError::syntax(
                         at,
                         format!("element `{}` is declared twice", show(name)),
@@ -241,12 +254,7 @@ fn parse_header(bytes: &[u8]) -> Result<Header, MeshError> {
             b"end_header" => {
                 let encoding = encoding
                     .ok_or_else(|| MeshError::syntax(at, "the PLY header has no `format` line"))?;
-                return Ok(Header {
-                    encoding,
-                    elements,
-                    data_start: bytes.len() - lines.remaining(),
-                    data_line: n + 1,
-                });
+                return Ok(Header { encoding, elements });
             }
             other => {
                 return Err(MeshError::syntax(
@@ -270,9 +278,10 @@ enum Role {
     Skip,
 }
 
-/// Parses PLY bytes.
-pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
-    let header = parse_header(bytes)?;
+/// Parses PLY data.
+pub(crate) fn parse(input: Input, limits: &Limits) -> Result<Parsed, MeshError> {
+    let mut lines = Lines::new(input, limits.max_line_bytes)?;
+    let header = parse_header(&mut lines)?;
     let vertex_el = header
         .elements
         .iter()
@@ -321,15 +330,16 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
         };
         roles.push(role);
     }
-    let bytes_left = (bytes.len() - header.data_start) as u64;
+    let bytes_left = lines.bytes_left();
     // Cumulative claim check: every record occupies at least its fixed part (binary)
     // or one byte per property (ASCII: a digit or a separator).
     let mut min_total = 0u64;
+    let mut face_count = 0u64;
     for (el, role) in header.elements.iter().zip(&roles) {
         let limit = match role {
-            Role::Vertex(_) => MAX_VERTICES,
-            Role::Faces(_) | Role::Strips(_) => MAX_TRIANGLES,
-            Role::Skip => u64::MAX,
+            Role::Vertex(_) => (limits.max_vertices, "max_vertices"),
+            Role::Faces(_) | Role::Strips(_) => (limits.max_triangles, "max_triangles"),
+            Role::Skip => (u64::MAX, ""),
         };
         let min_each = match header.encoding {
             Encoding::Ascii => el.props.len() as u64,
@@ -338,7 +348,10 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
         let name = String::from_utf8_lossy(&el.name);
         let what = match role {
             Role::Vertex(_) => "vertices".to_string(),
-            Role::Faces(_) => "faces".to_string(),
+            Role::Faces(_) => {
+                face_count = face_count.saturating_add(el.count);
+                "faces".to_string()
+            }
             _ => format!("`{name}` elements"),
         };
         check_claim(
@@ -347,61 +360,79 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, MeshError> {
             el.count,
             limit,
             min_each,
-            bytes_left.saturating_sub(min_total),
+            bytes_left.map(|b| b.saturating_sub(min_total)),
         )?;
         min_total = min_total.saturating_add(el.count.saturating_mul(min_each));
     }
-    let mut out = Parsed::default();
-    out.positions.reserve(nv as usize);
-    let data = &bytes[header.data_start..];
+    let mut out = Parsed::new(limits);
+    out.reserve(Location::Line(vertex_el.line), nv, face_count)?;
     match header.encoding {
-        Encoding::Ascii => read_ascii(&header, &roles, data, nv, &mut out)?,
-        enc => read_binary(
-            &header,
-            &roles,
-            data,
-            nv,
-            enc == Encoding::BigEndian,
-            &mut out,
-        )?,
+        Encoding::Ascii => read_ascii(&header, &roles, TokenStream::new(lines), nv, &mut out)?,
+        enc => {
+            let mut cur = Cursor {
+                input: lines.into_input(),
+                big: enc == Encoding::BigEndian,
+            };
+            read_binary(&header, &roles, &mut cur, nv, &mut out)?
+        }
     }
     Ok(out)
 }
 
-/// Triangulates a strip with `-1` restarts into `out` (repeated-index triangles, used
-/// by strips as swaps, are skipped).
-fn push_strip(strip: &[i64], nv: u64, at: Location, out: &mut Parsed) -> Result<(), MeshError> {
-    for run in strip.split(|&i| i == -1) {
-        let mut idx = Vec::with_capacity(run.len());
-        for &i in run {
-            idx.push(check_index(i, nv, at)?);
+/// The triangles of a triangle strip, index by index: `-1` restarts it, and
+/// triangles with a repeated index (which strips use as swaps) are skipped.
+struct Strip {
+    /// The last two indices of the current run.
+    prev: [u32; 2],
+    /// Indices in the current run so far.
+    run: usize,
+}
+
+impl Strip {
+    fn new() -> Self {
+        Strip {
+            prev: [0; 2],
+            run: 0,
         }
-        for (k, w) in idx.windows(3).enumerate() {
-            let t = if k % 2 == 0 {
-                [w[0], w[1], w[2]]
+    }
+
+    /// Adds the next index of the strip, pushing the triangle it closes.
+    fn push(
+        &mut self,
+        index: i64,
+        nv: u64,
+        at: Location,
+        out: &mut Parsed,
+    ) -> Result<(), MeshError> {
+        if index == -1 {
+            self.run = 0;
+            return Ok(());
+        }
+        let c = check_index(index, nv, at)?;
+        if self.run >= 2 {
+            let [a, b] = self.prev;
+            let t = if self.run.is_multiple_of(2) {
+                [a, b, c]
             } else {
-                [w[1], w[0], w[2]]
+                [b, a, c]
             };
             if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
                 out.push_polygon(&t, at)?;
             }
         }
+        self.prev = [self.prev[1], c];
+        self.run += 1;
+        Ok(())
     }
-    Ok(())
 }
 
 fn read_ascii(
     header: &Header,
     roles: &[Role],
-    data: &[u8],
+    mut ts: TokenStream,
     nv: u64,
     out: &mut Parsed,
 ) -> Result<(), MeshError> {
-    let mut ts = TokenStream::new(data);
-    let line_of = |ts: &TokenStream| match ts.at() {
-        Location::Line(n) => Location::Line(n + header.data_line - 1),
-        other => other,
-    };
     let mut list: Vec<i64> = Vec::new();
     let mut corners: Vec<u32> = Vec::new();
     for (el, role) in header.elements.iter().zip(roles) {
@@ -411,95 +442,97 @@ fn read_ascii(
             continue;
         }
         for r in 0..el.count {
+            let need = |at: Location| {
+                MeshError::truncated(
+                    at,
+                    format!(
+                        "header claims {} `{elname}` elements but the data ends in element {r}",
+                        el.count
+                    ),
+                )
+            };
             let mut xyz = [0.0f64; 3];
             for (pi, prop) in el.props.iter().enumerate() {
-                let need = |ts: &TokenStream| {
-                    MeshError::truncated(
-                        line_of(ts),
-                        format!(
-                            "header claims {} `{elname}` elements but the data ends in element {r}",
-                            el.count
-                        ),
-                    )
-                };
                 match prop.kind {
                     Kind::Scalar(_) => {
-                        let tok = ts.next_token()?.ok_or_else(|| need(&ts))?;
                         if let Role::Vertex(ix) = role
                             && let Some(k) = ix.iter().position(|&i| i == pi)
                         {
-                            xyz[k] = parse_f64(tok, line_of(&ts), "a vertex coordinate")?;
+                            xyz[k] = ts.f64("a vertex coordinate", need)?;
+                        } else {
+                            ts.expect(need)?;
                         }
                     }
                     Kind::List(..) => {
-                        let tok = ts.next_token()?.ok_or_else(|| need(&ts))?;
-                        let n = parse_i64(tok, line_of(&ts), "a list length")?;
+                        let n = ts.i64("a list length", need)?;
                         if n < 0 {
                             return Err(MeshError::syntax(
-                                line_of(&ts),
+                                ts.at(),
                                 format!("negative list length {n}"),
                             ));
                         }
-                        let used = matches!(role, Role::Faces(i) | Role::Strips(i) if *i == pi);
-                        list.clear();
-                        for _ in 0..n {
-                            let tok = ts.next_token()?.ok_or_else(|| need(&ts))?;
-                            if used {
-                                list.push(parse_i64(tok, line_of(&ts), "a face vertex index")?);
-                            }
-                        }
-                        let at = line_of(&ts);
                         match role {
                             Role::Faces(i) if *i == pi => {
+                                if n as u64 > out.limits.max_face_corners {
+                                    return Err(out.too_many_corners(ts.at(), n as u64));
+                                }
+                                list.clear();
+                                for _ in 0..n {
+                                    list.push(ts.i64("a face vertex index", need)?);
+                                }
+                                let at = ts.at();
                                 corners.clear();
                                 for &v in &list {
                                     corners.push(check_index(v, nv, at)?);
                                 }
                                 out.push_polygon(&corners, at)?;
                             }
-                            Role::Strips(i) if *i == pi => push_strip(&list, nv, at, out)?,
-                            _ => {}
+                            Role::Strips(i) if *i == pi => {
+                                let mut strip = Strip::new();
+                                for _ in 0..n {
+                                    let v = ts.i64("a face vertex index", need)?;
+                                    strip.push(v, nv, ts.at(), out)?;
+                                }
+                            }
+                            _ => {
+                                for _ in 0..n {
+                                    ts.expect(need)?;
+                                }
+                            }
                         }
                     }
                 }
             }
             if let Role::Vertex(_) = role {
-                out.push_vertex(xyz, line_of(&ts))?;
+                out.push_vertex(xyz, ts.at())?;
             }
         }
     }
     if let Some(tok) = ts.next_token()? {
         return Err(MeshError::CountMismatch {
-            at: line_of(&ts),
+            at: ts.at(),
             msg: format!(
                 "data `{}` after all the elements the header declares",
-                show(tok)
+                show(ts.get(tok))
             ),
         });
     }
     Ok(())
 }
 
-/// A bounds-checked reader over binary PLY data.
+/// A reader of binary PLY data whose reads fail as truncation at their file offset.
 struct Cursor<'a> {
-    data: &'a [u8],
-    pos: usize,
-    /// Offset of `data` in the whole file, for messages.
-    base: usize,
+    input: Input<'a>,
     big: bool,
 }
 
 impl Cursor<'_> {
     fn take(&mut self, n: usize, what: &dyn Fn() -> String) -> Result<&[u8], MeshError> {
-        if self.data.len() - self.pos < n {
-            return Err(MeshError::truncated(
-                Location::Byte(self.base + self.pos),
-                what(),
-            ));
+        self.input.fill(n)?;
+        if self.input.window().len() < n {
+            return Err(MeshError::truncated(Location::Byte(self.offset()), what()));
         }
-        let s = &self.data[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
+        Ok(self.input.take(n))
     }
 
     fn float(&mut self, s: Scalar, what: &dyn Fn() -> String) -> Result<f64, MeshError> {
@@ -512,6 +545,30 @@ impl Cursor<'_> {
         let big = self.big;
         let b = self.take(s.size(), what)?;
         Ok(decode_i64(s, b, big))
+    }
+
+    /// Skips `n` bytes; fails at the offset where the skip began when fewer are left.
+    fn skip(&mut self, n: u64, what: &dyn Fn() -> String) -> Result<(), MeshError> {
+        let at = Location::Byte(self.offset());
+        if self.input.bytes_left().is_some_and(|left| n > left) {
+            return Err(MeshError::truncated(at, what()));
+        }
+        let mut left = n;
+        while left > 0 {
+            self.input.fill(CHUNK)?;
+            let step = (self.input.window().len() as u64).min(left);
+            if step == 0 {
+                return Err(MeshError::truncated(at, what()));
+            }
+            self.input.consume(step as usize);
+            left -= step;
+        }
+        Ok(())
+    }
+
+    /// File offset of the next byte (for messages).
+    fn offset(&self) -> usize {
+        self.input.offset() as usize
     }
 }
 
@@ -556,68 +613,192 @@ fn decode_i64(s: Scalar, b: &[u8], big: bool) -> i64 {
     }
 }
 
+/// Where x, y and z sit in a fixed-size vertex record, and their types.
+fn xyz_layout(el: &Element, ix: [usize; 3]) -> ([usize; 3], [Scalar; 3]) {
+    let mut offs = [0usize; 3];
+    let mut types = [Scalar::F32; 3];
+    for k in 0..3 {
+        offs[k] = el.props[..ix[k]]
+            .iter()
+            .map(|p| match p.kind {
+                Kind::Scalar(s) => s.size(),
+                Kind::List(..) => 0,
+            })
+            .sum();
+        if let Kind::Scalar(s) = el.props[ix[k]].kind {
+            types[k] = s;
+        }
+    }
+    (offs, types)
+}
+
+/// Reads `el.count` records of `stride` bytes (no lists), decoding vertices when `role`
+/// is [`Role::Vertex`]: whole windows at a time.
+fn read_fixed(
+    el: &Element,
+    role: &Role,
+    stride: usize,
+    cur: &mut Cursor,
+    out: &mut Parsed,
+) -> Result<(), MeshError> {
+    let elname = String::from_utf8_lossy(&el.name);
+    let truncated = |end: u64, have: u64| {
+        MeshError::truncated(
+            Location::Byte(end as usize),
+            format!(
+                "header claims {} `{elname}` elements of {stride} bytes but only {have} fit in the rest of the file",
+                el.count
+            ),
+        )
+    };
+    // With the length known, a block that cannot fit fails before anything is decoded.
+    if let Some(left) = cur.input.bytes_left()
+        && (stride as u64).saturating_mul(el.count) > left
+    {
+        return Err(truncated(cur.input.offset() + left, left / stride as u64));
+    }
+    let layout = match role {
+        Role::Vertex(ix) => Some(xyz_layout(el, *ix)),
+        _ => None,
+    };
+    let big = cur.big;
+    let mut done = 0u64;
+    while done < el.count {
+        if cur.input.window().len() < stride {
+            cur.input.fill(CHUNK.max(stride))?;
+        }
+        let start = cur.input.offset() as usize;
+        let w = cur.input.window();
+        let whole = ((w.len() / stride) as u64).min(el.count - done) as usize;
+        if whole == 0 {
+            return Err(truncated(cur.input.offset() + w.len() as u64, done));
+        }
+        if let Some((offs, types)) = layout {
+            for (r, rec) in w[..whole * stride].chunks_exact(stride).enumerate() {
+                let mut p = [0.0f64; 3];
+                for k in 0..3 {
+                    let s = types[k];
+                    p[k] = decode_f64(s, &rec[offs[k]..offs[k] + s.size()], big);
+                }
+                out.push_vertex(p, Location::Byte(start + r * stride))?;
+            }
+        }
+        cur.input.consume(whole * stride);
+        done += whole as u64;
+    }
+    Ok(())
+}
+
+/// Decodes the record of `el` at the start of `w` when `w` holds all of it and
+/// nothing in it needs a message (a negative list length, a list past `max_list`):
+/// returns its length and its x, y, z, with its index list (faces, strips) in `list`.
+/// `None` leaves the record to the field-by-field path, which reports what is wrong.
+fn record_in(
+    el: &Element,
+    role: &Role,
+    w: &[u8],
+    big: bool,
+    max_list: u64,
+    list: &mut Vec<i64>,
+) -> Option<(usize, [f64; 3])> {
+    let mut pos = 0usize;
+    let mut xyz = [0.0f64; 3];
+    list.clear();
+    for (pi, prop) in el.props.iter().enumerate() {
+        match prop.kind {
+            Kind::Scalar(s) => {
+                let b = w.get(pos..pos + s.size())?;
+                if let Role::Vertex(ix) = role
+                    && let Some(k) = ix.iter().position(|&i| i == pi)
+                {
+                    xyz[k] = decode_f64(s, b, big);
+                }
+                pos += s.size();
+            }
+            Kind::List(cs, is) => {
+                let n = decode_i64(cs, w.get(pos..pos + cs.size())?, big);
+                pos += cs.size();
+                let n = u64::try_from(n).ok()?;
+                let bytes = usize::try_from(n).ok()?.checked_mul(is.size())?;
+                let items = w.get(pos..pos.checked_add(bytes)?)?;
+                if matches!(role, Role::Faces(i) | Role::Strips(i) if *i == pi) {
+                    if n > max_list {
+                        return None;
+                    }
+                    list.extend(
+                        items
+                            .chunks_exact(is.size())
+                            .map(|b| decode_i64(is, b, big)),
+                    );
+                }
+                pos += bytes;
+            }
+        }
+    }
+    Some((pos, xyz))
+}
+
+/// Checks a face's indices and pushes it.
+fn push_face(
+    list: &[i64],
+    nv: u64,
+    at: Location,
+    corners: &mut Vec<u32>,
+    out: &mut Parsed,
+) -> Result<(), MeshError> {
+    corners.clear();
+    for &v in list {
+        corners.push(check_index(v, nv, at)?);
+    }
+    out.push_polygon(corners, at)
+}
+
 fn read_binary(
     header: &Header,
     roles: &[Role],
-    data: &[u8],
+    cur: &mut Cursor,
     nv: u64,
-    big: bool,
     out: &mut Parsed,
 ) -> Result<(), MeshError> {
-    let mut cur = Cursor {
-        data,
-        pos: 0,
-        base: header.data_start,
-        big,
-    };
     let mut list: Vec<i64> = Vec::new();
     let mut corners: Vec<u32> = Vec::new();
     for (el, role) in header.elements.iter().zip(roles) {
         let elname = String::from_utf8_lossy(&el.name).into_owned();
         // Fast path: fixed-size records (vertices, skipped elements without lists).
         if let Some(stride) = el.fixed_size() {
-            let total = (stride as u64).saturating_mul(el.count);
-            if total > (data.len() - cur.pos) as u64 {
-                let have = (data.len() - cur.pos) / stride.max(1);
-                return Err(MeshError::truncated(
-                    Location::Byte(cur.base + data.len()),
-                    format!(
-                        "header claims {} `{elname}` elements of {stride} bytes but only {have} fit in the rest of the file",
-                        el.count
-                    ),
-                ));
-            }
-            let block = &data[cur.pos..cur.pos + total as usize];
-            let start = cur.pos;
-            cur.pos += total as usize;
-            if let Role::Vertex(ix) = role {
-                let mut offs = [0usize; 3];
-                let mut types = [Scalar::F32; 3];
-                for k in 0..3 {
-                    offs[k] = el.props[..ix[k]]
-                        .iter()
-                        .map(|p| match p.kind {
-                            Kind::Scalar(s) => s.size(),
-                            Kind::List(..) => 0,
-                        })
-                        .sum();
-                    if let Kind::Scalar(s) = el.props[ix[k]].kind {
-                        types[k] = s;
-                    }
-                }
-                for (r, rec) in block.chunks_exact(stride).enumerate() {
-                    let mut p = [0.0f64; 3];
-                    for k in 0..3 {
-                        let s = types[k];
-                        p[k] = decode_f64(s, &rec[offs[k]..offs[k] + s.size()], big);
-                    }
-                    out.push_vertex(p, Location::Byte(cur.base + start + r * stride))?;
-                }
+            if stride > 0 {
+                read_fixed(el, role, stride, cur, out)?;
             }
             continue;
         }
+        let max_list = match role {
+            Role::Faces(_) => out.limits.max_face_corners,
+            _ => u64::MAX,
+        };
         for r in 0..el.count {
-            let rec_at = cur.base + cur.pos;
+            if cur.input.window().len() < 1 << 12 {
+                cur.input.fill(CHUNK)?;
+            }
+            let rec_at = cur.offset();
+            // Fast path: the whole record is in the window.
+            if let Some((len, xyz)) =
+                record_in(el, role, cur.input.window(), cur.big, max_list, &mut list)
+            {
+                cur.input.consume(len);
+                let at = Location::Byte(rec_at);
+                match role {
+                    Role::Vertex(_) => out.push_vertex(xyz, at)?,
+                    Role::Faces(_) => push_face(&list, nv, at, &mut corners, out)?,
+                    Role::Strips(_) => {
+                        let mut strip = Strip::new();
+                        for &v in &list {
+                            strip.push(v, nv, at, out)?;
+                        }
+                    }
+                    Role::Skip => {}
+                }
+                continue;
+            }
             let what = || {
                 format!(
                     "header claims {} `{elname}` elements but the data ends in element {r}",
@@ -640,35 +821,30 @@ fn read_binary(
                         let n = cur.int(cs, &what)?;
                         if n < 0 {
                             return Err(MeshError::syntax(
-                                Location::Byte(cur.base + cur.pos - cs.size()),
+                                Location::Byte(cur.offset() - cs.size()),
                                 format!("negative list length {n}"),
                             ));
                         }
-                        let used = matches!(role, Role::Faces(i) | Role::Strips(i) if *i == pi);
-                        if !used {
-                            let skip = (n as u64).saturating_mul(is.size() as u64);
-                            if skip > (data.len() - cur.pos) as u64 {
-                                return Err(MeshError::truncated(
-                                    Location::Byte(cur.base + cur.pos),
-                                    what(),
-                                ));
-                            }
-                            cur.pos += skip as usize;
-                            continue;
-                        }
-                        list.clear();
-                        for _ in 0..n {
-                            list.push(cur.int(is, &what)?);
-                        }
                         let at = Location::Byte(rec_at);
-                        if let Role::Faces(_) = role {
-                            corners.clear();
-                            for &v in &list {
-                                corners.push(check_index(v, nv, at)?);
+                        match role {
+                            Role::Faces(i) if *i == pi => {
+                                if n as u64 > out.limits.max_face_corners {
+                                    return Err(out.too_many_corners(at, n as u64));
+                                }
+                                list.clear();
+                                for _ in 0..n {
+                                    list.push(cur.int(is, &what)?);
+                                }
+                                push_face(&list, nv, at, &mut corners, out)?;
                             }
-                            out.push_polygon(&corners, at)?;
-                        } else {
-                            push_strip(&list, nv, at, out)?;
+                            Role::Strips(i) if *i == pi => {
+                                let mut strip = Strip::new();
+                                for _ in 0..n {
+                                    let v = cur.int(is, &what)?;
+                                    strip.push(v, nv, at, out)?;
+                                }
+                            }
+                            _ => cur.skip((n as u64).saturating_mul(is.size() as u64), &what)?,
                         }
                     }
                 }
@@ -678,10 +854,11 @@ fn read_binary(
             }
         }
     }
-    let trailing = data.len() - cur.pos;
-    if trailing > 0 && data[cur.pos..].iter().any(|b| !b.is_ascii_whitespace()) {
+    let at = cur.offset();
+    let (trailing, junk) = cur.input.drain()?;
+    if trailing > 0 && junk {
         return Err(MeshError::CountMismatch {
-            at: Location::Byte(cur.base + cur.pos),
+            at: Location::Byte(at),
             msg: format!("{trailing} bytes after all the elements the header declares"),
         });
     }

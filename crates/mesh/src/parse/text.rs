@@ -1,65 +1,9 @@
-//! Helpers shared by the text parsers: lines with numbers, tokens and numbers.
+//! Helpers shared by the text parsers: tokens, numbers and a token stream.
 
+use std::ops::Range;
+
+use super::lines::Lines;
 use crate::error::{Location, MeshError};
-
-/// Iterates over the lines of `bytes` as `(1-based line number, line without the
-/// line ending)`. A NUL byte makes the line an error: text formats never hold one,
-/// so it means binary data.
-pub(crate) struct Lines<'a> {
-    rest: &'a [u8],
-    line: usize,
-    offset: usize,
-}
-
-impl<'a> Lines<'a> {
-    /// Lines of `bytes`, starting at line 1 (a UTF-8 byte order mark is skipped).
-    pub fn new(bytes: &'a [u8]) -> Self {
-        let (rest, offset) = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
-            Some(rest) => (rest, 3),
-            None => (bytes, 0),
-        };
-        Self {
-            rest,
-            line: 0,
-            offset,
-        }
-    }
-
-    /// The next line, `None` at the end, or an error on binary data.
-    pub fn next_line(&mut self) -> Option<Result<(usize, &'a [u8]), MeshError>> {
-        if self.rest.is_empty() {
-            return None;
-        }
-        self.line += 1;
-        let end = self
-            .rest
-            .iter()
-            .position(|&b| b == b'\n')
-            .unwrap_or(self.rest.len());
-        let mut line = &self.rest[..end];
-        let start_offset = self.offset;
-        self.rest = self.rest.get(end + 1..).unwrap_or(&[]);
-        self.offset += end + 1;
-        if let Some(stripped) = line.strip_suffix(b"\r") {
-            line = stripped;
-        }
-        if let Some(pos) = line.iter().position(|&b| b == 0) {
-            return Some(Err(MeshError::syntax(
-                Location::Line(self.line),
-                format!(
-                    "binary data (NUL byte at byte offset {}) in a text file",
-                    start_offset + pos
-                ),
-            )));
-        }
-        Some(Ok((self.line, line)))
-    }
-
-    /// Bytes not yet returned.
-    pub fn remaining(&self) -> usize {
-        self.rest.len()
-    }
-}
 
 /// Whitespace-separated tokens of `line`.
 pub(crate) fn tokens(line: &[u8]) -> impl Iterator<Item = &[u8]> {
@@ -91,10 +35,31 @@ pub(crate) fn parse_f64(tok: &[u8], at: Location, what: &str) -> Result<f64, Mes
 
 /// Parses an integer token (`what` names it in the error).
 pub(crate) fn parse_i64(tok: &[u8], at: Location, what: &str) -> Result<i64, MeshError> {
-    std::str::from_utf8(tok)
-        .ok()
-        .and_then(|s| s.parse::<i64>().ok())
+    int_value(tok)
         .ok_or_else(|| MeshError::syntax(at, format!("expected {what}, found `{}`", show(tok))))
+}
+
+/// The integer `tok` writes, as `str::parse::<i64>` reads it (an optional sign, then
+/// ASCII digits; `None` when malformed or out of range), without the UTF-8 check.
+fn int_value(tok: &[u8]) -> Option<i64> {
+    let (negative, digits) = match tok.first()? {
+        b'-' => (true, &tok[1..]),
+        b'+' => (false, &tok[1..]),
+        _ => (false, tok),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    // Accumulated negatively, so that i64::MIN fits.
+    let mut v: i64 = 0;
+    for &d in digits {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = v.checked_mul(10)?.checked_sub(d as i64)?;
+    }
+    if negative { Some(v) } else { v.checked_neg() }
 }
 
 /// A token stream over text lines with `#` comments removed, that can also drop the
@@ -102,55 +67,135 @@ pub(crate) fn parse_i64(tok: &[u8], at: Location, what: &str) -> Result<i64, Mes
 pub(crate) struct TokenStream<'a> {
     lines: Lines<'a>,
     line_no: usize,
-    current: &'a [u8],
+    /// The rest of the current line (a range for [`Lines::get`]).
+    current: Range<usize>,
 }
 
 impl<'a> TokenStream<'a> {
-    /// Tokens of `bytes`.
-    pub fn new(bytes: &'a [u8]) -> Self {
+    /// Tokens of the lines after the last one `lines` has read.
+    pub fn new(lines: Lines<'a>) -> Self {
         Self {
-            lines: Lines::new(bytes),
-            line_no: 0,
-            current: &[],
+            line_no: lines.line() + 1,
+            lines,
+            current: 0..0,
         }
     }
 
-    /// Where the last token came from (or the last line read).
+    /// Where the last token came from (or the line after the last one read, before
+    /// any token).
     pub fn at(&self) -> Location {
-        Location::Line(self.line_no.max(1))
+        Location::Line(self.line_no)
     }
 
-    /// The next token, `Ok(None)` at the end of the input.
-    pub fn next_token(&mut self) -> Result<Option<&'a [u8]>, MeshError> {
+    /// The next token as a range for [`TokenStream::get`], `Ok(None)` at the end of the
+    /// input.
+    pub fn next_token(&mut self) -> Result<Option<Range<usize>>, MeshError> {
         loop {
-            let start = self.current.iter().position(|b| !b.is_ascii_whitespace());
-            if let Some(s) = start {
-                let rest = &self.current[s..];
-                let end = rest
+            let rest = self.lines.get(self.current.clone());
+            if let Some(s) = rest.iter().position(|b| !b.is_ascii_whitespace()) {
+                let end = rest[s..]
                     .iter()
                     .position(|b| b.is_ascii_whitespace())
-                    .unwrap_or(rest.len());
-                self.current = &rest[end..];
-                return Ok(Some(&rest[..end]));
+                    .map_or(rest.len(), |e| s + e);
+                let token = self.current.start + s..self.current.start + end;
+                self.current.start = token.end;
+                return Ok(Some(token));
             }
-            match self.lines.next_line() {
+            match self.lines.next_range()? {
                 None => return Ok(None),
-                Some(r) => {
-                    let (n, line) = r?;
+                Some((n, line)) => {
                     self.line_no = n;
-                    self.current = strip_comment(line);
+                    let kept = strip_comment(self.lines.get(line.clone())).len();
+                    self.current = line.start..line.start + kept;
                 }
             }
         }
     }
 
-    /// Drops the rest of the current line.
-    pub fn skip_line(&mut self) {
-        self.current = &[];
+    /// The bytes of a token from [`TokenStream::next_token`] (valid until the next
+    /// call).
+    #[inline]
+    pub fn get(&self, token: Range<usize>) -> &[u8] {
+        self.lines.get(token)
     }
 
-    /// Bytes not yet consumed (upper bound on what the rest of the file can hold).
-    pub fn bytes_left(&self) -> u64 {
-        (self.current.len() + self.lines.remaining()) as u64
+    /// The next token as a number (`what` names it in the error); at the end of the
+    /// input, the error `missing` makes from the current location.
+    pub fn f64(
+        &mut self,
+        what: &str,
+        missing: impl FnOnce(Location) -> MeshError,
+    ) -> Result<f64, MeshError> {
+        let token = self.expect(missing)?;
+        parse_f64(self.get(token), self.at(), what)
+    }
+
+    /// Like [`TokenStream::f64`], for an integer.
+    pub fn i64(
+        &mut self,
+        what: &str,
+        missing: impl FnOnce(Location) -> MeshError,
+    ) -> Result<i64, MeshError> {
+        let token = self.expect(missing)?;
+        parse_i64(self.get(token), self.at(), what)
+    }
+
+    /// The next token, or the error `missing` makes at the end of the input.
+    pub fn expect(
+        &mut self,
+        missing: impl FnOnce(Location) -> MeshError,
+    ) -> Result<Range<usize>, MeshError> {
+        match self.next_token()? {
+            Some(token) => Ok(token),
+            None => Err(missing(self.at())),
+        }
+    }
+
+    /// Drops the rest of the current line.
+    pub fn skip_line(&mut self) {
+        self.current.start = self.current.end;
+    }
+
+    /// Bytes not yet consumed (upper bound on what the rest of the file can hold),
+    /// when the length is known.
+    pub fn bytes_left(&self) -> Option<u64> {
+        self.lines
+            .bytes_left()
+            .map(|b| b + self.current.len() as u64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::int_value;
+
+    #[test]
+    fn integers_read_as_the_standard_library_reads_them() {
+        let cases = [
+            "0",
+            "7",
+            "-7",
+            "+7",
+            "0012",
+            "-0",
+            "9223372036854775807",
+            "-9223372036854775808",
+            "9223372036854775808",
+            "-9223372036854775809",
+            "",
+            "-",
+            "+",
+            "+-1",
+            "1.0",
+            "1e3",
+            " 1",
+            "1 ",
+            "0x10",
+            "١",
+            "99999999999999999999999",
+        ];
+        for c in cases {
+            assert_eq!(int_value(c.as_bytes()), c.parse::<i64>().ok(), "{c:?}");
+        }
     }
 }
