@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions, WeightKind};
+use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions, WeightKind};
 
 use super::{Args, CliError};
 
@@ -95,9 +95,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mesh = loaded.mesh;
     let referenced = cactus_mesh::referenced_mask(&mesh);
     let constraints = benchmark_constraints(&mesh.positions, Some(&referenced));
+    // Time per plain iteration (the protocol the libigl and CGAL figures use); the
+    // convergence benchmark (`converge` example) compares the methods.
     let options = SolverOptions {
         energy,
         weights,
+        method: Method::LocalGlobal,
         ..SolverOptions::default()
     };
     let t_setup = Instant::now();

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use cactus_arap::{ArapSolver, Scene};
+use cactus_arap::{ArapSolver, Scene, StopRule};
 
 use super::bench::peak_memory_bytes;
 use super::{Args, CliError};
@@ -48,8 +48,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
     }
     let mut cur = solver.init_positions(options.init);
+    let rule = StopRule::from_options(&options).with_energy_floor(solver.energy_floor());
     let report = solver
-        .solve(&mut cur, options.max_iterations, options.tolerance)
+        .solve(&mut cur, &rule)
         .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
 
     let bytes = cactus_mesh::write(out_format, &cur, &mesh.triangles)
@@ -67,7 +68,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "energy_kind": options.energy,
             "weights": options.weights,
             "init": options.init,
+            "method": options.method,
+            "history": options.history,
+            "coarse_levels": solver.coarse_level_sizes(),
             "max_iterations": options.max_iterations,
+            "stop": options.stop,
             "tolerance": options.tolerance,
             "setup_ms": solver.setup_ms(),
             "factor_ms": solver.factor_ms(),
@@ -75,9 +80,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "iterations": report.iterations,
             "iteration_ms": report.iteration_ms,
             "energy": report.energy,
+            "gradient_norm": report.gradient_norm,
+            "accelerated": report.accelerated,
             "rms_edge_error": report.rms_edge_error.last().copied(),
             "rms_edge_error_per_iteration": report.rms_edge_error,
             "converged": report.converged,
+            "stopped": if report.converged { "converged" } else { "max_iterations" },
             "unconstrained_components": solver
                 .unconstrained_components()
                 .iter()

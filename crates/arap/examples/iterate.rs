@@ -8,26 +8,43 @@
 //! ```
 //! Prints setup, factorization, median and minimum per-iteration milliseconds and the final
 //! energy; with `--bits`, then every energy and the final shape as the hex bits of each
-//! `f64` (for comparing builds exactly). `--energy` picks the energy (default `spokes`).
+//! `f64` (for comparing builds exactly). `--energy` picks the energy (default `spokes`),
+//! `--method` the iteration (default `local-global`, the plain iteration timed here).
 
 use std::io::Write;
 use std::time::Instant;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions};
+use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions};
 
 fn main() {
     let usage = || -> ! {
-        eprintln!("usage: iterate MESH [ITERATIONS] [--bits] [--energy spokes|spokes-and-rims]");
+        eprintln!(
+            "usage: iterate MESH [ITERATIONS] [--bits] [--energy spokes|spokes-and-rims] \
+             [--method local-global|anderson|multilevel]"
+        );
         std::process::exit(2);
     };
     let mut positional = Vec::new();
     let mut bits = false;
-    let mut options = SolverOptions::default();
+    // The plain iteration by default: this times one iteration (the accelerated methods
+    // are timed to convergence by the `converge` example).
+    let mut options = SolverOptions {
+        method: Method::LocalGlobal,
+        ..SolverOptions::default()
+    };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--bits" => bits = true,
+            "--method" => {
+                options.method = match args.next().as_deref() {
+                    Some("local-global") => Method::LocalGlobal,
+                    Some("anderson") => Method::Anderson,
+                    Some("multilevel") => Method::Multilevel,
+                    _ => usage(),
+                }
+            }
             "--energy" => {
                 options.energy = match args.next().as_deref() {
                     Some("spokes") => EnergyKind::Spokes,

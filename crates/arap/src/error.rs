@@ -84,6 +84,14 @@ pub enum ArapError {
         /// Message of the underlying solver.
         detail: String,
     },
+    /// A solver option is outside its range (e.g. an Anderson history of 0, a negative or
+    /// NaN tolerance).
+    InvalidOption {
+        /// The option's name as in SCENE.json.
+        option: &'static str,
+        /// What is wrong and what is allowed.
+        detail: String,
+    },
     /// A scene JSON document could not be read. `line` and `column` are 1-based
     /// (0 when unknown).
     Scene {
@@ -151,6 +159,7 @@ impl fmt::Display for ArapError {
                  vertex with only zero-weight edges, e.g. around zero-area triangles; try \
                  cotan-clamped or uniform weights): {detail}"
             ),
+            Self::InvalidOption { option, detail } => write!(f, "solver option {option}: {detail}"),
             Self::Scene {
                 line,
                 column,

@@ -52,8 +52,10 @@
 //! [`ArapSolver::new_with_clock`] or [`ArapSolver::set_clock`] supply one (e.g.
 //! `performance.now`).
 
+mod anderson;
 #[cfg(target_arch = "x86_64")]
 mod cells_x8;
+mod clustering;
 mod constraints;
 mod error;
 mod factor;
@@ -61,6 +63,7 @@ mod front;
 mod lanes;
 pub mod local;
 mod multifrontal;
+mod multilevel;
 mod options;
 mod ordering;
 pub mod protocol;
@@ -68,6 +71,7 @@ pub mod rhs;
 pub mod rims;
 mod scene;
 mod solver;
+mod stop_rule;
 pub mod svd3;
 #[cfg(test)]
 mod test_rng;
@@ -78,8 +82,10 @@ pub mod weights;
 pub use constraints::{ConstraintSet, Handle, VertexRole};
 pub use error::ArapError;
 pub use options::{
-    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE, EnergyKind, Init, SolverOptions, WeightKind,
+    DEFAULT_GRADIENT_TOLERANCE, DEFAULT_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE,
+    EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind,
 };
 pub use scene::{Rotation, Scene, SceneHandle, SceneSolver};
 pub use solver::{ArapSolver, IterationStats, SolveReport, UnconstrainedComponent};
+pub use stop_rule::{Stop, StopRule, relative_gradient};
 pub use transform::RigidTransform;

@@ -1,4 +1,4 @@
-//! Solver options: energy, weights, initialisation and stopping rule.
+//! Solver options: energy, weights, initialisation, iteration method and stopping rule.
 
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +47,55 @@ pub enum Init {
     Laplacian,
 }
 
+/// How the solver iterates. Either way an "iteration" is one local step (rotations fitted
+/// to the shape) and one global solve (the shape for those rotations), so iteration
+/// counts compare.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Sorkine & Alexa's plain local-global iteration, exactly as in the paper.
+    LocalGlobal,
+    /// Local-global accelerated by Anderson mixing of the last
+    /// [`SolverOptions::history`] iterates (Peng et al. 2018), with an energy safeguard: a
+    /// mixed shape whose energy is not below the last accepted one is replaced by the
+    /// plain step, so the energy after each iteration still never rises. Converges to the
+    /// same minimum as `local-global`, in several times fewer iterations.
+    Anderson,
+    /// Default. [`Method::Anderson`] on the mesh, started at each new edit from a coarse
+    /// level: the mesh clustered into a graph about 12 times smaller, ARAP solved there
+    /// (recursively coarsened while over 4 000 free nodes), its rotations carried to the
+    /// vertices and one global solve. The coarse start is taken only when it lowers the
+    /// energy, so the energy still never rises; the minimum reached is the mesh's own.
+    /// Meshes under 4 000 free vertices have no coarse level (then this is `anderson`).
+    #[default]
+    Multilevel,
+}
+
+/// When a solve stops (besides the iteration cap).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopKind {
+    /// Default: the gradient of the energy over the free vertices, after the local step,
+    /// has fallen to `tolerance` × its value at the start of the solve. Does not stop on
+    /// slow progress.
+    #[default]
+    Gradient,
+    /// The relative energy change of one iteration `|E_k − E_{k−1}| ≤ tolerance · E_k`
+    /// (the rule of earlier versions; it stops early on large meshes, where the energy
+    /// falls slowly long before the shape has settled).
+    EnergyChange,
+}
+
+impl StopKind {
+    /// The default tolerance of the rule.
+    pub fn default_tolerance(self) -> f64 {
+        match self {
+            StopKind::Gradient => DEFAULT_GRADIENT_TOLERANCE,
+            StopKind::EnergyChange => DEFAULT_TOLERANCE,
+        }
+    }
+}
+
 /// Options of [`crate::ArapSolver`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {
@@ -56,11 +105,42 @@ pub struct SolverOptions {
     pub weights: WeightKind,
     /// Starting shape used by callers that start from scratch; default [`Init::Rest`].
     pub init: Init,
-    /// Iteration cap of a solve; default 100.
+    /// Iteration method; default [`Method::Multilevel`].
+    pub method: Method,
+    /// History length `m` of [`Method::Anderson`] and [`Method::Multilevel`] (1 to 16;
+    /// default 6): the number of
+    /// past iterates mixed. Memory: `2m + 2` vectors of 3 × (free vertices) `f64`.
+    pub history: usize,
+    /// Iteration cap of a solve; default [`DEFAULT_MAX_ITERATIONS`].
     pub max_iterations: usize,
-    /// Relative stopping tolerance: stop when `|E_k − E_{k−1}| ≤ tolerance · E_k`;
-    /// default 1e-6.
+    /// Stopping rule; default [`StopKind::Gradient`].
+    pub stop: StopKind,
+    /// Tolerance of the stopping rule; default [`StopKind::default_tolerance`].
     pub tolerance: f64,
+}
+
+impl SolverOptions {
+    /// Checks the ranges of the run options: `history` in 1..=16, `tolerance` finite and
+    /// not negative.
+    pub fn validate(&self) -> Result<(), crate::ArapError> {
+        if !(1..=crate::anderson::MAX_HISTORY).contains(&self.history) {
+            return Err(crate::ArapError::InvalidOption {
+                option: "history",
+                detail: format!(
+                    "{} is outside 1 to {}",
+                    self.history,
+                    crate::anderson::MAX_HISTORY
+                ),
+            });
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(crate::ArapError::InvalidOption {
+                option: "tolerance",
+                detail: format!("{} is not a finite number ≥ 0", self.tolerance),
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for SolverOptions {
@@ -69,13 +149,20 @@ impl Default for SolverOptions {
             energy: EnergyKind::default(),
             weights: WeightKind::default(),
             init: Init::default(),
+            method: Method::default(),
+            history: DEFAULT_HISTORY,
             max_iterations: DEFAULT_MAX_ITERATIONS,
-            tolerance: DEFAULT_TOLERANCE,
+            stop: StopKind::default(),
+            tolerance: StopKind::default().default_tolerance(),
         }
     }
 }
 
-/// Default iteration cap of a solve.
-pub const DEFAULT_MAX_ITERATIONS: usize = 100;
-/// Default relative energy tolerance of a solve.
+/// Default iteration cap of a solve: a safety limit, not a stopping rule.
+pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
+/// Default relative energy change of [`StopKind::EnergyChange`].
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+/// Default relative gradient norm of [`StopKind::Gradient`].
+pub const DEFAULT_GRADIENT_TOLERANCE: f64 = 1e-3;
+/// Default history length of [`Method::Anderson`].
+pub const DEFAULT_HISTORY: usize = 6;

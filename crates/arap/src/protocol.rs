@@ -1,7 +1,13 @@
-//! The benchmark protocol of `../shared/meshes/README.md`, shared by `cactus bench` and
-//! the tests: along the longest bounding-box axis, the bottom 10% is static and the top
-//! 10% is one handle, rotated 30° about the next axis through its centroid and moved
-//! 0.15 × the longest extent along the third axis.
+//! The benchmark protocols, shared by `cactus bench`, the convergence benchmark and the
+//! tests. All select along the longest bounding-box axis `a` (then `b = a + 1`,
+//! `c = a + 2`, mod 3) the bottom 10% and the top 10% of the vertices:
+//! - [`benchmark_constraints`] (the protocol of `../shared/meshes/README.md`): the bottom
+//!   is static, the top one handle rotated 30° about `b` through its centroid and moved
+//!   0.15 × the longest extent along `c`;
+//! - [`bbox_constraints`]: the same with any angle and move (the convergence benchmark's
+//!   large edit is 90° and 0.5);
+//! - [`twist_constraints`]: two handles and no static vertex, the bottom turned by
+//!   `−degrees/2` and the top by `+degrees/2` about `a`.
 
 use crate::constraints::{ConstraintSet, Handle};
 use crate::transform::RigidTransform;
@@ -10,6 +16,15 @@ use crate::transform::RigidTransform;
 /// `referenced[v]` (when given, length n) are selected. Returns an empty set for an empty
 /// or flat mesh.
 pub fn benchmark_constraints(rest_pos: &[[f64; 3]], referenced: Option<&[bool]>) -> ConstraintSet {
+    bbox_constraints(rest_pos, referenced, 30.0, 0.15)
+}
+
+/// The bottom and top 10% along the longest axis `a` (see the module docs), with that
+/// axis and the longest extent; `None` for an empty or flat mesh.
+fn ends(
+    rest_pos: &[[f64; 3]],
+    referenced: Option<&[bool]>,
+) -> Option<(Vec<u32>, Vec<u32>, usize, f64)> {
     let use_v = |v: usize| referenced.is_none_or(|r| r.get(v).copied().unwrap_or(false));
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -26,10 +41,8 @@ pub fn benchmark_constraints(rest_pos: &[[f64; 3]], referenced: Option<&[bool]>)
         .max_by(|&x, &y| ext[x].total_cmp(&ext[y]))
         .unwrap_or(0);
     if ext[a].is_nan() || ext[a] <= 0.0 {
-        return ConstraintSet::default();
+        return None;
     }
-    let b = (a + 1) % 3;
-    let c = (a + 2) % 3;
     let mut static_vertices = Vec::new();
     let mut handle = Vec::new();
     for (v, p) in rest_pos.iter().enumerate() {
@@ -42,11 +55,26 @@ pub fn benchmark_constraints(rest_pos: &[[f64; 3]], referenced: Option<&[bool]>)
             handle.push(v as u32);
         }
     }
+    Some((static_vertices, handle, a, ext[a]))
+}
+
+/// The bottom 10% static, the top 10% one handle rotated `degrees` about axis `b` through
+/// its centroid and moved `move_fraction` × the longest extent along `c`. Empty for an
+/// empty or flat mesh.
+pub fn bbox_constraints(
+    rest_pos: &[[f64; 3]],
+    referenced: Option<&[bool]>,
+    degrees: f64,
+    move_fraction: f64,
+) -> ConstraintSet {
+    let Some((static_vertices, handle, a, extent)) = ends(rest_pos, referenced) else {
+        return ConstraintSet::default();
+    };
     let mut axis = [0.0; 3];
-    axis[b] = 1.0;
+    axis[(a + 1) % 3] = 1.0;
     let mut translation = [0.0; 3];
-    translation[c] = 0.15 * ext[a];
-    let rotation = RigidTransform::rotation_from_axis_degrees(axis, 30.0)
+    translation[(a + 2) % 3] = move_fraction * extent;
+    let rotation = RigidTransform::rotation_from_axis_degrees(axis, degrees)
         .unwrap_or(RigidTransform::IDENTITY.rotation);
     ConstraintSet {
         static_vertices,
@@ -58,5 +86,39 @@ pub fn benchmark_constraints(rest_pos: &[[f64; 3]], referenced: Option<&[bool]>)
                 pivot: None,
             },
         }],
+    }
+}
+
+/// Two handles, no static vertex: the bottom 10% turned by `−degrees/2` and the top 10%
+/// by `+degrees/2` about the longest axis, each through its centroid. Empty for an empty
+/// or flat mesh.
+pub fn twist_constraints(
+    rest_pos: &[[f64; 3]],
+    referenced: Option<&[bool]>,
+    degrees: f64,
+) -> ConstraintSet {
+    let Some((bottom, top, a, _)) = ends(rest_pos, referenced) else {
+        return ConstraintSet::default();
+    };
+    let mut axis = [0.0; 3];
+    axis[a] = 1.0;
+    let turn = |d: f64| RigidTransform {
+        rotation: RigidTransform::rotation_from_axis_degrees(axis, d)
+            .unwrap_or(RigidTransform::IDENTITY.rotation),
+        translation: [0.0; 3],
+        pivot: None,
+    };
+    ConstraintSet {
+        static_vertices: Vec::new(),
+        handles: vec![
+            Handle {
+                vertices: bottom,
+                transform: turn(-0.5 * degrees),
+            },
+            Handle {
+                vertices: top,
+                transform: turn(0.5 * degrees),
+            },
+        ],
     }
 }

@@ -9,12 +9,15 @@
 //!      "rotation": {"axis": [0, 0, 1], "degrees": 30}, "pivot": [0, 1, 0]}
 //!   ],
 //!   "solver": {"energy": "spokes", "weights": "cotan-clamped", "init": "rest",
-//!              "max_iterations": 100, "tolerance": 1e-6}
+//!              "method": "anderson", "history": 6, "max_iterations": 10000,
+//!              "stop": "gradient", "tolerance": 1e-3}
 //! }
 //! ```
 //! Defaults: `static` and `handles` empty; a handle's `translation` is zero, `rotation`
 //! the identity, `pivot` the centroid of its rest positions; `solver` fields as in
-//! [`SolverOptions::default`] (spokes, cotan-clamped, rest, 100, 1e-6). A rotation is
+//! [`SolverOptions::default`] (spokes, cotan-clamped, rest, anderson, 6, 10 000,
+//! gradient, and the rule's default tolerance: 1e-3 for `gradient`, 1e-6 for
+//! `energy-change`). A rotation is
 //! `{"axis": [x, y, z], "degrees": d}` or `{"quaternion": [w, x, y, z]}` on input; it is
 //! always written as axis + degrees. Unknown fields are errors (they are usually typos).
 
@@ -22,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::constraints::{ConstraintSet, Handle};
 use crate::error::ArapError;
-use crate::options::{EnergyKind, Init, SolverOptions, WeightKind};
+use crate::options::{EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind};
 use crate::transform::RigidTransform;
 
 /// A handle rotation as written in SCENE.json.
@@ -70,10 +73,21 @@ pub struct SceneSolver {
     /// `"rest"` (default) or `"laplacian"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init: Option<Init>,
-    /// Iteration cap; default 100.
+    /// `"anderson"` (default) or `"local-global"` (the paper's plain iteration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub method: Option<Method>,
+    /// History length of `"anderson"` (1 to 16); default 6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<usize>,
+    /// Iteration cap (a safety limit); default 10 000.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<usize>,
-    /// Relative energy tolerance; default 1e-6.
+    /// Stopping rule: `"gradient"` (default: relative gradient norm ≤ tolerance) or
+    /// `"energy-change"` (relative energy change of one iteration ≤ tolerance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<StopKind>,
+    /// Tolerance of the stopping rule; default 1e-3 for `"gradient"`, 1e-6 for
+    /// `"energy-change"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
 }
@@ -192,12 +206,16 @@ impl Scene {
     pub fn solver_options(&self) -> SolverOptions {
         let d = SolverOptions::default();
         let s = &self.solver;
+        let stop = s.stop.unwrap_or(d.stop);
         SolverOptions {
             energy: s.energy.unwrap_or(d.energy),
             weights: s.weights.unwrap_or(d.weights),
             init: s.init.unwrap_or(d.init),
+            method: s.method.unwrap_or(d.method),
+            history: s.history.unwrap_or(d.history),
             max_iterations: s.max_iterations.unwrap_or(d.max_iterations),
-            tolerance: s.tolerance.unwrap_or(d.tolerance),
+            stop,
+            tolerance: s.tolerance.unwrap_or(stop.default_tolerance()),
         }
     }
 
@@ -219,7 +237,10 @@ impl Scene {
                 energy: Some(options.energy),
                 weights: Some(options.weights),
                 init: Some(options.init),
+                method: Some(options.method),
+                history: Some(options.history),
                 max_iterations: Some(options.max_iterations),
+                stop: Some(options.stop),
                 tolerance: Some(options.tolerance),
             },
         }

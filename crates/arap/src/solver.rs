@@ -1,14 +1,17 @@
 //! The ARAP solver: setup (weights, matrix, factorization) once per constrained vertex
 //! set, then cheap local/global iterations whose handle targets can move between steps.
 
+use crate::anderson::Anderson;
 use crate::constraints::{ConstraintSet, VertexRole};
 use crate::error::ArapError;
 use crate::factor::Factor;
 use crate::local::{self, EdgeLengths, FixedBlocks, LocalSums, SpokesRest};
-use crate::options::{EnergyKind, Init, SolverOptions};
+use crate::multilevel::Hierarchy;
+use crate::options::{EnergyKind, Init, Method, SolverOptions};
 use crate::ordering;
 use crate::rhs::{Rhs, Sent};
 use crate::rims::Folded;
+use crate::stop_rule::{Stop, StopRule, relative_gradient};
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
 use crate::weights;
@@ -23,6 +26,16 @@ pub struct IterationStats {
     pub energy: f64,
     /// Relative RMS edge-length error of the output shape, `√(mean(((l − l')/l)²))`.
     pub rms_edge_error: f64,
+    /// Norm of the energy's gradient over the free vertices at the input shape, after
+    /// the local step (rotations fitted): `‖L x − b(R)‖` over the free rows, in model
+    /// units × weight units. Only ratios of it are meaningful (see [`StopRule`]).
+    pub gradient_before: f64,
+    /// The same at the output shape.
+    pub gradient_norm: f64,
+    /// Whether the output is an accelerated (mixed) step; `false` for a plain
+    /// local-global step, which [`Method::Anderson`] takes when it has no history or
+    /// when the mixed shape would not have lowered the energy.
+    pub accelerated: bool,
     /// Wall time of the iteration in milliseconds (0 where no clock is available, see
     /// [`ArapSolver::set_clock`]).
     pub ms: f64,
@@ -40,7 +53,12 @@ pub struct SolveReport {
     pub iteration_ms: Vec<f64>,
     /// RMS edge-length error after each iteration (length `iterations`).
     pub rms_edge_error: Vec<f64>,
-    /// Whether `|E_k − E_{k−1}| ≤ tolerance · E_k` was reached.
+    /// Gradient norm per iterate relative to the initial shape's (entry 0 is 1, or 0 when
+    /// the start is already a minimum; length `iterations + 1`).
+    pub gradient_norm: Vec<f64>,
+    /// Whether each iteration took an accelerated step (length `iterations`).
+    pub accelerated: Vec<bool>,
+    /// Whether the stopping rule held (rather than the iteration cap ending the run).
     pub converged: bool,
 }
 
@@ -67,6 +85,7 @@ struct RhsSink<'a> {
     sent: Sent<'a>,
     free: &'a [bool],
     b: &'a mut [[f64; 3]],
+    store_rot: bool,
 }
 
 impl local::BlockSink for RhsSink<'_> {
@@ -74,9 +93,10 @@ impl local::BlockSink for RhsSink<'_> {
         self.rhs
             .scatter_block(self.adj, self.sent, self.free, start, r, count, self.b);
     }
-    // The right-hand side is the rotations' only consumer in a serial solver.
+    // The right-hand side is the rotations' only consumer in a serial solver, unless
+    // they are kept for a finer level (see `ArapSolver::keep_rotations`).
     fn needs_rot(&self) -> bool {
-        false
+        self.store_rot
     }
 }
 
@@ -155,9 +175,77 @@ pub struct ArapSolver {
     free_mask: Vec<bool>,
     /// Whether `fixed`'s cached rotations and energies belong to the current targets.
     fixed_valid: bool,
+    /// Gradient norm of the current shape, valid with `rot_valid`.
+    last_gradient: f64,
+    /// Anderson mixing over the free rows in factor order (3 values per row), with its
+    /// work vectors: the accepted iterate, its plain step, the mixed point.
+    anderson: Option<AndersonState>,
+    /// The coarse level of [`Method::Multilevel`], when the problem has one.
+    hierarchy: Option<Hierarchy>,
+    /// Whether the next iteration starts a new edit (targets or shape replaced), when the
+    /// coarse level offers its start.
+    coarse_pending: bool,
+    /// Whether the local pass also stores the rotations in `rot` (a coarse level's, read
+    /// by the finer level).
+    store_rotations: bool,
     setup_ms: f64,
     factor_ms: f64,
     clock: Option<fn() -> f64>,
+}
+
+/// What a solver's cells and weights come from.
+#[derive(Clone, Copy)]
+pub(crate) enum Source<'a> {
+    /// A triangle mesh: m × 3 vertex indices; weights from [`SolverOptions::weights`].
+    Mesh(&'a [[u32; 3]]),
+    /// A graph (the coarse levels of [`Method::Multilevel`]): a symmetric adjacency with
+    /// sorted rows and no self-loops, and a positive weight per adjacency slot,
+    /// symmetric; always the spokes energy.
+    Graph { adj: &'a Csr, w: &'a [f64] },
+}
+
+/// Components of a graph from its breadth-first order and component starts: vertices
+/// with no edge are in none (`u32::MAX`), as unreferenced mesh vertices are.
+fn graph_components(adj: &Csr, order: &[u32], starts: &[usize]) -> (Vec<u32>, usize) {
+    let mut labels = vec![u32::MAX; order.len()];
+    let mut count = 0;
+    for c in starts.windows(2) {
+        let members = &order[c[0]..c[1]];
+        if members.len() == 1 && adj.range(members[0] as usize).is_empty() {
+            continue;
+        }
+        for &v in members {
+            labels[v as usize] = count as u32;
+        }
+        count += 1;
+    }
+    (labels, count)
+}
+
+/// A graph's weights (per slot of `adj0`, the input numbering) per slot of `adj`, its
+/// renumbering by `order` (`order[new] = old`).
+fn graph_weights(adj0: &Csr, w0: &[f64], adj: &Csr, order: &[u32]) -> Vec<f64> {
+    let mut w = Vec::with_capacity(adj.items.len());
+    for i in 0..adj.offsets.len() - 1 {
+        let oi = order[i] as usize;
+        let row = adj0.row(oi);
+        let base = adj0.offsets[oi];
+        for &j in adj.row(i) {
+            let oj = order[j as usize];
+            // Rows are sorted and the adjacency symmetric, so the edge is there.
+            let w_ij = row.binary_search(&oj).map_or(0.0, |k| w0[base + k]);
+            w.push(w_ij);
+        }
+    }
+    w
+}
+
+/// [`Method::Anderson`]'s history and work vectors (3 × free vertices each, factor order).
+struct AndersonState {
+    mix: Anderson,
+    x: Vec<f64>,
+    g: Vec<f64>,
+    out: Vec<f64>,
 }
 
 impl std::fmt::Debug for ArapSolver {
@@ -184,7 +272,13 @@ impl ArapSolver {
         constraints: &ConstraintSet,
         options: &SolverOptions,
     ) -> Result<Self, ArapError> {
-        Self::build(rest_pos, triangles, constraints, options, default_clock())
+        Self::build(
+            rest_pos,
+            Source::Mesh(triangles),
+            constraints,
+            options,
+            default_clock(),
+        )
     }
 
     /// [`ArapSolver::new`] with an explicit clock (milliseconds, any origin) for the
@@ -197,17 +291,24 @@ impl ArapSolver {
         options: &SolverOptions,
         clock: fn() -> f64,
     ) -> Result<Self, ArapError> {
-        Self::build(rest_pos, triangles, constraints, options, Some(clock))
+        Self::build(
+            rest_pos,
+            Source::Mesh(triangles),
+            constraints,
+            options,
+            Some(clock),
+        )
     }
 
-    fn build(
+    pub(crate) fn build(
         rest_pos: &[[f64; 3]],
-        triangles: &[[u32; 3]],
+        source: Source<'_>,
         constraints: &ConstraintSet,
         options: &SolverOptions,
         clock: Option<fn() -> f64>,
     ) -> Result<Self, ArapError> {
         let t0 = clock.map(|c| c());
+        options.validate()?;
         let n = rest_pos.len();
         if let Some(v) = rest_pos
             .iter()
@@ -215,14 +316,22 @@ impl ArapSolver {
         {
             return Err(ArapError::NonFiniteRestPosition { vertex: v });
         }
-        topology::check_triangles(triangles, n)?;
+        if let Source::Mesh(triangles) = source {
+            topology::check_triangles(triangles, n)?;
+        }
         let mut roles = constraints.roles(n)?;
 
         // Internal, cache-friendly numbering (see `ordering`); everything below the
         // renumbering uses it. The breadth-first pass also gives the components.
-        let adj0 = topology::adjacency(n, triangles);
+        let adj0 = match source {
+            Source::Mesh(triangles) => topology::adjacency(n, triangles),
+            Source::Graph { adj, .. } => adj.clone(),
+        };
         let (bfs, comp_starts) = ordering::breadth_first(&adj0);
-        let (labels, ncomp) = topology::components(triangles, &bfs, &comp_starts);
+        let (labels, ncomp) = match source {
+            Source::Mesh(triangles) => topology::components(triangles, &bfs, &comp_starts),
+            Source::Graph { .. } => graph_components(&adj0, &bfs, &comp_starts),
+        };
         let mut comp_constrained = vec![false; ncomp];
         for (v, r) in roles.iter().enumerate() {
             if !r.is_free() && labels[v] != u32::MAX {
@@ -276,12 +385,13 @@ impl ArapSolver {
         let order = ordering::constrained_interior_last(bfs, &adj0, |v| roles[v].is_free());
         let rank = ordering::inverse(&order);
         let adj = adj0.renumbered(&order, &rank);
-        drop(adj0);
         let roles_orig = roles;
         let rest_int: Vec<[f64; 3]> = order.iter().map(|&o| rest_pos[o as usize]).collect();
         let rest_pos = &rest_int[..];
-        let tri_int = topology::renumber_triangles(triangles, &rank);
-        let triangles = &tri_int[..];
+        let tri_int = match source {
+            Source::Mesh(triangles) => topology::renumber_triangles(triangles, &rank),
+            Source::Graph { .. } => Vec::new(),
+        };
         let roles: Vec<VertexRole> = order.iter().map(|&o| roles_orig[o as usize]).collect();
         for h in &mut handles {
             h.vertices.iter_mut().for_each(|v| *v = rank[*v as usize]);
@@ -300,8 +410,14 @@ impl ArapSolver {
             }
         }
 
-        let wts = weights::build(rest_pos, triangles, &adj, options.energy, options.weights);
-        let w = wts.adjacency;
+        let (w, triangle_weights) = match source {
+            Source::Mesh(_) => {
+                let wts = weights::build(rest_pos, &tri_int, &adj, options.energy, options.weights);
+                (wts.adjacency, wts.triangle)
+            }
+            Source::Graph { w: w0, .. } => (graph_weights(&adj0, w0, &adj, &order), Vec::new()),
+        };
+        drop(adj0);
 
         let t1 = clock.map(|c| c());
         let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
@@ -333,13 +449,17 @@ impl ArapSolver {
         }
 
         let edges = EdgeLengths::new(rest_pos, &adj);
-        let energy = match options.energy {
+        let energy_kind = match source {
+            Source::Mesh(_) => options.energy,
+            Source::Graph { .. } => EnergyKind::Spokes,
+        };
+        let energy = match energy_kind {
             EnergyKind::Spokes => EnergyData::Spokes {
                 rest: SpokesRest::new(rest_pos, &adj, &w),
                 rhs: Rhs::spokes(rest_pos, &adj, &w),
             },
             EnergyKind::SpokesAndRims => {
-                let folded = Folded::new(rest_pos, &adj, &w, triangles, &wts.triangle);
+                let folded = Folded::new(rest_pos, &adj, &w, &tri_int, &triangle_weights);
                 let rhs = Rhs::folded(&adj, &folded.edge);
                 EnergyData::Rims { folded, rhs }
             }
@@ -382,6 +502,19 @@ impl ArapSolver {
             b_zero: true,
             fixed,
             fixed_valid: false,
+            last_gradient: 0.0,
+            hierarchy: None,
+            coarse_pending: true,
+            store_rotations: false,
+            anderson: match options.method {
+                Method::LocalGlobal => None,
+                Method::Anderson | Method::Multilevel => Some(AndersonState {
+                    mix: Anderson::new(options.history, 3 * nf),
+                    x: vec![0.0; 3 * nf],
+                    g: vec![0.0; 3 * nf],
+                    out: vec![0.0; 3 * nf],
+                }),
+            },
             free_mask,
             setup_ms: match (t0, t1) {
                 (Some(a), Some(b)) => b - a,
@@ -393,6 +526,17 @@ impl ArapSolver {
             },
             clock,
         };
+        if options.method == Method::Multilevel {
+            let centroids: Vec<[f64; 3]> = solver.handles.iter().map(|h| h.centroid).collect();
+            solver.hierarchy = Hierarchy::new(
+                &solver.rest_pos,
+                &solver.adj,
+                &solver.w,
+                &solver.int_roles,
+                &centroids,
+                options,
+            );
+        }
         let transforms: Vec<RigidTransform> = solver.handles.iter().map(|h| h.transform).collect();
         solver.set_handle_transforms(&transforms)?;
         Ok(solver)
@@ -536,7 +680,57 @@ impl ArapSolver {
         self.rot_valid = false;
         self.fixed_valid = false;
         self.coupling_stale = true;
+        // A new fixed-point map: its history would mix in the old one's.
+        self.reset_acceleration();
+        if let Some(h) = self.hierarchy.as_mut()
+            && h.set_handle_transforms(transforms).is_err()
+        {
+            // The fine transforms are valid, so this cannot happen; without the coarse
+            // level the solver still converges.
+            self.hierarchy = None;
+        }
+        self.coarse_pending = true;
         Ok(())
+    }
+
+    /// Makes every local pass store the fitted rotations (read by
+    /// [`ArapSolver::fitted_rotations`]).
+    pub(crate) fn keep_rotations(&mut self) {
+        self.store_rotations = true;
+        self.rot_valid = false;
+        self.fixed_valid = false;
+    }
+
+    /// The rotations fitted to the current shape (internal numbering, row-major), for a
+    /// solver with [`ArapSolver::keep_rotations`].
+    pub(crate) fn fitted_rotations(&mut self) -> &[[f64; 9]] {
+        if !self.rot_valid {
+            self.write_targets();
+            self.last_energy = self.local_at_targets().energy;
+            self.last_gradient = self.gradient_norm();
+            self.rot_valid = true;
+        }
+        &self.rot
+    }
+
+    /// `rank[input vertex] = internal vertex`.
+    pub(crate) fn internal_rank(&self) -> Vec<u32> {
+        ordering::inverse(&self.order)
+    }
+
+    /// Nodes of each coarse level of [`Method::Multilevel`], the finest first (empty when
+    /// the problem has none: too small, or a coarse level could not be set up).
+    pub fn coarse_level_sizes(&self) -> Vec<usize> {
+        self.hierarchy
+            .as_ref()
+            .map_or_else(Vec::new, Hierarchy::level_sizes)
+    }
+
+    /// Forgets [`Method::Anderson`]'s history (the next iteration is a plain step).
+    fn reset_acceleration(&mut self) {
+        if let Some(a) = self.anderson.as_mut() {
+            a.mix.reset();
+        }
     }
 
     /// Writes the constrained vertices' targets into the internal positions, and brings
@@ -591,6 +785,8 @@ impl ArapSolver {
                 *c = cur_pos[o as usize];
             }
             self.rot_valid = false;
+            self.reset_acceleration();
+            self.coarse_pending = true;
         }
         Ok(())
     }
@@ -643,6 +839,7 @@ impl ArapSolver {
                     sent: Sent::Spokes { rest_pos, w },
                     free: &self.free_mask,
                     b: &mut self.b,
+                    store_rot: self.store_rotations,
                 };
                 local::spokes(
                     rest_pos,
@@ -665,6 +862,7 @@ impl ArapSolver {
                     sent: Sent::Folded(&folded.edge),
                     free: &self.free_mask,
                     b: &mut self.b,
+                    store_rot: self.store_rotations,
                 };
                 local::spokes_and_rims(
                     cur_pos,
@@ -694,25 +892,8 @@ impl ArapSolver {
     /// writes them into the internal positions (whose constrained entries must hold the
     /// targets).
     fn global(&mut self) -> Result<(), ArapError> {
+        self.assemble_rhs();
         let cur_pos = &mut self.cur;
-        match &self.energy {
-            _ if self.rhs_fresh => {}
-            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
-                &self.rest_pos,
-                &self.adj,
-                &self.w,
-                &self.rot,
-                &self.free_mask,
-                &mut self.b,
-            ),
-            EnergyData::Rims { folded, rhs } => rhs.scatter_all(
-                &self.adj,
-                Sent::Folded(&folded.edge),
-                &self.rot,
-                &self.free_mask,
-                &mut self.b,
-            ),
-        }
         let rows = self
             .x
             .iter_mut()
@@ -724,6 +905,7 @@ impl ArapSolver {
         }
         // The free rows were read (and zeroed) just above; the others are never written.
         self.b_zero = true;
+        self.rhs_fresh = false;
         self.factor.solve3_permuted(&mut self.x);
         // Checked before anything is written: an overflow keeps the previous shape.
         if let Some(p) = self
@@ -743,6 +925,57 @@ impl ArapSolver {
         Ok(())
     }
 
+    /// Brings `b` to the right-hand side of the current rotations, unless the local pass
+    /// already fed it.
+    fn assemble_rhs(&mut self) {
+        match &self.energy {
+            _ if self.rhs_fresh => {}
+            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
+                &self.rest_pos,
+                &self.adj,
+                &self.w,
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
+            EnergyData::Rims { folded, rhs } => rhs.scatter_all(
+                &self.adj,
+                Sent::Folded(&folded.edge),
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
+        }
+        self.rhs_fresh = true;
+        self.b_zero = false;
+    }
+
+    /// Norm of the energy's gradient over the free vertices at the current shape with
+    /// the current rotations: `‖L x − b‖` over the free rows (the global step solves
+    /// `L x = b` there; the gradient is a constant multiple of the residual).
+    fn gradient_norm(&mut self) -> f64 {
+        self.assemble_rhs();
+        let (cur, adj, w) = (&self.cur, &self.adj, &self.w);
+        let mut sum = [0.0; 3];
+        for (v, (&free, b)) in self.free_mask.iter().zip(&self.b).enumerate() {
+            if !free {
+                continue;
+            }
+            let p = cur[v];
+            let mut r = [-b[0], -b[1], -b[2]];
+            for k in adj.range(v) {
+                let q = cur[adj.items[k] as usize];
+                for d in 0..3 {
+                    r[d] += w[k] * (p[d] - q[d]);
+                }
+            }
+            for d in 0..3 {
+                sum[d] += r[d] * r[d];
+            }
+        }
+        (sum[0] + sum[1] + sum[2]).sqrt()
+    }
+
     /// A starting shape: rest positions with constrained vertices at their targets, and
     /// for [`Init::Laplacian`] one global solve with every rotation set to the identity.
     /// Returns n × 3 positions (input numbering).
@@ -750,6 +983,8 @@ impl ArapSolver {
         self.cur.copy_from_slice(&self.rest_pos);
         self.write_targets();
         self.rot_valid = false;
+        self.reset_acceleration();
+        self.coarse_pending = true;
         if init == Init::Laplacian {
             self.rot
                 .iter_mut()
@@ -771,8 +1006,11 @@ impl ArapSolver {
     /// Energy of `cur_pos` (n × 3) as it is (no targets written) with rotations fitted to
     /// it. The solver's current shape stays as it was.
     pub fn energy(&mut self, cur_pos: &[[f64; 3]]) -> Result<f64, ArapError> {
-        let kept = self.cur.clone();
-        self.gather(cur_pos)?;
+        self.check_positions(cur_pos)?;
+        // A copy, not `gather`: the run (its acceleration history, its pending coarse
+        // start) goes on as if this query had not happened.
+        let other: Vec<[f64; 3]> = self.order.iter().map(|&o| cur_pos[o as usize]).collect();
+        let kept = std::mem::replace(&mut self.cur, other);
         self.rot_valid = false;
         // The constrained vertices may be anywhere: compute every cell, and forget the
         // cached fixed blocks (they now hold this shape's rotations).
@@ -796,13 +1034,37 @@ impl ArapSolver {
         self.write_targets();
         // Rotations fitted to the current shape are reused when neither the shape nor
         // the targets changed since they were fitted.
-        let energy_before = if self.rot_valid {
-            self.last_energy
+        let (energy_before, gradient_before) = if self.rot_valid {
+            (self.last_energy, self.last_gradient)
         } else {
-            self.local_at_targets().energy
+            let energy = self.local_at_targets().energy;
+            (energy, self.gradient_norm())
         };
-        self.global()?;
-        let sums = self.local_at_targets();
+        // The energy of the shape this iteration starts from (a coarse start may replace
+        // the input shape).
+        let mut energy_start = energy_before;
+        if std::mem::take(&mut self.coarse_pending)
+            && let Some(energy) = self.coarse_start(energy_before)
+        {
+            energy_start = energy;
+        }
+        let mut accelerated = if self.anderson.is_some() {
+            self.global_mixed()?
+        } else {
+            self.global()?;
+            false
+        };
+        let mut sums = self.local_at_targets();
+        // The energy safeguard: a mixed shape must lower the energy, or the plain step
+        // (which cannot raise it) is taken instead.
+        // The history is cleared too: it modelled the map where it has just failed (fewer
+        // iterations to converge than keeping it, on armadillo_43k and arm_200k).
+        if accelerated && !(sums.energy <= energy_start) {
+            self.take_plain_step();
+            sums = self.local_at_targets();
+            accelerated = false;
+            self.reset_acceleration();
+        }
         let (energy, rms) = (sums.energy, self.edges.rms(sums.edge_error_sum));
         if !energy.is_finite() {
             // Finite positions whose energy overflows.
@@ -811,14 +1073,92 @@ impl ArapSolver {
                 what: "energy".into(),
             });
         }
+        let gradient_norm = self.gradient_norm();
         self.last_energy = energy;
+        self.last_gradient = gradient_norm;
         self.rot_valid = true;
         Ok(IterationStats {
             energy_before,
             energy,
             rms_edge_error: rms,
+            gradient_before,
+            gradient_norm,
+            accelerated,
             ms: self.now() - t0,
         })
+    }
+
+    /// The global step of [`Method::Anderson`]: the plain step `g = G(x)` from the
+    /// current shape `x`, then the mixed point written into the shape. Returns whether
+    /// the shape is mixed (`false`: it is `g`).
+    fn global_mixed(&mut self) -> Result<bool, ArapError> {
+        let Some(mut a) = self.anderson.take() else {
+            self.global()?;
+            return Ok(false);
+        };
+        for (p, &v) in self.fac_vertex.iter().enumerate() {
+            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur[v as usize]);
+        }
+        if let Err(err) = self.global() {
+            self.anderson = Some(a);
+            return Err(err);
+        }
+        for (p, r) in self.x.iter().enumerate() {
+            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
+        }
+        let AndersonState { mix, x, g, out } = &mut a;
+        let mut mixed = mix.step(x, g, out);
+        if mixed && !out.iter().all(|v| v.is_finite()) {
+            // An overflowing mix: forget the history, keep the plain step.
+            mix.reset();
+            mixed = false;
+        }
+        if mixed {
+            for (p, &v) in self.fac_vertex.iter().enumerate() {
+                let o = &out[3 * p..3 * p + 3];
+                self.cur[v as usize] = [o[0], o[1], o[2]];
+            }
+        }
+        self.anderson = Some(a);
+        Ok(mixed)
+    }
+
+    /// [`Method::Multilevel`]'s start of a new edit: solves the coarse level, gives every
+    /// vertex its cluster's rotation and solves globally. Keeps that shape, and returns
+    /// its energy, only when the energy is below `energy_now`, that of the current shape;
+    /// otherwise the current shape stays (with its rotations fitted again). A coarse
+    /// level that fails (an overflow) is dropped, and the solver goes on without it.
+    fn coarse_start(&mut self, energy_now: f64) -> Option<f64> {
+        let mut hierarchy = self.hierarchy.take()?;
+        if hierarchy.solve_and_prolong(&mut self.rot).is_err() {
+            return None;
+        }
+        self.hierarchy = Some(hierarchy);
+        let kept = self.cur.clone();
+        // The right-hand side from the prolonged rotations, not from the local pass.
+        self.rhs_fresh = false;
+        let energy = match self.global() {
+            Ok(()) => self.local_at_targets().energy,
+            Err(_) => f64::INFINITY,
+        };
+        if energy < energy_now {
+            self.reset_acceleration();
+            Some(energy)
+        } else {
+            self.cur = kept;
+            self.local_at_targets();
+            None
+        }
+    }
+
+    /// Replaces a rejected mixed shape with the plain step of the same iteration.
+    fn take_plain_step(&mut self) {
+        if let Some(a) = self.anderson.as_ref() {
+            for (p, &v) in self.fac_vertex.iter().enumerate() {
+                let g = &a.g[3 * p..3 * p + 3];
+                self.cur[v as usize] = [g[0], g[1], g[2]];
+            }
+        }
     }
 
     /// Replaces the solver's current shape with `cur_pos` (n × 3, input numbering), for
@@ -861,26 +1201,30 @@ impl ArapSolver {
     }
 
     /// Runs [`ArapSolver::iterate`] from `cur_pos` (written back at the end, also on
-    /// failure) until `max_iterations` or until
-    /// `|E_k − E_{k−1}| ≤ tolerance · E_k`.
+    /// failure) until `rule` says stop.
     pub fn solve(
         &mut self,
         cur_pos: &mut [[f64; 3]],
-        max_iterations: usize,
-        tolerance: f64,
+        rule: &StopRule,
     ) -> Result<SolveReport, ArapError> {
         self.check_positions(cur_pos)?;
         let mut report = SolveReport::default();
-        if max_iterations == 0 {
-            self.gather(cur_pos)?;
+        self.gather(cur_pos)?;
+        if rule.max_iterations == 0 {
             self.write_targets();
             self.scatter(cur_pos);
             self.rot_valid = false;
-            report.energy.push(self.local_at_targets().energy);
+            let energy = self.local_at_targets().energy;
+            let gradient = self.gradient_norm();
+            report.energy.push(energy);
+            report
+                .gradient_norm
+                .push(relative_gradient(gradient, gradient));
+            report.converged = rule.energy_floor >= energy || gradient == 0.0;
             return Ok(report);
         }
-        self.gather(cur_pos)?;
-        for it in 0..max_iterations {
+        let mut gradient_ref = 0.0;
+        for it in 0..rule.max_iterations {
             let s = match self.iterate() {
                 Ok(s) => s,
                 Err(e) => {
@@ -889,19 +1233,41 @@ impl ArapSolver {
                 }
             };
             if it == 0 {
+                gradient_ref = s.gradient_before;
                 report.energy.push(s.energy_before);
+                report
+                    .gradient_norm
+                    .push(relative_gradient(s.gradient_before, gradient_ref));
             }
-            let prev = report.energy[report.energy.len() - 1];
             report.energy.push(s.energy);
+            report
+                .gradient_norm
+                .push(relative_gradient(s.gradient_norm, gradient_ref));
             report.iteration_ms.push(s.ms);
             report.rms_edge_error.push(s.rms_edge_error);
+            report.accelerated.push(s.accelerated);
             report.iterations = it + 1;
-            if (s.energy - prev).abs() <= tolerance * s.energy {
-                report.converged = true;
+            if let Some(stop) = rule.check(it + 1, &s, gradient_ref) {
+                report.converged = stop == Stop::Converged;
                 break;
             }
         }
         self.scatter(cur_pos);
         Ok(report)
+    }
+
+    /// Energies at or below this are rounding noise of a rigid pose (model units²):
+    /// 1e-12 × the squared diagonal of the rest shape's bounding box.
+    pub fn energy_floor(&self) -> f64 {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in &self.rest_pos {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let d2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
+        if d2.is_finite() { 1e-12 * d2 } else { 0.0 }
     }
 }

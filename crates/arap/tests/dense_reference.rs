@@ -5,7 +5,7 @@
 mod common;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions, WeightKind};
+use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions, WeightKind};
 use common::*;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -196,7 +196,7 @@ fn dense_arap(
     x.iter().map(|p| [p[0], p[1], p[2]]).collect()
 }
 
-/// Five iterations of the sparse solver from rest, under the benchmark constraints, agree
+/// Five plain local-global iterations of the sparse solver from rest, under the benchmark constraints, agree
 /// with five of the dense reference to 1e-9 × the extent; returns the sparse result.
 fn assert_matches_dense(
     label: &str,
@@ -206,9 +206,11 @@ fn assert_matches_dense(
 ) -> Vec<[f64; 3]> {
     let cons = benchmark_constraints(rest, None);
     let ext = extent(rest);
+    // The paper's plain iteration, which the dense reference repeats step by step.
     let opts = SolverOptions {
         energy,
         weights: WeightKind::CotanClamped,
+        method: Method::LocalGlobal,
         ..SolverOptions::default()
     };
     let mut s = ArapSolver::new(rest, tris, &cons, &opts).expect("setup");

@@ -6,7 +6,8 @@ mod common;
 
 use cactus_arap::protocol::benchmark_constraints;
 use cactus_arap::{
-    ArapSolver, ConstraintSet, EnergyKind, Handle, Init, RigidTransform, SolverOptions, WeightKind,
+    ArapSolver, ConstraintSet, EnergyKind, Handle, Init, Method, RigidTransform, SolverOptions,
+    StopRule, WeightKind,
 };
 use common::*;
 
@@ -42,7 +43,9 @@ fn check_energy_never_increases(mesh: &str, (rest, tris): Mesh) {
             let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, weights))
                 .unwrap_or_else(|e| panic!("{mesh}: {e}"));
             let mut cur = s.init_positions(Init::Rest);
-            let report = s.solve(&mut cur, 25, 0.0).expect("solve");
+            let report = s
+                .solve(&mut cur, &StopRule::energy_change(25, 0.0))
+                .expect("solve");
             let e = &report.energy;
             assert_eq!(e.len(), 26);
             for k in 1..e.len() {
@@ -136,7 +139,9 @@ fn check_rigid_motion(mesh: &str, (rest, tris): Mesh) {
         assert!(st.rms_edge_error < 1e-10);
         // From rest, the solve converges to the motion.
         let mut cur = s.init_positions(Init::Rest);
-        let rep = s.solve(&mut cur, 300, 1e-14).expect("solve");
+        let rep = s
+            .solve(&mut cur, &StopRule::energy_change(300, 1e-14))
+            .expect("solve");
         let last = rep.energy[rep.energy.len() - 1];
         assert!(
             last < 1e-6 * rep.energy[0],
@@ -166,7 +171,8 @@ fn check_constraints_are_met_exactly((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Laplacian);
-    s.solve(&mut cur, 10, 0.0).expect("solve");
+    s.solve(&mut cur, &StopRule::energy_change(10, 0.0))
+        .expect("solve");
     let h = &cons.handles[0];
     let mut centroid = [0.0; 3];
     for &v in &h.vertices {
@@ -243,7 +249,9 @@ fn check_warm_start_after_handle_move((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Rest);
-    let first = s.solve(&mut cur, 10, 0.0).expect("solve");
+    let first = s
+        .solve(&mut cur, &StopRule::energy_change(10, 0.0))
+        .expect("solve");
     let mut t = cons.handles[0].transform;
     t.translation[1] += 0.05;
     s.set_handle_transforms(&[t]).expect("move");
@@ -314,7 +322,9 @@ fn check_solve_stops_at_tolerance((rest, tris): Mesh) {
     let cons = benchmark_constraints(&rest, None);
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Rest);
-    let rep = s.solve(&mut cur, 1000, 1e-4).expect("solve");
+    let rep = s
+        .solve(&mut cur, &StopRule::energy_change(1000, 1e-4))
+        .expect("solve");
     assert!(rep.converged);
     assert!(rep.iterations < 1000);
     let n = rep.energy.len();
@@ -333,7 +343,9 @@ fn synthetic_cylinder_bends_and_stays_finite() {
         let mut s = ArapSolver::new(&rest, &tris, &cons, &options(energy, WeightKind::Cotan))
             .expect("setup");
         let mut cur = s.init_positions(Init::Rest);
-        let rep = s.solve(&mut cur, 30, 0.0).expect("solve");
+        let rep = s
+            .solve(&mut cur, &StopRule::energy_change(30, 0.0))
+            .expect("solve");
         assert!(rep.energy.iter().all(|e| e.is_finite()));
         assert!(rep.energy[30] < 0.5 * rep.energy[0], "{:?}", rep.energy);
         assert!(rep.rms_edge_error.iter().all(|e| e.is_finite() && *e > 0.0));
@@ -401,7 +413,12 @@ fn energy_queries_and_handle_moves_leave_no_stale_cells() {
         }],
     };
     for energy in [EnergyKind::Spokes, EnergyKind::SpokesAndRims] {
-        let opts = options(energy, WeightKind::CotanClamped);
+        // The plain iteration: an accelerated one forgets its history when the handle
+        // moves (by design), so `a` and `b` would differ for that reason alone.
+        let opts = SolverOptions {
+            method: Method::LocalGlobal,
+            ..options(energy, WeightKind::CotanClamped)
+        };
         let mut a = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
         let mut b = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
         let mut ca = a.init_positions(Init::Rest);

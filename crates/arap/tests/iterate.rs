@@ -8,7 +8,9 @@ mod common;
 use std::collections::BTreeSet;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapError, ArapSolver, EnergyKind, Init, RigidTransform, SolverOptions};
+use cactus_arap::{
+    ArapError, ArapSolver, EnergyKind, Init, RigidTransform, SolverOptions, StopRule,
+};
 use common::*;
 
 fn options(energy: EnergyKind) -> SolverOptions {
@@ -102,22 +104,32 @@ fn set_positions_restarts_from_the_given_shape_on_a_generated_mesh() {
 }
 
 fn check_set_positions_restarts(mesh: Mesh) {
-    let (_, mut a, mut b) = twin_solvers(mesh, EnergyKind::Spokes);
+    let cons = benchmark_constraints(&mesh.0, None);
+    let fresh =
+        || ArapSolver::new(&mesh.0, &mesh.1, &cons, &options(EnergyKind::Spokes)).expect("setup");
+    let (_, mut a, mut b) = twin_solvers(mesh.clone(), EnergyKind::Spokes);
     let mut cur = a.init_positions(Init::Rest);
     for _ in 0..3 {
         a.step(&mut cur).expect("step");
     }
     // b has run on its own, then is handed a's shape: it must continue from that shape,
-    // with the energy before its first iteration fitted to it, not its own last one.
+    // with the energy before its first iteration fitted to it, not its own last one, and
+    // nothing of its own run (an accelerated method's history) carried over: exactly as
+    // a new solver that starts from that shape.
     b.init_positions(Init::Laplacian);
     let before = b.iterate().expect("iterate");
+    b.iterate().expect("iterate");
     b.set_positions(&cur).expect("set");
-    let sa = a.step(&mut cur).expect("step");
+    let mut c = fresh();
+    c.set_positions(&cur).expect("set");
     let sb = b.iterate().expect("iterate");
-    assert_ne!(before.energy.to_bits(), sa.energy_before.to_bits());
+    let sc = c.iterate().expect("iterate");
+    let sa = a.step(&mut cur).expect("step");
+    assert_ne!(before.energy.to_bits(), sb.energy_before.to_bits());
     assert_eq!(sa.energy_before.to_bits(), sb.energy_before.to_bits());
-    assert_eq!(sa.energy.to_bits(), sb.energy.to_bits());
-    assert_eq!(bits(&cur), bits(&b.positions()));
+    assert_eq!(sc.energy_before.to_bits(), sb.energy_before.to_bits());
+    assert_eq!(sc.energy.to_bits(), sb.energy.to_bits());
+    assert_eq!(bits(&c.positions()), bits(&b.positions()));
 }
 
 #[test]
@@ -268,7 +280,7 @@ fn check_overflowing_targets_fail((rest, tris): Mesh) {
     assert!(s.positions().iter().flatten().all(|x| x.is_finite()));
     let mut cur = s.positions();
     assert!(matches!(
-        s.solve(&mut cur, 10, 0.0),
+        s.solve(&mut cur, &StopRule::energy_change(10, 0.0)),
         Err(ArapError::NonFiniteResult { .. })
     ));
     assert!(cur.iter().flatten().all(|x| x.is_finite()));

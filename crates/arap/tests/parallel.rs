@@ -7,7 +7,7 @@
 mod common;
 
 use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions};
+use cactus_arap::{ArapSolver, EnergyKind, Init, SolverOptions, StopRule};
 use common::*;
 
 fn run(mesh: &Mesh, threads: usize, energy: EnergyKind) -> (Vec<[f64; 3]>, Vec<f64>) {
@@ -24,7 +24,9 @@ fn run(mesh: &Mesh, threads: usize, energy: EnergyKind) -> (Vec<[f64; 3]>, Vec<f
         };
         let mut s = ArapSolver::new(rest, tris, &cons, &opts).expect("setup");
         let mut cur = s.init_positions(Init::Rest);
-        let rep = s.solve(&mut cur, 8, 0.0).expect("solve");
+        let rep = s
+            .solve(&mut cur, &StopRule::energy_change(8, 0.0))
+            .expect("solve");
         (cur, rep.energy)
     })
 }

@@ -1,6 +1,8 @@
 //! SCENE.json: parsing, defaults, round trips and error positions.
 
-use cactus_arap::{ArapError, EnergyKind, Init, RigidTransform, Scene, SolverOptions, WeightKind};
+use cactus_arap::{
+    ArapError, EnergyKind, Init, Method, RigidTransform, Scene, SolverOptions, StopKind, WeightKind,
+};
 
 const ISSUE_EXAMPLE: &str = r#"{
   "static": [0, 1, 2],
@@ -33,7 +35,16 @@ fn parses_the_issue_example() {
     assert!(close(&h.transform.rotation, &want));
     // 30° about z maps x to (cos 30, sin 30, 0).
     assert!((h.transform.rotation[1][0] - 0.5).abs() < 1e-12);
-    assert_eq!(scene.solver_options(), SolverOptions::default());
+    // The example's cap and tolerance, everything else the defaults (its tolerance now
+    // applies to the default gradient rule).
+    assert_eq!(
+        scene.solver_options(),
+        SolverOptions {
+            max_iterations: 100,
+            tolerance: 1e-6,
+            ..SolverOptions::default()
+        }
+    );
 }
 
 #[test]
@@ -46,8 +57,25 @@ fn optional_fields_take_documented_defaults() {
     assert_eq!(o.energy, EnergyKind::Spokes);
     assert_eq!(o.weights, WeightKind::CotanClamped);
     assert_eq!(o.init, Init::Rest);
-    assert_eq!(o.max_iterations, 100);
-    assert_eq!(o.tolerance, 1e-6);
+    assert_eq!(o.method, Method::Multilevel);
+    assert_eq!(o.history, 6);
+    assert_eq!(o.max_iterations, 10_000);
+    assert_eq!(o.stop, StopKind::Gradient);
+    assert_eq!(o.tolerance, 1e-3);
+    // The energy-change rule brings its own default tolerance; methods by name.
+    let o = Scene::from_json(
+        r#"{"static": [3], "solver": {"stop": "energy-change", "method": "local-global", "history": 3}}"#,
+    )
+    .expect("parse")
+    .solver_options();
+    assert_eq!(
+        (o.stop, o.tolerance, o.method, o.history),
+        (StopKind::EnergyChange, 1e-6, Method::LocalGlobal, 3)
+    );
+    assert!(
+        Scene::from_json(r#"{"static": [3], "solver": {"method": "newton"}}"#).is_err(),
+        "an unknown method is an error"
+    );
     let scene = Scene::from_json(
         r#"{"static": [3], "solver": {"energy": "spokes-and-rims", "weights": "uniform", "init": "laplacian"}}"#,
     )

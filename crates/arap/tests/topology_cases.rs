@@ -6,8 +6,8 @@ mod common;
 
 use cactus_arap::protocol::benchmark_constraints;
 use cactus_arap::{
-    ArapSolver, ConstraintSet, EnergyKind, Handle, Init, RigidTransform, SolverOptions, VertexRole,
-    WeightKind,
+    ArapSolver, ConstraintSet, EnergyKind, Handle, Init, RigidTransform, SolverOptions, StopRule,
+    VertexRole, WeightKind,
 };
 use common::*;
 
@@ -53,7 +53,9 @@ fn open_grid_with_boundary() {
     for opts in all_options() {
         let mut s = ArapSolver::new(&rest, &tris, &cons, &opts).expect("setup");
         let mut cur = s.init_positions(Init::Rest);
-        let rep = s.solve(&mut cur, 20, 0.0).expect("solve");
+        let rep = s
+            .solve(&mut cur, &StopRule::energy_change(20, 0.0))
+            .expect("solve");
         assert!(cur.iter().flatten().all(|x| x.is_finite()));
         if opts.weights != WeightKind::Cotan {
             assert_monotone(&rep.energy, &format!("{opts:?}"));
@@ -82,7 +84,9 @@ fn unconstrained_component_is_held_at_rest() {
     assert_eq!(s.free_vertex_count(), 36 - 12);
     assert!(s.roles()[40] == VertexRole::UnconstrainedComponent);
     let mut cur = s.init_positions(Init::Rest);
-    let rep = s.solve(&mut cur, 30, 0.0).expect("solve");
+    let rep = s
+        .solve(&mut cur, &StopRule::energy_change(30, 0.0))
+        .expect("solve");
     assert_monotone(&rep.energy, "two components");
     for v in 36..61 {
         assert_eq!(
@@ -115,7 +119,8 @@ fn every_component_constrained() {
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     assert!(s.unconstrained_components().is_empty());
     let mut cur = s.init_positions(Init::Rest);
-    s.solve(&mut cur, 20, 0.0).expect("solve");
+    s.solve(&mut cur, &StopRule::energy_change(20, 0.0))
+        .expect("solve");
     // The two halves deform in mirror: z displacement opposite.
     let dz1 = cur[20][2] - rest[20][2];
     let dz2 = cur[56][2] - rest[56][2];
@@ -140,7 +145,8 @@ fn unreferenced_vertices_stay_in_place() {
         assert_eq!(s.roles()[36], VertexRole::Unreferenced);
         assert!(s.unconstrained_components().is_empty());
         let mut cur = s.init_positions(Init::Laplacian);
-        s.solve(&mut cur, 10, 0.0).expect("solve");
+        s.solve(&mut cur, &StopRule::energy_change(10, 0.0))
+            .expect("solve");
         assert_eq!(cur[36], rest[36]);
         assert_eq!(cur[37], rest[37]);
         assert!(cur.iter().flatten().all(|x| x.is_finite()));
@@ -174,7 +180,9 @@ fn degenerate_triangles_give_finite_weights() {
         let (_, _, w) = s.weights();
         assert!(w.iter().all(|x| x.is_finite() && *x > 0.0), "{opts:?}");
         let mut cur = s.init_positions(Init::Rest);
-        let rep = s.solve(&mut cur, 15, 0.0).expect("solve");
+        let rep = s
+            .solve(&mut cur, &StopRule::energy_change(15, 0.0))
+            .expect("solve");
         assert!(cur.iter().flatten().all(|x| x.is_finite()), "{opts:?}");
         assert!(rep.energy.iter().all(|e| e.is_finite()));
         assert!(rep.rms_edge_error.iter().all(|e| e.is_finite()));
@@ -221,8 +229,10 @@ fn check_output_keeps_input_numbering((rest, tris): Mesh) {
         ArapSolver::new(&rev, &rev_tris, &map(&cons), &SolverOptions::default()).expect("b");
     let mut ca = a.init_positions(Init::Rest);
     let mut cb = b.init_positions(Init::Rest);
-    a.solve(&mut ca, 10, 0.0).expect("solve");
-    b.solve(&mut cb, 10, 0.0).expect("solve");
+    a.solve(&mut ca, &StopRule::energy_change(10, 0.0))
+        .expect("solve");
+    b.solve(&mut cb, &StopRule::energy_change(10, 0.0))
+        .expect("solve");
     let cb_back: Vec<[f64; 3]> = cb.iter().rev().copied().collect();
     assert!(max_dist(&ca, &cb_back) < 1e-9 * extent(&rest));
 }
@@ -241,7 +251,9 @@ fn mesh_without_triangles() {
     let mut s = ArapSolver::new(&rest, &[], &cons, &SolverOptions::default()).expect("setup");
     assert_eq!(s.free_vertex_count(), 0);
     let mut cur = s.init_positions(Init::Laplacian);
-    let rep = s.solve(&mut cur, 3, 1e-6).expect("solve");
+    let rep = s
+        .solve(&mut cur, &StopRule::energy_change(3, 1e-6))
+        .expect("solve");
     assert_eq!(cur[1], [1.0, 0.0, 1.0]);
     assert_eq!(cur[2], rest[2]);
     assert_eq!(rep.energy[0], 0.0);
@@ -267,7 +279,8 @@ fn single_vertex_handle_and_explicit_pivot() {
     };
     let mut s = ArapSolver::new(&rest, &tris, &cons, &SolverOptions::default()).expect("setup");
     let mut cur = s.init_positions(Init::Rest);
-    s.solve(&mut cur, 10, 0.0).expect("solve");
+    s.solve(&mut cur, &StopRule::energy_change(10, 0.0))
+        .expect("solve");
     assert_eq!(cur[35], [rest[35][0], rest[35][1], 0.5]);
     let pivoted = RigidTransform {
         pivot: Some([0.0, 0.0, 0.0]),

@@ -155,13 +155,21 @@ impl Editor {
         })
     }
 
-    /// `{iterations, converged, lastIterationMs, factorMs}` for `window.cactus`.
+    /// `{status, method, iterations, totalIterations, converged, capped, gradientNorm,
+    /// lastIterationMs, factorMs, rmsEdgeError, preparing, message, engine}` for
+    /// `window.cactus`: `converged` only when the stopping rule held, `capped` when the
+    /// iteration cap stopped the solver first, `gradientNorm` relative to the start of
+    /// the edit.
     pub fn solver_state_json(&self) -> serde_json::Value {
         let s = &self.session.status;
         serde_json::json!({
+            "status": s.word(),
+            "method": self.session.options.method,
             "iterations": s.iterations,
             "totalIterations": s.total_iterations,
             "converged": s.converged,
+            "capped": s.capped,
+            "gradientNorm": s.relative_gradient,
             "lastIterationMs": s.last_iteration_ms,
             "factorMs": s.factor_ms,
             "rmsEdgeError": s.rms_edge_error,

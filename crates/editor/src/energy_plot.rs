@@ -7,12 +7,28 @@ use crate::session::Session;
 pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
     let status = &session.status;
     ui.horizontal_wrapped(|ui| {
-        let (text, color) = if status.preparing {
-            ("preparing system…", egui::Color32::from_rgb(230, 190, 60))
-        } else if status.converged {
-            ("converged", egui::Color32::from_rgb(110, 200, 110))
-        } else {
-            ("solving", egui::Color32::from_rgb(120, 170, 240))
+        let (text, color) = match status.word() {
+            "preparing" => (
+                "preparing system…".to_string(),
+                egui::Color32::from_rgb(230, 190, 60),
+            ),
+            "converged" => (
+                "converged".to_string(),
+                egui::Color32::from_rgb(110, 200, 110),
+            ),
+            "stopped" => (
+                format!(
+                    "stopped at {} iterations (not converged: gradient {:.1e})",
+                    status.iterations, status.relative_gradient
+                ),
+                egui::Color32::from_rgb(230, 140, 60),
+            ),
+            "failed" => ("failed".to_string(), egui::Color32::from_rgb(230, 90, 90)),
+            "idle" => ("idle".to_string(), egui::Color32::from_rgb(150, 150, 150)),
+            _ => (
+                format!("solving… gradient {:.1e}", status.relative_gradient),
+                egui::Color32::from_rgb(120, 170, 240),
+            ),
         };
         ui.colored_label(color, format!("● {text}"))
             .on_hover_text(format!("the solver runs on: {}", session.engine_name()));

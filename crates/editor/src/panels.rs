@@ -1,7 +1,7 @@
 //! Panels around the 3D view: menu bar, tools and solver settings, mesh info and
 //! messages, the energy panel and the status bar.
 
-use cactus_arap::{EnergyKind, Init, WeightKind};
+use cactus_arap::{EnergyKind, Init, Method, StopKind, WeightKind};
 
 use crate::editor::{Editor, Level};
 use crate::files::FileKind;
@@ -289,12 +289,54 @@ impl Editor {
                         ui.selectable_value(&mut options.init, Init::Laplacian, "laplacian");
                     });
                 ui.end_row();
-                ui.label("Time budget");
-                ui.add(
-                    egui::DragValue::new(&mut self.session.budget_ms)
-                        .range(1.0..=100.0)
-                        .suffix(" ms/frame"),
-                );
+                // The per-frame budget only matters on the UI thread; a worker iterates
+                // on its own.
+                if self.session.runs_inline() {
+                    ui.label("Time budget");
+                    ui.add(
+                        egui::DragValue::new(&mut self.session.budget_ms)
+                            .range(1.0..=100.0)
+                            .suffix(" ms/frame"),
+                    );
+                    ui.end_row();
+                }
+                ui.label("Method");
+                egui::ComboBox::from_id_salt("method")
+                    .selected_text(method_name(options.method))
+                    .show_ui(ui, |ui| {
+                        for m in [Method::Multilevel, Method::Anderson, Method::LocalGlobal] {
+                            ui.selectable_value(&mut options.method, m, method_name(m));
+                        }
+                    })
+                    .response
+                    .on_hover_text(
+                        "multilevel: a coarse solve, then Anderson-accelerated iterations \
+                         (default); anderson: accelerated iterations; local-global: the \
+                         paper's plain iteration",
+                    );
+                ui.end_row();
+                ui.label("Stop when");
+                egui::ComboBox::from_id_salt("stop")
+                    .selected_text(match options.stop {
+                        StopKind::Gradient => "gradient ≤ tolerance",
+                        StopKind::EnergyChange => "energy change ≤ tolerance",
+                    })
+                    .show_ui(ui, |ui| {
+                        let before = options.stop;
+                        ui.selectable_value(
+                            &mut options.stop,
+                            StopKind::Gradient,
+                            "gradient ≤ tolerance",
+                        );
+                        ui.selectable_value(
+                            &mut options.stop,
+                            StopKind::EnergyChange,
+                            "energy change ≤ tolerance",
+                        );
+                        if options.stop != before {
+                            options.tolerance = options.stop.default_tolerance();
+                        }
+                    });
                 ui.end_row();
                 ui.label("Tolerance");
                 let mut exponent = options.tolerance.log10();
@@ -310,7 +352,7 @@ impl Editor {
                     options.tolerance = 10f64.powf(exponent);
                 }
                 ui.end_row();
-                ui.label("Max iterations");
+                ui.label("Safety limit");
                 ui.add(egui::DragValue::new(&mut options.max_iterations).range(1..=100_000));
                 ui.end_row();
             });
@@ -391,5 +433,14 @@ impl Editor {
                 };
             }
         }
+    }
+}
+
+/// The SCENE.json name of an iteration method.
+fn method_name(method: Method) -> &'static str {
+    match method {
+        Method::Multilevel => "multilevel",
+        Method::Anderson => "anderson",
+        Method::LocalGlobal => "local-global",
     }
 }

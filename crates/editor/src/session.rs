@@ -64,9 +64,18 @@ pub struct SolveStatus {
     pub iterations: usize,
     /// Iterations run since the mesh loaded.
     pub total_iterations: u64,
-    /// The energy tolerance is met (or the iteration cap reached) for the current
-    /// constraints.
+    /// The stopping rule held for the current constraints: the shape has settled.
     pub converged: bool,
+    /// The solver stopped at the iteration cap (a safety limit) before the stopping rule
+    /// held: the shape may not have settled.
+    pub capped: bool,
+    /// The last setup or iteration failed (see `message`): nothing runs until the next
+    /// change.
+    pub failed: bool,
+    /// Gradient norm of the current shape relative to the start of the edit.
+    pub relative_gradient: f64,
+    /// There is nothing to solve (no constraints, or no mesh).
+    pub idle: bool,
     /// Wall time of the last iteration, ms.
     pub last_iteration_ms: f64,
     /// Time of the last setup + factorization, ms.
@@ -77,6 +86,33 @@ pub struct SolveStatus {
     pub preparing: bool,
     /// Why the solver is not running (no constraints, solver error), if so.
     pub message: Option<String>,
+}
+
+impl SolveStatus {
+    /// Whether the solver has stopped for the current constraints: converged, at the
+    /// iteration cap, or failed.
+    pub fn done(&self) -> bool {
+        self.converged || self.capped || self.failed || self.idle
+    }
+
+    /// The status word for the panel and `window.cactus.solverState().status`:
+    /// `idle`, `preparing`, `solving`, `converged`, `stopped` (at the iteration cap) or
+    /// `failed`.
+    pub fn word(&self) -> &'static str {
+        if self.idle {
+            "idle"
+        } else if self.preparing {
+            "preparing"
+        } else if self.failed {
+            "failed"
+        } else if self.converged {
+            "converged"
+        } else if self.capped {
+            "stopped"
+        } else {
+            "solving"
+        }
+    }
 }
 
 /// The constraints being edited and the live solver.
@@ -124,7 +160,7 @@ impl Default for Session {
             budget_ms: DEFAULT_BUDGET_MS,
             history: EnergyHistory::default(),
             status: SolveStatus {
-                converged: true,
+                idle: true,
                 ..Default::default()
             },
             hold: false,
@@ -179,6 +215,11 @@ impl Session {
         std::mem::take(&mut self.notices)
     }
 
+    /// Whether the solver runs on the UI thread (within `budget_ms` per frame).
+    pub fn runs_inline(&self) -> bool {
+        self.engine.is_inline()
+    }
+
     /// Where the solver runs (`inline`, `worker thread`, `web worker`).
     pub fn engine_name(&self) -> &'static str {
         self.engine.name()
@@ -199,7 +240,7 @@ impl Session {
         self.key.as_ref() != Some(&self.current_key())
             || self.handles_moved()
             || self.limits != self.current_limits()
-            || (self.engine.is_inline() && (self.status.preparing || !self.status.converged))
+            || (self.engine.is_inline() && (self.status.preparing || !self.status.done()))
     }
 
     fn transforms(&self) -> Vec<RigidTransform> {
@@ -279,7 +320,9 @@ impl Session {
                 "Paint static anchors (key 1) and a handle (key 2), then drag the gizmo."
                     .to_string(),
             );
-            self.status.converged = true;
+            self.status.converged = false;
+            self.status.capped = false;
+            self.status.idle = true;
             let events = self.engine.poll(None);
             return self.apply_events(doc, events);
         }
@@ -325,6 +368,9 @@ impl Session {
         self.limits = self.current_limits();
         self.status.preparing = true;
         self.status.converged = false;
+        self.status.capped = false;
+        self.status.failed = false;
+        self.status.idle = false;
         self.problem_live = true;
         self.engine.send(Command::Setup(Box::new(Setup {
             epoch: self.epoch,
@@ -361,7 +407,9 @@ impl Session {
                 Event::Failed { epoch, message } if epoch >= self.setup_epoch => {
                     self.problem_live = false;
                     self.status.preparing = false;
-                    self.status.converged = true;
+                    self.status.converged = false;
+                    self.status.capped = false;
+                    self.status.failed = true;
                     self.status.message = Some(message);
                 }
                 Event::Progress(p) if p.epoch == self.epoch => {
@@ -400,6 +448,8 @@ impl Session {
         self.status.total_iterations += iterations as u64;
         self.status.iterations = p.episode_iterations;
         self.status.converged = p.converged;
+        self.status.capped = p.capped;
+        self.status.relative_gradient = p.relative_gradient;
         self.status.last_iteration_ms = p.last.ms;
         self.status.rms_edge_error = p.last.rms_edge_error;
         // Progress merged by a worker's outbox carries only the latest shape.
@@ -447,6 +497,7 @@ impl Session {
     fn expect_progress(&mut self) {
         if self.problem_live {
             self.status.converged = false;
+            self.status.capped = false;
         }
     }
 

@@ -1,7 +1,7 @@
 //! The live solver: applies [`Command`]s and runs warm-started iterations in budgeted
 //! slices, reporting each slice as one [`Progress`] event.
 
-use cactus_arap::{ArapSolver, RigidTransform};
+use cactus_arap::{ArapSolver, RigidTransform, Stop, StopRule, relative_gradient};
 
 use crate::message::{Command, Event, Progress, Ready, Setup};
 
@@ -13,13 +13,16 @@ struct Problem {
     cur_pos: Vec<[f64; 3]>,
     /// Transforms received but not yet applied (only the latest counts).
     pending: Option<Vec<RigidTransform>>,
-    max_iterations: usize,
-    tolerance: f64,
-    energy_floor: f64,
+    rule: StopRule,
+    /// Gradient norm at the start of the current edit (0: not yet known): episodes that
+    /// start before the last one stopped (the frames of a drag) keep it, raised to their
+    /// own start if larger.
+    gradient_ref: f64,
     episode_iterations: usize,
     /// The current episode has not been reported yet.
     episode_unreported: bool,
-    converged: bool,
+    /// How the current episode ended; `None` while it runs.
+    stop: Option<Stop>,
 }
 
 /// Turns commands into progress; see the crate docs. Owns all its data (`Send`).
@@ -47,7 +50,7 @@ impl LiveSolver {
     pub fn is_idle(&self) -> bool {
         self.problem
             .as_ref()
-            .is_none_or(|p| p.converged && p.pending.is_none())
+            .is_none_or(|p| p.stop.is_some() && p.pending.is_none())
     }
 
     /// Applies one command. Setups answer at once with [`Event::Ready`] or
@@ -83,14 +86,14 @@ impl LiveSolver {
                     });
                 }
                 p.cur_pos = positions;
-                p.start_episode();
+                p.start_episode(true);
                 None
             }
             Command::Initialise { epoch, init } => {
                 let p = self.problem.as_mut()?;
                 p.epoch = epoch;
                 p.cur_pos = p.solver.init_positions(init);
-                p.start_episode();
+                p.start_episode(true);
                 None
             }
             Command::Limits {
@@ -98,9 +101,9 @@ impl LiveSolver {
                 tolerance,
             } => {
                 if let Some(p) = self.problem.as_mut() {
-                    p.max_iterations = max_iterations;
-                    p.tolerance = tolerance;
-                    p.converged = false;
+                    p.rule.max_iterations = max_iterations;
+                    p.rule.tolerance = tolerance;
+                    p.stop = None;
                 }
                 None
             }
@@ -172,19 +175,20 @@ impl LiveSolver {
                 .map(|c| (c.vertices.len(), c.vertices.first().copied().unwrap_or(0)))
                 .collect(),
         };
+        let rule = StopRule::from_options(&options)
+            .with_energy_floor(energy_floor.max(solver.energy_floor()));
         let mut problem = Problem {
             epoch,
             solver,
             cur_pos,
             pending: None,
-            max_iterations: options.max_iterations,
-            tolerance: options.tolerance,
-            energy_floor,
+            rule,
+            gradient_ref: 0.0,
             episode_iterations: 0,
             episode_unreported: true,
-            converged: false,
+            stop: None,
         };
-        problem.start_episode();
+        problem.start_episode(true);
         self.problem = Some(problem);
         Event::Ready(ready)
     }
@@ -196,15 +200,17 @@ impl LiveSolver {
         let p = self.problem.as_mut()?;
         if let Some(transforms) = p.pending.take() {
             if let Err(err) = p.solver.set_handle_transforms(&transforms) {
-                p.converged = true;
+                p.stop = Some(Stop::Converged);
                 return Some(Event::Failed {
                     epoch: p.epoch,
                     message: format!("handle: {err}"),
                 });
             }
-            p.start_episode();
+            // A new edit unless the last episode was still running (a drag).
+            let new_edit = p.stop.is_some();
+            p.start_episode(new_edit);
         }
-        if p.converged {
+        if p.stop.is_some() {
             return None;
         }
         let started = clock();
@@ -214,7 +220,7 @@ impl LiveSolver {
             let stats = match p.solver.iterate() {
                 Ok(stats) => stats,
                 Err(err) => {
-                    p.converged = true;
+                    p.stop = Some(Stop::Converged);
                     // An overflow: the solver's positions stay finite, and the editor
                     // shows the message.
                     return Some(Event::Failed {
@@ -225,15 +231,12 @@ impl LiveSolver {
             };
             if p.episode_iterations == 0 {
                 energies.push(stats.energy_before);
+                p.gradient_ref = p.gradient_ref.max(stats.gradient_before);
             }
             p.episode_iterations += 1;
             energies.push(stats.energy);
-            let change = (stats.energy_before - stats.energy).abs();
-            if change <= p.tolerance * stats.energy.abs()
-                || stats.energy <= p.energy_floor
-                || p.episode_iterations >= p.max_iterations
-            {
-                p.converged = true;
+            p.stop = p.rule.check(p.episode_iterations, &stats, p.gradient_ref);
+            if p.stop.is_some() {
                 break stats;
             }
             if clock() - started >= budget_ms {
@@ -242,7 +245,7 @@ impl LiveSolver {
         };
         // The shape is read out once per slice, not per iteration.
         if let Err(err) = p.solver.positions_into(&mut p.cur_pos) {
-            p.converged = true;
+            p.stop = Some(Stop::Converged);
             return Some(Event::Failed {
                 epoch: p.epoch,
                 message: format!("solver shape: {err}"),
@@ -254,16 +257,22 @@ impl LiveSolver {
             energies,
             last,
             episode_iterations: p.episode_iterations,
-            converged: p.converged,
+            converged: p.stop == Some(Stop::Converged),
+            capped: p.stop == Some(Stop::MaxIterations),
+            relative_gradient: relative_gradient(last.gradient_norm, p.gradient_ref),
             positions: p.cur_pos.clone(),
         })))
     }
 }
 
 impl Problem {
-    fn start_episode(&mut self) {
+    /// Starts an episode; `new_edit` also forgets the gradient reference.
+    fn start_episode(&mut self, new_edit: bool) {
         self.episode_iterations = 0;
         self.episode_unreported = true;
-        self.converged = false;
+        self.stop = None;
+        if new_edit {
+            self.gradient_ref = 0.0;
+        }
     }
 }

@@ -18,12 +18,13 @@ pub struct Setup {
     pub triangles: Vec<[u32; 3]>,
     /// Static anchors and handles, with the handles' current transforms.
     pub constraints: ConstraintSet,
-    /// Energy, weights, initialisation, iteration cap and tolerance.
+    /// Energy, weights, initialisation, method, stopping rule and iteration cap.
     pub options: SolverOptions,
     /// n × 3 starting shape (the editor's current shape: a warm start).
     pub cur_pos: Vec<[f64; 3]>,
     /// Energies at or below this count as converged (rounding noise of a rigid pose,
-    /// model units²).
+    /// model units²); the live solver uses the larger of this and
+    /// [`cactus_arap::ArapSolver::energy_floor`].
     pub energy_floor: f64,
 }
 
@@ -49,11 +50,14 @@ pub enum Command {
         /// Which starting shape.
         init: Init,
     },
-    /// New stopping rule; iterations resume if it is stricter than the one met.
+    /// New iteration cap and tolerance of the stopping rule (of the kind the setup's
+    /// options chose); iterations resume if the rule is stricter than the one met.
     Limits {
-        /// Iterations per episode (an episode starts at every change of the problem).
+        /// Iterations per episode (an episode starts at every change of the problem): a
+        /// safety limit.
         max_iterations: usize,
-        /// Relative energy change at which an episode has converged.
+        /// Tolerance of the stopping rule (relative gradient norm, or relative energy
+        /// change).
         tolerance: f64,
     },
     /// Drop the problem (no constraints, or a new mesh); the solver goes idle.
@@ -94,9 +98,16 @@ pub struct Progress {
     pub last: IterationStats,
     /// Iterations run in this episode so far.
     pub episode_iterations: usize,
-    /// The episode met its tolerance (or the iteration cap): no more progress until the
-    /// next command.
+    /// The stopping rule held: the shape has settled. No more progress until the next
+    /// command.
     pub converged: bool,
+    /// The episode reached the iteration cap before the stopping rule held: iterations
+    /// stopped, but the shape may not have settled.
+    pub capped: bool,
+    /// Gradient norm of the latest shape relative to that at the start of the edit (the
+    /// first episode since the solver last stopped; a drag is one edit), the quantity of
+    /// the gradient stopping rule.
+    pub relative_gradient: f64,
     /// n × 3 current shape, model units.
     pub positions: Vec<[f64; 3]>,
 }

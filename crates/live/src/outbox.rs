@@ -86,5 +86,7 @@ fn merge(earlier: &mut Progress, later: Progress) {
     earlier.last = later.last;
     earlier.episode_iterations = later.episode_iterations;
     earlier.converged = later.converged;
+    earlier.capped = later.capped;
+    earlier.relative_gradient = later.relative_gradient;
     earlier.positions = later.positions;
 }

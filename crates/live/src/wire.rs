@@ -5,8 +5,8 @@
 //! epochs and messages. Decoding checks every count against the arrays and never panics.
 
 use cactus_arap::{
-    ConstraintSet, EnergyKind, Handle, Init, IterationStats, RigidTransform, SolverOptions,
-    WeightKind,
+    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, SolverOptions,
+    StopKind, WeightKind,
 };
 use serde_json::{Value, json};
 
@@ -22,6 +22,10 @@ pub struct Wire {
     /// Every index of the message, in a fixed order per kind.
     pub u32s: Vec<u32>,
 }
+
+/// Floats of a progress event before its energies: the last iteration's statistics and the
+/// relative gradient.
+const PROGRESS_STATS: usize = 7;
 
 /// Floats per encoded rigid transform: 9 rotation, 3 translation, 1 has-pivot flag,
 /// 3 pivot.
@@ -55,6 +59,9 @@ impl Wire {
                     "energy": s.options.energy,
                     "weights": s.options.weights,
                     "init": s.options.init,
+                    "method": s.options.method,
+                    "history": s.options.history,
+                    "stop": s.options.stop,
                     "max_iterations": s.options.max_iterations,
                 })
             }
@@ -103,15 +110,16 @@ impl Wire {
                     .iter()
                     .map(|v| v.as_u64().map(|x| x as usize).ok_or("bad handle size"))
                     .collect::<Result<_, _>>()?;
-                let rest_pos = points(f.take(3 * n)?);
-                let cur_pos = points(f.take(3 * n)?);
+                let n3 = triple(n, "vertices")?;
+                let rest_pos = points(f.take(n3)?);
+                let cur_pos = points(f.take(n3)?);
                 let energy_floor = f.one()?;
                 let tolerance = f.one()?;
                 let mut transforms = Vec::with_capacity(handle_lens.len());
                 for _ in &handle_lens {
                     transforms.push(transform(f.take(TRANSFORM_LEN)?));
                 }
-                let triangles = u.take(3 * m)?.as_chunks::<3>().0.to_vec();
+                let triangles = u.take(triple(m, "triangles")?)?.as_chunks::<3>().0.to_vec();
                 let static_vertices = u.take(k)?.to_vec();
                 let mut handles = Vec::with_capacity(handle_lens.len());
                 for (len, transform) in handle_lens.iter().zip(transforms) {
@@ -124,6 +132,9 @@ impl Wire {
                     energy: enum_field::<EnergyKind>(&meta, "energy")?,
                     weights: enum_field::<WeightKind>(&meta, "weights")?,
                     init: enum_field::<Init>(&meta, "init")?,
+                    method: enum_field::<Method>(&meta, "method")?,
+                    history: count(&meta, "history")?,
+                    stop: enum_field::<StopKind>(&meta, "stop")?,
                     max_iterations: count(&meta, "max_iterations")?,
                     tolerance,
                 };
@@ -183,8 +194,15 @@ impl Wire {
             }
             Event::Progress(p) => {
                 let s = &p.last;
-                w.f64s
-                    .extend([s.energy_before, s.energy, s.rms_edge_error, s.ms]);
+                w.f64s.extend([
+                    s.energy_before,
+                    s.energy,
+                    s.rms_edge_error,
+                    s.ms,
+                    s.gradient_before,
+                    s.gradient_norm,
+                    p.relative_gradient,
+                ]);
                 w.f64s.extend(&p.energies);
                 put_points(&mut w.f64s, &p.positions);
                 json!({
@@ -193,6 +211,8 @@ impl Wire {
                     "started": p.episode_started,
                     "episode_iterations": p.episode_iterations,
                     "converged": p.converged,
+                    "capped": p.capped,
+                    "accelerated": s.accelerated,
                     "energies": p.energies.len(),
                 })
             }
@@ -232,13 +252,17 @@ impl Wire {
                     .to_string(),
             },
             "progress" => {
-                let s = f.take(4)?;
+                let s = f.take(PROGRESS_STATS)?;
                 let last = IterationStats {
                     energy_before: s[0],
                     energy: s[1],
                     rms_edge_error: s[2],
                     ms: s[3],
+                    gradient_before: s[4],
+                    gradient_norm: s[5],
+                    accelerated: flag(&meta, "accelerated")?,
                 };
+                let relative_gradient = s[6];
                 let energies = f.take(count(&meta, "energies")?)?.to_vec();
                 Event::Progress(Box::new(Progress {
                     epoch: epoch(&meta)?,
@@ -247,6 +271,8 @@ impl Wire {
                     last,
                     episode_iterations: count(&meta, "episode_iterations")?,
                     converged: flag(&meta, "converged")?,
+                    capped: flag(&meta, "capped")?,
+                    relative_gradient,
                     positions: points(f.rest()),
                 }))
             }
@@ -293,6 +319,13 @@ impl<'a, T: Copy> Reader<'a, T> {
         self.at = self.data.len();
         out
     }
+}
+
+/// `3 · count`, or an error naming the count when that overflows (a corrupt header).
+fn triple(count: usize, what: &str) -> Result<usize, String> {
+    count
+        .checked_mul(3)
+        .ok_or_else(|| format!("{what}: count {count} is too large"))
 }
 
 fn put_points(out: &mut Vec<f64>, points: &[[f64; 3]]) {

@@ -1,7 +1,9 @@
 //! The live solver as the editor drives it: setups, coalesced handle moves, epochs,
 //! failures; results must equal driving `ArapSolver` by hand.
 
-use cactus_arap::{ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions};
+use cactus_arap::{
+    ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions, StopRule,
+};
 use cactus_live::{Command, Event, LiveSolver, Progress, Setup};
 
 fn bar_setup(epoch: u64) -> Setup {
@@ -102,16 +104,11 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     )
     .expect("solver");
     let mut cur = setup.cur_pos.clone();
-    // The first episode (identity) ran until converged; replay it.
-    let mut iterations = 0;
-    loop {
-        let s = solver.step(&mut cur).expect("step");
-        iterations += 1;
-        if (s.energy_before - s.energy).abs() <= 1e-9 * s.energy.abs() || s.energy <= 1e-20 {
-            break;
-        }
-    }
-    assert!(iterations >= 1);
+    // The first episode (identity) ran until converged; replay it with the same rule.
+    let rule = StopRule::from_options(&setup.options)
+        .with_energy_floor(setup.energy_floor.max(solver.energy_floor()));
+    let first = solver.solve(&mut cur, &rule).expect("solve");
+    assert!(first.iterations >= 1 && first.converged, "{first:?}");
     solver.set_handle_transforms(&[moved()]).expect("move");
     let mut energies = Vec::new();
     for it in 0..last.episode_iterations {

@@ -13,9 +13,14 @@ fn progress(epoch: u64, started: bool, energies: &[f64], marker: f64) -> Event {
             energy: *energies.last().unwrap_or(&0.0),
             rms_edge_error: 0.0,
             ms: 1.0,
+            gradient_before: 1.0,
+            gradient_norm: 0.5,
+            accelerated: false,
         },
         episode_iterations: energies.len(),
         converged: false,
+        capped: false,
+        relative_gradient: 0.5,
         positions: vec![[marker; 3]; 4],
     }))
 }

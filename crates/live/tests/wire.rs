@@ -2,8 +2,8 @@
 //! are errors, not panics.
 
 use cactus_arap::{
-    ConstraintSet, EnergyKind, Handle, Init, IterationStats, RigidTransform, SolverOptions,
-    WeightKind,
+    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, SolverOptions,
+    StopKind, WeightKind,
 };
 use cactus_live::wire::Wire;
 use cactus_live::{Command, Event, Progress, Ready, Setup};
@@ -42,7 +42,10 @@ fn commands() -> Vec<Command> {
                 energy: EnergyKind::SpokesAndRims,
                 weights: WeightKind::Uniform,
                 init: Init::Laplacian,
+                method: Method::Anderson,
+                history: 9,
                 max_iterations: 77,
+                stop: StopKind::EnergyChange,
                 tolerance: odd(9),
             },
             cur_pos: pts.iter().rev().copied().collect(),
@@ -88,9 +91,14 @@ fn events() -> Vec<Event> {
                 energy: odd(5),
                 rms_edge_error: odd(6),
                 ms: odd(7),
+                gradient_before: odd(8),
+                gradient_norm: odd(9),
+                accelerated: true,
             },
             episode_iterations: 2,
             converged: false,
+            capped: true,
+            relative_gradient: odd(10),
             positions: (0..5).map(|i| [odd(i), odd(2 * i), odd(3 * i)]).collect(),
         })),
     ]

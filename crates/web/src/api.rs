@@ -138,8 +138,8 @@ impl CactusApi {
         js_sys::Float64Array::from(&e[..])
     }
 
-    /// `{iterations, converged, lastIterationMs, factorMs, rmsEdgeError, preparing,
-    /// message}`.
+    /// The solver's state: see `Editor::solver_state_json` (`status`, `method`,
+    /// `converged` only when the stopping rule held, `capped`, `gradientNorm`, …).
     #[wasm_bindgen(js_name = solverState)]
     pub fn solver_state(&self) -> Result<JsValue, JsValue> {
         json(&self.handle.with(|e| e.solver_state_json()))

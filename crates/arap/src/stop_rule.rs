@@ -1,0 +1,109 @@
+//! The one stopping rule of [`crate::ArapSolver::solve`], the live solver and the tests.
+
+use crate::options::{SolverOptions, StopKind};
+use crate::solver::IterationStats;
+
+/// Why a run of iterations ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// The stopping rule held (or the energy reached the floor of a rigid pose).
+    Converged,
+    /// The iteration cap was reached first: the shape may not have settled.
+    MaxIterations,
+}
+
+/// When to stop iterating: [`StopKind`] with its tolerance, an iteration cap and an energy
+/// floor below which a shape counts as rigid (rounding noise).
+///
+/// The gradient rule compares the gradient norm after an iteration with a reference, the
+/// norm at the start of the run ([`IterationStats::gradient_before`] of its first
+/// iteration), so it is free of the mesh's scale and units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopRule {
+    /// Which test.
+    pub kind: StopKind,
+    /// Its tolerance (relative gradient norm, or relative energy change).
+    pub tolerance: f64,
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// Energies at or below this count as zero (model units², see
+    /// [`crate::ArapSolver::energy_floor`]); 0 to disable.
+    pub energy_floor: f64,
+}
+
+impl StopRule {
+    /// The rule of `options` (kind, tolerance, cap), with no energy floor.
+    pub fn from_options(options: &SolverOptions) -> Self {
+        Self {
+            kind: options.stop,
+            tolerance: options.tolerance,
+            max_iterations: options.max_iterations,
+            energy_floor: 0.0,
+        }
+    }
+
+    /// The relative energy change rule ([`StopKind::EnergyChange`]): stop after
+    /// `max_iterations` or once `|E_k − E_{k−1}| ≤ tolerance · E_k`; no energy floor.
+    pub fn energy_change(max_iterations: usize, tolerance: f64) -> Self {
+        Self {
+            kind: StopKind::EnergyChange,
+            tolerance,
+            max_iterations,
+            energy_floor: 0.0,
+        }
+    }
+
+    /// The relative gradient rule ([`StopKind::Gradient`]): stop after `max_iterations`
+    /// or once the gradient norm is at most `tolerance` × its start value; no energy
+    /// floor.
+    pub fn gradient(max_iterations: usize, tolerance: f64) -> Self {
+        Self {
+            kind: StopKind::Gradient,
+            tolerance,
+            max_iterations,
+            energy_floor: 0.0,
+        }
+    }
+
+    /// The same rule with an energy floor.
+    pub fn with_energy_floor(self, energy_floor: f64) -> Self {
+        Self {
+            energy_floor,
+            ..self
+        }
+    }
+
+    /// Whether to stop after `iterations` iterations of a run whose last iteration gave
+    /// `stats`; `gradient_ref` is the run's reference gradient norm (see the type's docs).
+    pub fn check(
+        &self,
+        iterations: usize,
+        stats: &IterationStats,
+        gradient_ref: f64,
+    ) -> Option<Stop> {
+        let met = match self.kind {
+            StopKind::Gradient => {
+                relative_gradient(stats.gradient_norm, gradient_ref) <= self.tolerance
+            }
+            StopKind::EnergyChange => {
+                (stats.energy_before - stats.energy).abs() <= self.tolerance * stats.energy.abs()
+            }
+        };
+        if met || stats.energy <= self.energy_floor {
+            Some(Stop::Converged)
+        } else if iterations >= self.max_iterations {
+            Some(Stop::MaxIterations)
+        } else {
+            None
+        }
+    }
+}
+
+/// `gradient / reference`, 0 when the reference is 0 (a run that starts at a minimum).
+pub fn relative_gradient(gradient: f64, reference: f64) -> f64 {
+    if reference > 0.0 {
+        gradient / reference
+    } else {
+        0.0
+    }
+}
