@@ -1,12 +1,22 @@
 //! The coarse levels of [`crate::Method::Multilevel`]: a clustering of the mesh into a
-//! graph a dozen times smaller, ARAP solved there, and its rotations carried back to the
-//! mesh as the start of the fine iterations.
+//! graph four times smaller (recursively, while a level has over [`MIN_FREE`] free
+//! nodes), ARAP solved there, and its rotations carried back to the mesh as the start of
+//! the fine iterations.
 //!
 //! # Why
 //! Local-global iterations remove high-frequency error in a few steps but the lowest
 //! frequencies (a whole limb swinging into place) one small factor at a time, in a number
 //! of iterations that grows with the mesh. On a graph a dozen times smaller the same
-//! modes take far fewer, far cheaper iterations.
+//! modes take far fewer, far cheaper iterations, and below it the next level helps it in
+//! turn.
+//!
+//! # Several minima
+//! ARAP is not convex: a large edit (a limb turned 90°) has several local minima, and
+//! which one an iteration settles in depends on where it starts. The coarse start is a
+//! different start from the rest shape, so the multilevel method can settle in another
+//! minimum than the plain iteration from rest: measured, a lower one on armadillo_43k
+//! (1.3 % below), the same one on a long tube bent 60° or 90° with a small move, and a
+//! 0.13 % higher one on that tube bent 90° and moved half its length.
 //!
 //! # The coarse problem
 //! - **Clusters** ([`crate::clustering`]): connected, about [`CLUSTER_SIZE`] vertices,
@@ -40,13 +50,25 @@ use crate::stop_rule::StopRule;
 use crate::topology::Csr;
 use crate::transform::RigidTransform;
 
-/// Target cluster size (vertices per coarse node).
-pub(crate) const CLUSTER_SIZE: usize = 12;
+/// Target cluster size (vertices per coarse node). Larger clusters make a cheaper but
+/// stiffer coarse model (one rotation per cluster resists bending more than the mesh
+/// does): with 6 to 24 the coarse start led the fine iterations into other, higher local
+/// minima on a long tube bent 60°–90°, with 4 into the plain iteration's minimum, and on
+/// armadillo_43k into a lower one than with 12.
+pub(crate) const CLUSTER_SIZE: usize = 4;
 /// A level with fewer free vertices than this gets no coarser level.
 pub(crate) const MIN_FREE: usize = 4000;
 /// Relative gradient norm at which a coarse solve stops.
 const COARSE_TOLERANCE: f64 = 1e-4;
-/// Iteration cap of one coarse solve.
+/// A coarse solve costs at most about this many fine iterations: its iteration cap is
+/// this × (fine vertices / coarse nodes), within [`COARSE_MIN_ITERATIONS`] and
+/// [`COARSE_MAX_ITERATIONS`]. It bounds the pause before the first fine iteration of an
+/// edit (each frame of a drag is one), and the coarse shape keeps converging over a
+/// drag's frames, warm-started from the last.
+const COARSE_COST: usize = 25;
+/// The smallest iteration cap of one coarse solve.
+const COARSE_MIN_ITERATIONS: usize = 20;
+/// The largest iteration cap of one coarse solve.
 const COARSE_MAX_ITERATIONS: usize = 400;
 
 /// One coarse level below a solver.
@@ -57,6 +79,11 @@ pub(crate) struct Hierarchy {
     coarse: Box<ArapSolver>,
     /// Each fine handle's default pivot (the centroid of its rest positions).
     centroids: Vec<[f64; 3]>,
+    /// The largest gradient norm a coarse solve has started from: the reference of the
+    /// coarse stopping rule. Relative to each solve's own start, the small steps of a
+    /// drag (each a new solve from a nearly converged shape) would each have to gain the
+    /// same factor as the first big one.
+    gradient_ref: f64,
 }
 
 impl Hierarchy {
@@ -139,7 +166,8 @@ impl Hierarchy {
             method: Method::Multilevel,
             stop: StopKind::Gradient,
             tolerance: COARSE_TOLERANCE,
-            max_iterations: COARSE_MAX_ITERATIONS,
+            max_iterations: (COARSE_COST * rest_pos.len() / count)
+                .clamp(COARSE_MIN_ITERATIONS, COARSE_MAX_ITERATIONS),
             ..*options
         };
         let mut coarse = ArapSolver::build(
@@ -164,6 +192,7 @@ impl Hierarchy {
             node_of,
             coarse: Box::new(coarse),
             centroids: centroids.to_vec(),
+            gradient_ref: 0.0,
         })
     }
 
@@ -189,15 +218,14 @@ impl Hierarchy {
     pub(crate) fn solve_and_prolong(&mut self, rot: &mut [[f64; 9]]) -> Result<usize, ArapError> {
         let rule = StopRule::from_options(self.coarse.options())
             .with_energy_floor(self.coarse.energy_floor());
-        let mut gradient_ref = 0.0;
         let mut iterations = 0;
         loop {
             let stats = self.coarse.iterate()?;
             if iterations == 0 {
-                gradient_ref = stats.gradient_before;
+                self.gradient_ref = self.gradient_ref.max(stats.gradient_before);
             }
             iterations += 1;
-            if rule.check(iterations, &stats, gradient_ref).is_some() {
+            if rule.check(iterations, &stats, self.gradient_ref).is_some() {
                 break;
             }
         }

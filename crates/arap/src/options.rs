@@ -62,11 +62,14 @@ pub enum Method {
     /// same minimum as `local-global`, in several times fewer iterations.
     Anderson,
     /// Default. [`Method::Anderson`] on the mesh, started at each new edit from a coarse
-    /// level: the mesh clustered into a graph about 12 times smaller, ARAP solved there
-    /// (recursively coarsened while over 4 000 free nodes), its rotations carried to the
-    /// vertices and one global solve. The coarse start is taken only when it lowers the
-    /// energy, so the energy still never rises; the minimum reached is the mesh's own.
-    /// Meshes under 4 000 free vertices have no coarse level (then this is `anderson`).
+    /// level: the mesh clustered into a graph about 4 times smaller, ARAP solved there
+    /// (recursively coarsened while over 4 000 free nodes; each coarse solve costs at most
+    /// about 25 mesh iterations), its rotations carried to the vertices and one global
+    /// solve. The coarse start is taken only when it lowers the energy, so the energy
+    /// still never rises, and the iterations converge to a minimum of the mesh's own
+    /// energy (a fixed point of `local-global`; for large edits possibly another local
+    /// minimum than `local-global` from rest settles in, see the crate docs). Meshes
+    /// under 4 000 free vertices have no coarse level (then this is `anderson`).
     #[default]
     Multilevel,
 }
