@@ -81,6 +81,14 @@ try {
       await page.mouse.up();
       const t1 = Date.now();
       const e1 = await page.evaluate(() => window.cactus.solverState().totalIterations);
+      // After mouse-up: until the stopping rule holds (converged) or the safety limit
+      // stops the solver (stopped).
+      await page.waitForFunction(() => {
+        const s = window.cactus.solverState();
+        return s.status === 'converged' || s.status === 'stopped' || s.status === 'failed';
+      }, null, { timeout: 300_000, polling: 20 });
+      const t2 = Date.now();
+      const settled = await page.evaluate(() => window.cactus.solverState());
       const r = await page.evaluate(() => {
         window.__bench.stop = true;
         const f = window.__bench.frames;
@@ -93,6 +101,8 @@ try {
       console.log(JSON.stringify({
         backend, demo, solver: solver.engine, vertices: stats.vertices, setup_to_converged_ms: setupMs, factor_ms: factorMs,
         drag_ms: t1 - t0, iterations_during_drag: e1 - e0,
+        method: settled.method, settled_status: settled.status, mouse_up_to_settled_ms: t2 - t1,
+        iterations_after_mouse_up: settled.totalIterations - e1, gradient_norm: settled.gradientNorm,
         iterations_per_second: (e1 - e0) / ((t1 - t0) / 1000),
         last_iteration_ms: solver.lastIterationMs,
         ui_frames: stats.uiFrames, gpu_frames: stats.gpuFrames, extra_passes: stats.extraPasses,

@@ -134,7 +134,14 @@ for (const backend of ['webgpu', 'webgl2']) {
       await page.waitForTimeout(1500);
       const idleTo = await page.evaluate(() => window.cactus.stats().gpuFrames);
       assert.ok(idleTo - idleFrom <= 2, `${idleTo - idleFrom} frames drawn while idle`);
-      assert.equal(await page.evaluate(() => window.cactus.solverState().converged), true);
+      // Converged means the stopping rule held (not the safety limit), with the default
+      // accelerated method and its relative gradient within the default tolerance.
+      const settled = await page.evaluate(() => window.cactus.solverState());
+      assert.equal(settled.converged, true, JSON.stringify(settled));
+      assert.equal(settled.status, 'converged');
+      assert.equal(settled.capped, false);
+      assert.equal(settled.method, 'multilevel');
+      assert.ok(settled.gradientNorm <= 1e-3, `relative gradient ${settled.gradientNorm}`);
       assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
     } finally {
       await close();
