@@ -137,6 +137,24 @@ function assertSameBitsWithRims(file, iterations) {
   assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), "shapes differ");
 }
 
+/**
+ * The accelerated methods (Anderson mixing, the multilevel start with its coarse levels):
+ * the same bits natively and as wasm32, and not the plain iteration's energies.
+ */
+function assertSameBitsAccelerated(file, iterations) {
+  for (const method of ["anderson", "multilevel"]) {
+    const { native, wasm } = both(file, iterations, ["--method", method]);
+    assert.deepEqual(wasm.energies, native.energies, `${method}: energies differ`);
+    assert.equal(wasm.shape.length, native.shape.length);
+    assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), `${method}: shapes differ`);
+    const plain = both(file, iterations);
+    assert.notEqual(native.energies[iterations], plain.native.energies[iterations],
+      `${method}: the method option was ignored`);
+    assert.ok(native.energies[iterations] < plain.native.energies[iterations],
+      `${method} ends above the plain iteration after ${iterations} iterations`);
+  }
+}
+
 /** `cases` ([mesh path, name in the page, iterations]) in Chromium against the native build. */
 async function assertSameBitsInChromium(cases) {
   assert.ok(existsSync(nativeBin) && existsSync(wasmBin), "build the native and wasm32 examples first");
@@ -199,6 +217,14 @@ test("generated sheet, supernodal factor: wasm32 gives the native bits", () => {
   // Large fronts: the crate's tiled dense kernels, as for armadillo_43k.
   const native = assertSameBits(largeSheet, 6);
   assert.notEqual(native.energies[6], native.energies[0]);
+});
+
+test("generated sheet, accelerated methods (multilevel with coarse levels): wasm32 gives the native bits", () => {
+  assertSameBitsAccelerated(largeSheet, 25);
+});
+
+corpusTest("armadillo_43k, accelerated methods: wasm32 gives the native bits", () => {
+  assertSameBitsAccelerated(armadillo(), 25);
 });
 
 test("generated sheets in Chromium too: wasm32 gives the native bits", async () => {

@@ -168,7 +168,8 @@ impl Anderson {
                     s -= l[i][k] * l[j][k];
                 }
                 if i == j {
-                    if !(s > 0.0) {
+                    // Not positive (or NaN): not positive definite.
+                    if s.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                         return None;
                     }
                     l[i][i] = s.sqrt();
@@ -202,15 +203,15 @@ pub(crate) const MAX_HISTORY: usize = 16;
 /// `aᵀb` with four partial sums in a fixed order (no FMA): the same bits everywhere.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut s = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
+    let (ca, ra) = a.as_chunks::<4>();
+    let (cb, rb) = b.as_chunks::<4>();
+    for (x, y) in ca.iter().zip(cb) {
         for k in 0..4 {
             s[k] += x[k] * y[k];
         }
     }
     let mut tail = 0.0;
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+    for (x, y) in ra.iter().zip(rb) {
         tail += x * y;
     }
     (s[0] + s[1]) + (s[2] + s[3]) + tail

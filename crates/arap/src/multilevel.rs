@@ -265,7 +265,7 @@ fn coarse_graph(adj: &Csr, w: &[f64], cluster: &[u32], count: usize) -> (Csr, Ve
         }
     }
     // Sorted by (row, column); equal pairs keep the fine order, so sums are deterministic.
-    pairs.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    pairs.sort_by_key(|p| (p.0, p.1));
     let mut offsets = Vec::with_capacity(count + 1);
     offsets.push(0);
     let mut items = Vec::new();

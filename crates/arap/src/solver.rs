@@ -1059,7 +1059,8 @@ impl ArapSolver {
         // (which cannot raise it) is taken instead.
         // The history is cleared too: it modelled the map where it has just failed (fewer
         // iterations to converge than keeping it, on armadillo_43k and arm_200k).
-        if accelerated && !(sums.energy <= energy_start) {
+        let lowered = sums.energy.partial_cmp(&energy_start).is_some_and(|o| o.is_le());
+        if accelerated && !lowered {
             self.take_plain_step();
             sums = self.local_at_targets();
             accelerated = false;

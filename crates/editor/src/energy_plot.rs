@@ -30,7 +30,7 @@ pub fn energy_panel(ui: &mut egui::Ui, session: &Session) {
                 egui::Color32::from_rgb(120, 170, 240),
             ),
         };
-        ui.colored_label(color, format!("● {text}"))
+        ui.colored_label(color, egui::RichText::new(text).strong())
             .on_hover_text(format!("the solver runs on: {}", session.engine_name()));
         ui.separator();
         ui.label(format!("iterations: {}", status.iterations));

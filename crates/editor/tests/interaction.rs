@@ -372,10 +372,13 @@ fn wait_idle(h: &mut Harness<'static, CactusApp>) {
     let started = std::time::Instant::now();
     loop {
         h.step();
-        let done = h.state().handle().with(|e| {
-            !e.session.busy() && e.session.status.converged && !e.session.status.preparing
+        let (done, capped) = h.state().handle().with(|e| {
+            let s = &e.session.status;
+            (!e.session.busy() && s.done() && !s.preparing, s.capped)
         });
         if done {
+            // Stopping at the safety limit is not settling.
+            assert!(!capped, "the solver stopped at its iteration cap");
             return;
         }
         assert!(
@@ -483,6 +486,8 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     h.state().handle().with(|e| {
         let message = e.session.status.message.clone().unwrap_or_default();
         assert!(message.starts_with("solver:"), "{message}");
+        assert!(e.session.status.failed && !e.session.status.converged);
+        assert_eq!(e.session.status.word(), "failed");
         assert!(
             e.doc
                 .as_ref()
@@ -504,6 +509,10 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     wait_idle(&mut h);
     h.state().handle().with(|e| {
         assert!(e.session.status.iterations > 0, "the solve ran again");
+        assert!(
+            e.session.status.converged,
+            "the rule held after the recovery"
+        );
         assert_handle_meets_its_targets(e);
     });
 }
