@@ -1,8 +1,12 @@
 //! `cactus bench --mesh FILE [--iterations 20] [--energy spokes|spokes-and-rims]
-//! [--weights cotan|cotan-clamped|uniform] [--json OUT.json]`: times the ARAP solver with
+//! [--weights cotan|cotan-clamped|uniform] [--method local-global|anderson|multilevel]
+//! [--json OUT.json]`: times the ARAP solver with
 //! the benchmark protocol of `../shared/meshes/README.md` (bottom 10% of the longest axis
 //! static, top 10% rotated 30° about the next axis and moved 0.15 × extent along the
 //! third; median ms per iteration), next to the libigl and CGAL figures measured there.
+//! The method is the plain `local-global` by default (what those figures time); another
+//! method's setup (with its coarse levels), per-iteration time and peak memory are
+//! reported the same way.
 
 use std::path::Path;
 use std::time::Instant;
@@ -42,6 +46,15 @@ pub(super) fn parse_energy(s: &str) -> Result<EnergyKind, CliError> {
     })
 }
 
+/// Parses a method name as written in SCENE.json.
+pub(super) fn parse_method(s: &str) -> Result<Method, CliError> {
+    serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
+        CliError::new(format!(
+            "--method: `{s}` is not one of local-global, anderson, multilevel"
+        ))
+    })
+}
+
 /// Parses a weight name as written in SCENE.json.
 pub(super) fn parse_weights(s: &str) -> Result<WeightKind, CliError> {
     serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
@@ -74,7 +87,7 @@ fn median(v: &[f64]) -> f64 {
 
 /// Runs the benchmark.
 pub fn run(args: Args) -> Result<(), CliError> {
-    args.check_known(&["mesh", "iterations", "energy", "weights", "json"])?;
+    args.check_known(&["mesh", "iterations", "energy", "weights", "method", "json"])?;
     let mesh_path = args.req("mesh")?;
     let iterations: usize = args.parse_or("iterations", 20)?;
     let energy = args
@@ -87,6 +100,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map(parse_weights)
         .transpose()?
         .unwrap_or_default();
+    let method = args
+        .opt("method")
+        .map(parse_method)
+        .transpose()?
+        .unwrap_or(Method::LocalGlobal);
 
     let t_load = Instant::now();
     let loaded = cactus_mesh::load_path(Path::new(mesh_path))
@@ -100,7 +118,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let options = SolverOptions {
         energy,
         weights,
-        method: Method::LocalGlobal,
+        method,
         ..SolverOptions::default()
     };
     let t_setup = Instant::now();
@@ -144,6 +162,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         solver.free_vertex_count()
     );
     println!("energy/weights   {energy:?} / {weights:?}");
+    println!(
+        "method           {method:?} (coarse levels {:?})",
+        solver.coarse_level_sizes()
+    );
     println!("load_ms          {load_ms:.1}");
     println!("setup_ms         {:.1}", solver.setup_ms());
     println!("factor_ms        {:.1}", solver.factor_ms());
@@ -176,6 +198,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "free_vertices": solver.free_vertex_count(),
             "energy_kind": energy,
             "weights": weights,
+            "method": method,
+            "coarse_levels": solver.coarse_level_sizes(),
             "load_ms": load_ms,
             "setup_ms": solver.setup_ms(),
             "factor_ms": solver.factor_ms(),

@@ -12,7 +12,7 @@
 //!   (default 0.5) × the longest extent along the third; `--edit twist`: two handles
 //!   turned by ∓`--degrees`/2 about the longest axis; `--scene SCENE.json`: a scene's
 //!   constraints (and energy and weights).
-//! - `--methods local-global,anderson` (default both), `--history M`,
+//! - `--methods local-global,anderson,multilevel` (default all three), `--history M`,
 //!   `--energy spokes|spokes-and-rims`, `--max-iterations N` (default 3000 per method),
 //!   `--reference-iterations N` (default 6000: the long run of the default method that
 //!   gives E*).
@@ -61,7 +61,7 @@ fn parse_args() -> Args {
         degrees: 90.0,
         move_fraction: 0.5,
         scene: None,
-        methods: vec![Method::LocalGlobal, Method::Anderson],
+        methods: vec![Method::LocalGlobal, Method::Anderson, Method::Multilevel],
         options: SolverOptions::default(),
         max_iterations: 3000,
         reference_iterations: 6000,

@@ -61,23 +61,23 @@ mod error;
 mod factor;
 mod front;
 mod lanes;
-pub mod local;
+mod local;
 mod multifrontal;
 mod multilevel;
 mod options;
 mod ordering;
 pub mod protocol;
-pub mod rhs;
-pub mod rims;
+mod rhs;
+mod rims;
 mod scene;
 mod solver;
 mod stop_rule;
 pub mod svd3;
 #[cfg(test)]
 mod test_rng;
-pub mod topology;
+mod topology;
 mod transform;
-pub mod weights;
+mod weights;
 
 pub use constraints::{ConstraintSet, Handle, VertexRole};
 pub use error::ArapError;

@@ -296,9 +296,12 @@ pub trait BlockSink {
     }
 }
 
-/// A [`BlockSink`] that does nothing.
+/// A [`BlockSink`] that does nothing (the parallel passes, whose right-hand side is
+/// assembled afterwards).
+#[cfg(feature = "parallel")]
 pub struct NoSink;
 
+#[cfg(feature = "parallel")]
 impl BlockSink for NoSink {
     fn block(&mut self, _start: usize, _r: &Block, _count: usize) {}
 }

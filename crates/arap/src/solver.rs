@@ -562,9 +562,14 @@ impl ArapSolver {
         self.rest_pos.len()
     }
 
-    /// Rest positions, n × 3.
-    pub fn rest_positions(&self) -> &[[f64; 3]] {
-        &self.rest_pos
+    /// Rest positions, n × 3, in the caller's vertex numbering (a copy: the solver keeps
+    /// them in its internal order).
+    pub fn rest_positions(&self) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; self.rest_pos.len()];
+        for (p, &o) in self.rest_pos.iter().zip(&self.order) {
+            out[o as usize] = *p;
+        }
+        out
     }
 
     /// Role of every vertex (input numbering), length n.
@@ -1059,7 +1064,10 @@ impl ArapSolver {
         // (which cannot raise it) is taken instead.
         // The history is cleared too: it modelled the map where it has just failed (fewer
         // iterations to converge than keeping it, on armadillo_43k and arm_200k).
-        let lowered = sums.energy.partial_cmp(&energy_start).is_some_and(|o| o.is_le());
+        let lowered = sums
+            .energy
+            .partial_cmp(&energy_start)
+            .is_some_and(|o| o.is_le());
         if accelerated && !lowered {
             self.take_plain_step();
             sums = self.local_at_targets();

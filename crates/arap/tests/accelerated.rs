@@ -331,3 +331,21 @@ fn handles_of_single_vertices_get_a_coarse_level_too() {
     assert_monotone("single-vertex handle", &r.energy);
     assert_targets_exact("single-vertex handle", &s, &cur);
 }
+
+#[test]
+fn rest_positions_come_back_in_the_callers_numbering() {
+    // The solver renumbers its vertices internally; what it returns is in the caller's
+    // numbering (the long tube's breadth-first order differs from its ring order).
+    let mesh = long_tube();
+    let cons = bbox_constraints(&mesh.0, None, 30.0, 0.1);
+    for method in [Method::LocalGlobal, Method::Multilevel] {
+        let s = ArapSolver::new(
+            &mesh.0,
+            &mesh.1,
+            &cons,
+            &options(method, EnergyKind::Spokes),
+        )
+        .expect("setup");
+        assert_eq!(s.rest_positions(), mesh.0, "{method:?}");
+    }
+}

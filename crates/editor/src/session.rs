@@ -441,7 +441,11 @@ impl Session {
         if p.episode_started {
             self.history.mark();
         }
-        let iterations = p.energies.len() - usize::from(p.episode_started);
+        // A damaged or merged progress may carry no energies although an episode started.
+        let iterations = p
+            .energies
+            .len()
+            .saturating_sub(usize::from(p.episode_started));
         for &e in &p.energies {
             self.history.push(e);
         }
