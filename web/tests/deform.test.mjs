@@ -140,7 +140,7 @@ for (const backend of ['webgpu', 'webgl2']) {
       assert.equal(settled.converged, true, JSON.stringify(settled));
       assert.equal(settled.status, 'converged');
       assert.equal(settled.capped, false);
-      assert.equal(settled.method, 'multilevel');
+      assert.equal(settled.method, 'anderson');
       assert.ok(settled.gradientNorm <= 1e-3, `relative gradient ${settled.gradientNorm}`);
       assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
     } finally {

@@ -55,13 +55,15 @@ pub enum Init {
 pub enum Method {
     /// Sorkine & Alexa's plain local-global iteration, exactly as in the paper.
     LocalGlobal,
-    /// Local-global accelerated by Anderson mixing of the last
+    /// Default. Local-global accelerated by Anderson mixing of the last
     /// [`SolverOptions::history`] iterates (Peng et al. 2018), with an energy safeguard: a
     /// mixed shape whose energy is not below the last accepted one is replaced by the
     /// plain step, so the energy after each iteration still never rises. Converges to the
-    /// same minimum as `local-global`, in several times fewer iterations.
+    /// minimum that `local-global` converges to (measured on every mesh of the
+    /// convergence benchmark), 2 to 14 times sooner.
+    #[default]
     Anderson,
-    /// Default. [`Method::Anderson`] on the mesh, started at each new edit from a coarse
+    /// [`Method::Anderson`] on the mesh, started at each new edit from a coarse
     /// level: the mesh clustered into a graph about 4 times smaller, ARAP solved there
     /// (recursively coarsened while over 4 000 free nodes; each coarse solve costs at most
     /// about 25 mesh iterations), its rotations carried to the vertices and one global
@@ -69,8 +71,9 @@ pub enum Method {
     /// still never rises, and the iterations converge to a minimum of the mesh's own
     /// energy (a fixed point of `local-global`; for large edits possibly another local
     /// minimum than `local-global` from rest settles in, see the crate docs). Meshes
-    /// under 4 000 free vertices have no coarse level (then this is `anderson`).
-    #[default]
+    /// under 4 000 free vertices have no coarse level (then this is `anderson`). Much
+    /// faster than `anderson` for a large bend of one handle on a large mesh (and there
+    /// it found lower minima), slower for twists; see the README's table.
     Multilevel,
 }
 
@@ -108,7 +111,7 @@ pub struct SolverOptions {
     pub weights: WeightKind,
     /// Starting shape used by callers that start from scratch; default [`Init::Rest`].
     pub init: Init,
-    /// Iteration method; default [`Method::Multilevel`].
+    /// Iteration method; default [`Method::Anderson`].
     pub method: Method,
     /// History length `m` of [`Method::Anderson`] and [`Method::Multilevel`] (1 to 16;
     /// default 6): the number of

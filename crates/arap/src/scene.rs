@@ -73,7 +73,8 @@ pub struct SceneSolver {
     /// `"rest"` (default) or `"laplacian"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init: Option<Init>,
-    /// `"anderson"` (default) or `"local-global"` (the paper's plain iteration).
+    /// `"anderson"` (default), `"multilevel"` or `"local-global"` (the paper's plain
+    /// iteration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<Method>,
     /// History length of `"anderson"` (1 to 16); default 6.

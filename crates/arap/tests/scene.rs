@@ -57,7 +57,7 @@ fn optional_fields_take_documented_defaults() {
     assert_eq!(o.energy, EnergyKind::Spokes);
     assert_eq!(o.weights, WeightKind::CotanClamped);
     assert_eq!(o.init, Init::Rest);
-    assert_eq!(o.method, Method::Multilevel);
+    assert_eq!(o.method, Method::Anderson);
     assert_eq!(o.history, 6);
     assert_eq!(o.max_iterations, 10_000);
     assert_eq!(o.stop, StopKind::Gradient);

@@ -304,14 +304,14 @@ impl Editor {
                 egui::ComboBox::from_id_salt("method")
                     .selected_text(method_name(options.method))
                     .show_ui(ui, |ui| {
-                        for m in [Method::Multilevel, Method::Anderson, Method::LocalGlobal] {
+                        for m in [Method::Anderson, Method::Multilevel, Method::LocalGlobal] {
                             ui.selectable_value(&mut options.method, m, method_name(m));
                         }
                     })
                     .response
                     .on_hover_text(
-                        "multilevel: a coarse solve, then Anderson-accelerated iterations \
-                         (default); anderson: accelerated iterations; local-global: the \
+                        "anderson: accelerated iterations (default); multilevel: a coarse \
+                         solve first, for large bends of big meshes; local-global: the \
                          paper's plain iteration",
                     );
                 ui.end_row();
