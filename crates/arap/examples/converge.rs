@@ -15,7 +15,8 @@
 //! - `--methods local-global,anderson,multilevel` (default all three), `--history M`,
 //!   `--energy spokes|spokes-and-rims`, `--max-iterations N` (default 3000 per method),
 //!   `--reference-iterations N` (default 6000: the long run of the default method that
-//!   gives E*).
+//!   gives E*), `--trace` (per method, also the accelerated iterations per 100 and
+//!   (E − E*)/E* at a few iterations).
 //!
 //! E* is the lowest energy of the reference run and of every method's run. For each
 //! method it prints the iterations and milliseconds (sum of the solver's per-iteration
@@ -42,13 +43,14 @@ struct Args {
     options: SolverOptions,
     max_iterations: usize,
     reference_iterations: usize,
+    trace: bool,
 }
 
 fn usage() -> ! {
     eprintln!(
         "usage: converge MESH [--edit bbox|twist] [--degrees D] [--move F] [--scene SCENE.json] \
          [--methods local-global,anderson] [--history M] [--energy spokes|spokes-and-rims] \
-         [--max-iterations N] [--reference-iterations N]"
+         [--max-iterations N] [--reference-iterations N] [--trace]"
     );
     std::process::exit(2);
 }
@@ -65,6 +67,7 @@ fn parse_args() -> Args {
         options: SolverOptions::default(),
         max_iterations: 3000,
         reference_iterations: 6000,
+        trace: false,
     };
     let num =
         |v: Option<String>| -> f64 { v.and_then(|s| s.parse().ok()).unwrap_or_else(|| usage()) };
@@ -84,6 +87,7 @@ fn parse_args() -> Args {
                     _ => usage(),
                 }
             }
+            "--trace" => out.trace = true,
             "--methods" => {
                 let list = args.next().unwrap_or_else(|| usage());
                 out.methods = list
@@ -271,7 +275,7 @@ fn main() {
             100.0 * r.accelerated as f64 / iterations.max(1) as f64,
             r.setup_ms
         );
-        if std::env::var_os("CONVERGE_TRACE").is_some() {
+        if args.trace {
             println!("  accelerated per 100: {:?}", r.accepted_per_100);
             let pick = [0usize, 1, 2, 3, 5, 10, 20, 30, 50, 75, 100, 150, 200, 300];
             let gaps: Vec<String> = pick

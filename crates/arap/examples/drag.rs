@@ -16,9 +16,7 @@
 use std::time::Instant;
 
 use cactus_arap::protocol::bbox_constraints;
-use cactus_arap::{
-    ArapSolver, Init, Method, RigidTransform, SolverOptions, StopRule, relative_gradient,
-};
+use cactus_arap::{ArapSolver, Init, Method, RigidTransform, SolverOptions, Stop, StopRule};
 
 fn fail(what: &str, e: impl std::fmt::Display) -> ! {
     eprintln!("{what}: {e}");
@@ -131,9 +129,7 @@ fn main() {
             after_iterations += 1;
             energy = s.energy;
             if let Some(stop) = rule.check(after_iterations, &s, gradient_ref) {
-                break stop == cactus_arap::Stop::Converged
-                    && relative_gradient(s.gradient_norm, gradient_ref) <= rule.tolerance
-                    || s.energy <= rule.energy_floor;
+                break stop == Stop::Converged;
             }
             if after_iterations >= 20_000 {
                 break false;
