@@ -31,6 +31,12 @@
 //!   handle with the same transform about the *fine* handle's pivot (the coarse centroid
 //!   differs), so every coarse target is the fine rigid motion of the cluster centre.
 //!
+//! Degenerate levels: a coarse level exists only above [`MIN_FREE`] free vertices, and
+//! every free vertex is in a free cluster, so a coarse level always has free nodes; a
+//! component smaller than a cluster is one cluster (static if anchored or held at rest);
+//! a handle none of whose vertices is referenced, or a coarse setup that fails, leaves
+//! the solver without a coarse level (it then iterates as `anderson`).
+//!
 //! The coarse solver is an [`ArapSolver`] itself, with [`crate::Method::Multilevel`], so
 //! a coarse level that is still large has its own coarser level.
 //!
