@@ -1,6 +1,8 @@
 //! OBJ reader: polygons, relative indices, `v/vt/vn` corners, ignored statements, and
 //! agreement with tobj on a real file.
 
+mod common;
+
 use cactus_mesh::{Format, load_bytes, load_bytes_as};
 
 #[test]
@@ -66,17 +68,46 @@ fn huge_index_is_an_error_not_a_panic() {
 
 #[test]
 fn agrees_with_tobj_on_spot() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes/real/spot_3k.obj"
-    );
-    let ours = cactus_mesh::load_path(std::path::Path::new(path)).expect("spot loads");
+    let Some(dir) = common::corpus() else { return };
+    assert_agrees_with_tobj(&dir.join("real/spot_3k.obj"));
+}
+
+#[test]
+fn agrees_with_tobj_on_a_generated_file() {
+    // The blob demo written as OBJ with polygons, relative indices and v/vt/vn corners
+    // mixed in, as exporters write them.
+    let demo = cactus_mesh::demo::build("blob").expect("blob demo");
+    let mut src = String::from("# generated\no blob\nvt 0 0\nvn 0 0 1\n");
+    for p in &demo.mesh.positions {
+        src.push_str(&format!("v {:.9} {:.9} {:.9}\n", p[0], p[1], p[2]));
+    }
+    let n = demo.mesh.positions.len() as i64;
+    for (k, t) in demo.mesh.triangles.iter().enumerate() {
+        let [a, b, c] = t.map(|v| i64::from(v) + 1);
+        match k % 3 {
+            0 => src.push_str(&format!("f {a} {b} {c}\n")),
+            1 => src.push_str(&format!("f {a}/1/1 {b}/1/1 {c}/1/1\n")),
+            _ => src.push_str(&format!("f {} {} {}\n", a - n - 1, b - n - 1, c - n - 1)),
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("cactus-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("blob.obj");
+    std::fs::write(&path, src).expect("write");
+    assert_agrees_with_tobj(&path);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Our OBJ reader and tobj give the same triangles (compared by corner positions, since
+/// tobj renumbers the vertices).
+fn assert_agrees_with_tobj(path: &std::path::Path) {
+    let ours = cactus_mesh::load_path(path).expect("our reader loads it");
     let opts = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ..Default::default()
     };
-    let (models, _) = tobj::load_obj(path, &opts).expect("tobj loads spot");
+    let (models, _) = tobj::load_obj(path, &opts).expect("tobj loads it");
     // tobj renumbers vertices by first use; compare triangle by triangle via positions.
     let mut tri = 0;
     for m in &models {

@@ -1,8 +1,10 @@
-//! Every mesh in `../shared/meshes` loads with the counts listed in its `stats.jsonl`.
+//! Every mesh of the real-mesh corpus (`CACTUS_MESHES`, default `../shared/meshes`) loads
+//! with the counts listed in its `stats.jsonl`. The corpus suite: skipped with one line
+//! without the corpus (the demo and broken-file tests cover the parsers then).
+
+mod common;
 
 use std::path::{Path, PathBuf};
-
-const MESHES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/meshes");
 
 /// One line of stats.jsonl (fields we compare).
 struct Stats {
@@ -20,8 +22,8 @@ struct Stats {
     euler: i64,
 }
 
-fn stats() -> Vec<Stats> {
-    let text = std::fs::read_to_string(Path::new(MESHES).join("stats.jsonl"))
+fn stats(meshes: &Path) -> Vec<Stats> {
+    let text = std::fs::read_to_string(meshes.join("stats.jsonl"))
         .expect("shared/meshes/stats.jsonl is readable");
     text.lines()
         .filter(|l| !l.trim().is_empty())
@@ -33,7 +35,7 @@ fn stats() -> Vec<Stats> {
                 .expect("path")
                 .trim_start_matches("meshes/");
             Stats {
-                path: Path::new(MESHES).join(rel),
+                path: meshes.join(rel),
                 vertices: u("n_vertices"),
                 faces: u("n_faces"),
                 edges: u("n_edges"),
@@ -96,7 +98,10 @@ fn check(s: &Stats) {
 
 #[test]
 fn every_shared_mesh_loads_with_the_listed_counts() {
-    let all = stats();
+    let Some(meshes) = common::corpus() else {
+        return;
+    };
+    let all = stats(&meshes);
     assert!(all.len() >= 17, "stats.jsonl lists {} meshes", all.len());
     for s in &all {
         check(s);
@@ -105,9 +110,12 @@ fn every_shared_mesh_loads_with_the_listed_counts() {
 
 #[test]
 fn stats_cover_every_mesh_file() {
-    let listed: Vec<PathBuf> = stats().into_iter().map(|s| s.path).collect();
+    let Some(meshes) = common::corpus() else {
+        return;
+    };
+    let listed: Vec<PathBuf> = stats(&meshes).into_iter().map(|s| s.path).collect();
     for dir in ["real", "ladder"] {
-        for entry in std::fs::read_dir(Path::new(MESHES).join(dir)).expect("mesh dir") {
+        for entry in std::fs::read_dir(meshes.join(dir)).expect("mesh dir") {
             let p = entry.expect("entry").path();
             if cactus_mesh::Format::from_file_name(&p.to_string_lossy()).is_some() {
                 assert!(listed.contains(&p), "{} is not in stats.jsonl", p.display());
@@ -118,14 +126,16 @@ fn stats_cover_every_mesh_file() {
 
 #[test]
 fn knight_selection_matches_its_vertex_count() {
+    let Some(meshes) = common::corpus() else {
+        return;
+    };
     // decimated-knight-selection.dmat: header "cols rows", then one group id per vertex.
-    let dmat =
-        std::fs::read_to_string(Path::new(MESHES).join("real/decimated-knight-selection.dmat"))
-            .expect("dmat readable");
+    let dmat = std::fs::read_to_string(meshes.join("real/decimated-knight-selection.dmat"))
+        .expect("dmat readable");
     let mut it = dmat.split_whitespace();
     let cols: usize = it.next().and_then(|t| t.parse().ok()).expect("cols");
     let rows: usize = it.next().and_then(|t| t.parse().ok()).expect("rows");
-    let l = cactus_mesh::load_path(&Path::new(MESHES).join("real/decimated-knight.off"))
-        .expect("knight loads");
+    let l =
+        cactus_mesh::load_path(&meshes.join("real/decimated-knight.off")).expect("knight loads");
     assert_eq!(cols * rows, l.mesh.positions.len());
 }

@@ -1,6 +1,8 @@
 //! Round trips through every writer: positions bit-exact, triangles in stored order,
 //! unreferenced vertices kept in place.
 
+mod common;
+
 use cactus_mesh::{Format, MeshError, TriMesh, load_bytes, write};
 
 /// A closed octahedron with awkward coordinates, plus one unreferenced vertex (index 3)
@@ -82,11 +84,24 @@ fn ply_output_is_binary_little_endian() {
 
 #[test]
 fn real_mesh_round_trip_keeps_positions_and_order() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/meshes/real/bunny_3k.off"
-    );
-    let orig = cactus_mesh::load_path(std::path::Path::new(path)).expect("bunny loads");
+    let Some(dir) = common::corpus() else { return };
+    let orig = cactus_mesh::load_path(&dir.join("real/bunny_3k.off")).expect("bunny loads");
+    assert_round_trip(&orig);
+}
+
+#[test]
+fn demo_mesh_round_trip_keeps_positions_and_order() {
+    // The cactus demo (thousands of vertices, irregular coordinates), written as OFF and
+    // loaded back as any file would be.
+    let demo = cactus_mesh::demo::build("cactus").expect("cactus demo");
+    let bytes = write(Format::Off, &demo.mesh.positions, &demo.mesh.triangles).expect("write");
+    let orig = load_bytes("cactus.off", &bytes).expect("load");
+    assert_eq!(orig.mesh, demo.mesh);
+    assert_round_trip(&orig);
+}
+
+/// Every writer's output loads back to the same mesh and the same edge report.
+fn assert_round_trip(orig: &cactus_mesh::Loaded) {
     for format in [Format::Obj, Format::Off, Format::Ply] {
         let bytes = write(format, &orig.mesh.positions, &orig.mesh.triangles).expect("write");
         let back = load_bytes("x", &bytes).expect("reload");
