@@ -7,55 +7,10 @@
 //! checked on meshes generated in code and written with [`write_mesh`].
 #![allow(dead_code)]
 
-use std::io::Write as _;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
-/// `path` with `.` and `..` resolved lexically (for readable messages).
-fn normalize(path: &Path) -> PathBuf {
-    let mut out = PathBuf::new();
-    for c in path.components() {
-        match c {
-            Component::ParentDir => {
-                out.pop();
-            }
-            Component::CurDir => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Directory of the real-mesh corpus: `$CACTUS_MESHES` (relative to the repository
-/// root), by default `../shared/meshes`. It may not exist: see [`corpus`].
-pub fn mesh_dir() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    match std::env::var_os("CACTUS_MESHES") {
-        Some(dir) if !dir.is_empty() => normalize(&root.join(dir)),
-        _ => normalize(&root.join("../shared/meshes")),
-    }
-}
-
-/// The corpus directory for a test of the corpus suite, or `None` when it is missing:
-/// then the test returns early (it passes). Either way one line goes to stderr, past the
-/// test harness's capture, `corpus: running TEST on DIR` or `corpus: skipped TEST: …`
-/// (scripts/test.sh counts them).
-pub fn corpus() -> Option<PathBuf> {
-    let dir = mesh_dir();
-    let thread = std::thread::current();
-    let test = thread.name().unwrap_or("a test");
-    let found = dir.is_dir();
-    let line = if found {
-        format!("corpus: running {test} on {}\n", dir.display())
-    } else {
-        format!(
-            "corpus: skipped {test}: {} not found (the real-mesh corpus; set CACTUS_MESHES \
-             to its directory to run it)\n",
-            dir.display()
-        )
-    };
-    let _ = std::io::stderr().lock().write_all(line.as_bytes());
-    found.then_some(dir)
-}
+#[allow(unused_imports)] // not every test binary reads the corpus
+pub use cactus_testdata::corpus;
 
 /// A fresh scratch directory for one test of `suite`.
 pub fn scratch(suite: &str, name: &str) -> PathBuf {

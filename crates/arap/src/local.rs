@@ -726,40 +726,7 @@ mod tests {
     /// line goes to stderr past the test harness's capture (scripts/test.sh counts them),
     /// as `tests/common/mod.rs` of the integration tests does.
     fn corpus() -> Option<std::path::PathBuf> {
-        use std::io::Write as _;
-        use std::path::{Component, Path, PathBuf};
-        let normalize = |p: &Path| {
-            let mut out = PathBuf::new();
-            for c in p.components() {
-                match c {
-                    Component::ParentDir => {
-                        out.pop();
-                    }
-                    Component::CurDir => {}
-                    c => out.push(c),
-                }
-            }
-            out
-        };
-        let root = normalize(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."));
-        let dir = match std::env::var_os("CACTUS_MESHES") {
-            Some(d) if !d.is_empty() => normalize(&root.join(d)),
-            _ => normalize(&root.join("../shared/meshes")),
-        };
-        let thread = std::thread::current();
-        let test = thread.name().unwrap_or("a test");
-        let found = dir.is_dir();
-        let line = if found {
-            format!("corpus: running {test} on {}\n", dir.display())
-        } else {
-            format!(
-                "corpus: skipped {test}: {} not found (the real-mesh corpus; set \
-                 CACTUS_MESHES to its directory to run it)\n",
-                dir.display()
-            )
-        };
-        let _ = std::io::stderr().lock().write_all(line.as_bytes());
-        found.then_some(dir)
+        cactus_testdata::corpus()
     }
 
     /// bunny_3k from the corpus directory `dir`.
