@@ -204,24 +204,6 @@ pub(crate) enum Source<'a> {
     Graph { adj: &'a Csr, w: &'a [f64] },
 }
 
-/// Components of a graph from its breadth-first order and component starts: vertices
-/// with no edge are in none (`u32::MAX`), as unreferenced mesh vertices are.
-fn graph_components(adj: &Csr, order: &[u32], starts: &[usize]) -> (Vec<u32>, usize) {
-    let mut labels = vec![u32::MAX; order.len()];
-    let mut count = 0;
-    for c in starts.windows(2) {
-        let members = &order[c[0]..c[1]];
-        if members.len() == 1 && adj.range(members[0] as usize).is_empty() {
-            continue;
-        }
-        for &v in members {
-            labels[v as usize] = count as u32;
-        }
-        count += 1;
-    }
-    (labels, count)
-}
-
 /// A graph's weights (per slot of `adj0`, the input numbering) per slot of `adj`, its
 /// renumbering by `order` (`order[new] = old`).
 fn graph_weights(adj0: &Csr, w0: &[f64], adj: &Csr, order: &[u32]) -> Vec<f64> {
@@ -330,7 +312,10 @@ impl ArapSolver {
         let (bfs, comp_starts) = ordering::breadth_first(&adj0);
         let (labels, ncomp) = match source {
             Source::Mesh(triangles) => topology::components(triangles, &bfs, &comp_starts),
-            Source::Graph { .. } => graph_components(&adj0, &bfs, &comp_starts),
+            // Vertices with no edge are in no component, as unreferenced mesh vertices.
+            Source::Graph { .. } => topology::label_components(&bfs, &comp_starts, |v| {
+                !adj0.range(v as usize).is_empty()
+            }),
         };
         let mut comp_constrained = vec![false; ncomp];
         for (v, r) in roles.iter().enumerate() {

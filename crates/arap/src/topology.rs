@@ -96,20 +96,29 @@ pub fn adjacency(vertex_count: usize, triangles: &[[u32; 3]]) -> Csr {
 /// dense, in order of first vertex), or `u32::MAX` for a vertex that no triangle
 /// references. Returns `(labels, component_count)`.
 pub fn components(triangles: &[[u32; 3]], order: &[u32], starts: &[usize]) -> (Vec<u32>, usize) {
-    let n = order.len();
-    let mut referenced = vec![false; n];
+    let mut referenced = vec![false; order.len()];
     for tri in triangles {
         for &v in tri {
             referenced[v as usize] = true;
         }
     }
-    let mut labels = vec![u32::MAX; n];
+    label_components(order, starts, |v| referenced[v as usize])
+}
+
+/// Component labels from a breadth-first order and its component starts: a component of
+/// one vertex for which `in_use` is false (no triangle, or no edge) gets none
+/// (`u32::MAX`); every other component the next dense id. A component of several
+/// vertices has edges, so it is always in use. Returns `(labels, component_count)`.
+pub fn label_components(
+    order: &[u32],
+    starts: &[usize],
+    in_use: impl Fn(u32) -> bool,
+) -> (Vec<u32>, usize) {
+    let mut labels = vec![u32::MAX; order.len()];
     let mut count = 0;
     for c in starts.windows(2) {
         let members = &order[c[0]..c[1]];
-        // A component of several vertices has edges, so triangles; a lone vertex may
-        // have none.
-        if members.len() == 1 && !referenced[members[0] as usize] {
+        if members.len() == 1 && !in_use(members[0]) {
             continue;
         }
         for &v in members {

@@ -53,74 +53,11 @@ pub fn jitter(pos: &mut [[f64; 3]], amount: f64, seed: u64) {
     }
 }
 
-/// A closed, consistently oriented (outward) icosphere: the icosahedron with each
-/// triangle split in four `levels` times, on the unit sphere (`10 · 4^levels + 2`
-/// vertices).
+/// A closed, consistently oriented (outward) unit icosphere with `levels` subdivisions:
+/// the blob demo's base mesh (`cactus_mesh::demo::icosphere`).
 pub fn icosphere(levels: u32) -> Mesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let unit = |p: [f64; 3]| {
-        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        [p[0] / l, p[1] / l, p[2] / l]
-    };
-    let mut pos: Vec<[f64; 3]> = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ]
-    .map(unit)
-    .to_vec();
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut split = |a: u32, b: u32, pos: &mut Vec<[f64; 3]>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (pos[a as usize], pos[b as usize]);
-                pos.push(unit([p[0] + q[0], p[1] + q[1], p[2] + q[2]]));
-                pos.len() as u32 - 1
-            })
-        };
-        let mut next = Vec::with_capacity(4 * tris.len());
-        for [a, b, c] in tris {
-            let (ab, bc, ca) = (
-                split(a, b, &mut pos),
-                split(b, c, &mut pos),
-                split(c, a, &mut pos),
-            );
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    (pos, tris)
+    let m = cactus_mesh::demo::icosphere(levels);
+    (m.positions, m.triangles)
 }
 
 /// A closed torus (genus 1) around the z axis: `nu` vertices around the z axis, `nv`

@@ -15,8 +15,9 @@ fn normalize(p: [f64; 3]) -> [f64; 3] {
     [p[0] / l, p[1] / l, p[2] / l]
 }
 
-/// Unit icosphere with `levels` midpoint subdivisions, outward oriented.
-fn icosphere(levels: u32) -> TriMesh {
+/// Unit icosphere with `levels` midpoint subdivisions, outward oriented
+/// (10 · 4^levels + 2 vertices).
+pub fn icosphere(levels: u32) -> TriMesh {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut positions: Vec<[f64; 3]> = [
         [-1.0, t, 0.0],

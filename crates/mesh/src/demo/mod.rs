@@ -7,6 +7,7 @@
 
 mod bar;
 mod blob;
+pub use blob::icosphere;
 mod cactus;
 mod quads;
 mod spiky_plane;
