@@ -70,6 +70,7 @@ pub mod protocol;
 mod rhs;
 mod rims;
 mod scene;
+mod smooth_rotations;
 mod solver;
 mod stop_rule;
 pub mod svd3;
@@ -82,8 +83,8 @@ mod weights;
 pub use constraints::{ConstraintSet, Handle, VertexRole};
 pub use error::ArapError;
 pub use options::{
-    DEFAULT_GRADIENT_TOLERANCE, DEFAULT_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE,
-    EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind,
+    DEFAULT_GRADIENT_TOLERANCE, DEFAULT_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_SMOOTHNESS,
+    DEFAULT_TOLERANCE, EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind,
 };
 pub use scene::{Rotation, Scene, SceneHandle, SceneSolver};
 pub use solver::{ArapSolver, IterationStats, SolveReport, UnconstrainedComponent};

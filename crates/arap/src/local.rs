@@ -149,6 +149,45 @@ pub fn spokes(
     local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, cells, sink)
 }
 
+/// The spokes cells without their rotations (the first half of the smooth-rotations
+/// local step, [`crate::smooth_rotations`]): for every vertex i, `cov[i] = M_i =
+/// Σ_j w_ij e'_ij e_ijᵀ` (row-major) and `sq[i] = Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)`, so that
+/// the cell's energy with rotation R is `sq[i] − 2⟨R, M_i⟩`. Returns the edge-length
+/// error sum. `cov` and `sq` have length n. The same arithmetic, block by block, as
+/// [`spokes`] (its scalar path; the AVX-512 path gives the same bits).
+#[allow(clippy::too_many_arguments)]
+pub fn spokes_covariances(
+    rest_pos: &[[f64; 3]],
+    cur_pos: &[[f64; 3]],
+    adj: &Csr,
+    w: &[f64],
+    rest: &SpokesRest,
+    edges: &EdgeLengths,
+    cov: &mut [[f64; 9]],
+    sq: &mut [f64],
+) -> f64 {
+    let cells = SpokesCells {
+        rest_pos,
+        cur_pos,
+        adj,
+        w,
+        edges,
+    };
+    let mut m: Block = [[0.0; LANES]; 9];
+    let mut q = [0.0; LANES];
+    let mut edge_error_sum = 0.0;
+    for (b, (cov_block, sq_block)) in cov.chunks_mut(LANES).zip(sq.chunks_mut(LANES)).enumerate() {
+        let start = b * LANES;
+        let count = cov_block.len();
+        edge_error_sum += cells.block::<false>(start, count, &mut m, &mut q);
+        for lane in 0..count {
+            cov_block[lane] = std::array::from_fn(|k| m[k][lane]);
+            sq_block[lane] = q[lane] + rest.rest_sq[start + lane];
+        }
+    }
+    edge_error_sum
+}
+
 /// Vertex i's cell: its covariance (row-major 3x3), `Σ w·|d|²` over its terms, and its
 /// edge-length error sum (see [`EdgeLengths::vertex_sum`]).
 trait Cells {

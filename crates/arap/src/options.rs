@@ -16,6 +16,25 @@ pub enum EnergyKind {
     /// `E = Σ_i Σ_{t∋i} Σ_{(a,b)∈t} h_t,ab ‖e'_ab − R_i e_ab‖²` with `h_t,ab = ½ cot` of the
     /// angle of t opposite (a,b); each (triangle, edge) pair is counted three times.
     SpokesAndRims,
+    /// Smoothed-rotation ARAP (Levi & Gotsman 2014, CGAL's `SRE_ARAP`): the spokes energy
+    /// plus a bending term that penalises the difference of neighbouring rotations,
+    /// `E = E_spokes + α·A·Σ_i Σ_{j∈N(i)} b_ij ‖R_i − R_j‖²_F` with
+    /// `b_ij = (1/d_i + 1/d_j)/4` (`d_i` the number of neighbours of i), `A` the rest
+    /// surface area and `α` = [`SolverOptions::smoothness`]. Removes the creases and folds
+    /// that plain ARAP leaves near small handles on smooth shapes. The bending weight is
+    /// CGAL's `α·A/d_i` made symmetric (they agree wherever neighbours have the same
+    /// valence), so that the local step minimises one energy; see `smooth_rotations.rs`.
+    /// The system matrix is that of [`EnergyKind::Spokes`]; at `α = 0` the results are
+    /// bitwise the spokes energy's.
+    SmoothRotations,
+}
+
+impl EnergyKind {
+    /// Whether the energy is the spokes energy plus, possibly, the bending term (the
+    /// same weights, matrix and right-hand side).
+    pub fn is_spokes_based(self) -> bool {
+        matches!(self, EnergyKind::Spokes | EnergyKind::SmoothRotations)
+    }
 }
 
 /// How edge weights are computed from the rest shape.
@@ -32,6 +51,12 @@ pub enum WeightKind {
     /// every constrained component. Default.
     #[default]
     CotanClamped,
+    /// CGAL's `Cotangent_weight`: each half-cotangent raised to 0 before they are summed
+    /// (`w_ij = ½ max(0, cot α_ij) + ½ max(0, cot β_ij)`); edges whose sum is 0 get the
+    /// floor of [`WeightKind::CotanClamped`]. For comparisons with CGAL; for
+    /// spokes-and-rims it is [`WeightKind::CotanClamped`] (whose triangle weights are
+    /// already clamped one by one).
+    CotanAngleClamped,
     /// Every edge weighs 1 (spokes); every (triangle, edge) pair weighs ½ (spokes-and-rims).
     Uniform,
 }
@@ -123,6 +148,11 @@ pub struct SolverOptions {
     pub stop: StopKind,
     /// Tolerance of the stopping rule; default [`StopKind::default_tolerance`].
     pub tolerance: f64,
+    /// Stiffness `α` of the bending term of [`EnergyKind::SmoothRotations`] (finite,
+    /// ≥ 0; default [`DEFAULT_SMOOTHNESS`], CGAL's). Scale-free: the term is multiplied
+    /// by the rest surface area. Ignored by the other energies. Changing it
+    /// ([`crate::ArapSolver::set_smoothness`]) needs no new factorization.
+    pub smoothness: f64,
 }
 
 impl SolverOptions {
@@ -145,7 +175,19 @@ impl SolverOptions {
                 detail: format!("{} is not a finite number ≥ 0", self.tolerance),
             });
         }
+        check_smoothness(self.smoothness)
+    }
+}
+
+/// Checks a [`SolverOptions::smoothness`]: finite and not negative.
+pub(crate) fn check_smoothness(smoothness: f64) -> Result<(), crate::ArapError> {
+    if smoothness.is_finite() && smoothness >= 0.0 {
         Ok(())
+    } else {
+        Err(crate::ArapError::InvalidOption {
+            option: "smoothness",
+            detail: format!("{smoothness} is not a finite number ≥ 0"),
+        })
     }
 }
 
@@ -160,6 +202,7 @@ impl Default for SolverOptions {
             max_iterations: DEFAULT_MAX_ITERATIONS,
             stop: StopKind::default(),
             tolerance: StopKind::default().default_tolerance(),
+            smoothness: DEFAULT_SMOOTHNESS,
         }
     }
 }
@@ -170,5 +213,7 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// Default relative gradient norm of [`StopKind::Gradient`].
 pub const DEFAULT_GRADIENT_TOLERANCE: f64 = 1e-3;
+/// Default [`SolverOptions::smoothness`]: CGAL's default `α` of `SRE_ARAP`.
+pub const DEFAULT_SMOOTHNESS: f64 = 0.02;
 /// Default history length of [`Method::Anderson`].
 pub const DEFAULT_HISTORY: usize = 6;

@@ -8,14 +8,14 @@
 //!     {"vertices": [10, 11, 12], "translation": [0.0, 0.5, 0.0],
 //!      "rotation": {"axis": [0, 0, 1], "degrees": 30}, "pivot": [0, 1, 0]}
 //!   ],
-//!   "solver": {"energy": "spokes", "weights": "cotan-clamped", "init": "rest",
+//!   "solver": {"energy": "spokes", "smoothness": 0.02, "weights": "cotan-clamped", "init": "rest",
 //!              "method": "anderson", "history": 6, "max_iterations": 10000,
 //!              "stop": "gradient", "tolerance": 1e-3}
 //! }
 //! ```
 //! Defaults: `static` and `handles` empty; a handle's `translation` is zero, `rotation`
 //! the identity, `pivot` the centroid of its rest positions; `solver` fields as in
-//! [`SolverOptions::default`] (spokes, cotan-clamped, rest, anderson, 6, 10 000,
+//! [`SolverOptions::default`] (spokes, 0.02, cotan-clamped, rest, anderson, 6, 10 000,
 //! gradient, and the rule's default tolerance: 1e-3 for `gradient`, 1e-6 for
 //! `energy-change`). A rotation is
 //! `{"axis": [x, y, z], "degrees": d}` or `{"quaternion": [w, x, y, z]}` on input; it is
@@ -64,10 +64,14 @@ pub struct SceneHandle {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneSolver {
-    /// `"spokes"` (default) or `"spokes-and-rims"`.
+    /// `"spokes"` (default), `"spokes-and-rims"` or `"smooth-rotations"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy: Option<EnergyKind>,
-    /// `"cotan"`, `"cotan-clamped"` (default) or `"uniform"`.
+    /// Bending stiffness `α` of `"smooth-rotations"` (finite, ≥ 0); default 0.02.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoothness: Option<f64>,
+    /// `"cotan"`, `"cotan-clamped"` (default), `"cotan-angle-clamped"` (CGAL's) or
+    /// `"uniform"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<WeightKind>,
     /// `"rest"` (default) or `"laplacian"`.
@@ -217,6 +221,7 @@ impl Scene {
             max_iterations: s.max_iterations.unwrap_or(d.max_iterations),
             stop,
             tolerance: s.tolerance.unwrap_or(stop.default_tolerance()),
+            smoothness: s.smoothness.unwrap_or(d.smoothness),
         }
     }
 
@@ -236,6 +241,7 @@ impl Scene {
                 .collect(),
             solver: SceneSolver {
                 energy: Some(options.energy),
+                smoothness: Some(options.smoothness),
                 weights: Some(options.weights),
                 init: Some(options.init),
                 method: Some(options.method),

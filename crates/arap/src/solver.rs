@@ -11,6 +11,7 @@ use crate::options::{EnergyKind, Init, Method, SolverOptions};
 use crate::ordering;
 use crate::rhs::{Rhs, Sent};
 use crate::rims::Folded;
+use crate::smooth_rotations::SmoothRotations;
 use crate::stop_rule::{Stop, StopRule, relative_gradient};
 use crate::topology::{self, Csr};
 use crate::transform::RigidTransform;
@@ -188,10 +189,21 @@ pub struct ArapSolver {
     /// Whether the local pass also stores the rotations in `rot` (a coarse level's, read
     /// by the finer level).
     store_rotations: bool,
+    /// The bending term of [`EnergyKind::SmoothRotations`] when its smoothness is
+    /// positive (then `rot` is the rotation state the local step updates in place).
+    smooth: Option<SmoothRotations>,
+    /// Rest surface area (model units²): the scale of the bending term.
+    area: f64,
+    /// The rotations an iteration started from, kept while a mixed shape or a coarse
+    /// start is tried with the smooth-rotations energy (restored when it is rejected).
+    rot_saved: Vec<[f64; 9]>,
     setup_ms: f64,
     factor_ms: f64,
     clock: Option<fn() -> f64>,
 }
+
+/// The identity rotation, row-major.
+const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
 /// What a solver's cells and weights come from.
 #[derive(Clone, Copy)]
@@ -438,8 +450,15 @@ impl ArapSolver {
             Source::Mesh(_) => options.energy,
             Source::Graph { .. } => EnergyKind::Spokes,
         };
+        let area = match source {
+            Source::Mesh(_) => weights::surface_area(rest_pos, &tri_int),
+            Source::Graph { .. } => 0.0,
+        };
+        let smooth =
+            (energy_kind == EnergyKind::SmoothRotations && options.smoothness > 0.0 && area > 0.0)
+                .then(|| SmoothRotations::new(&adj, area, options.smoothness));
         let energy = match energy_kind {
-            EnergyKind::Spokes => EnergyData::Spokes {
+            EnergyKind::Spokes | EnergyKind::SmoothRotations => EnergyData::Spokes {
                 rest: SpokesRest::new(rest_pos, &adj, &w),
                 rhs: Rhs::spokes(rest_pos, &adj, &w),
             },
@@ -476,7 +495,7 @@ impl ArapSolver {
             edges,
             energy,
             factor,
-            rot: vec![[0.0; 9]; n],
+            rot: vec![IDENTITY; n],
             partials: vec![LocalSums::default(); local::chunk_count(n)],
             b: vec![[0.0; 3]; n],
             x: vec![[0.0; 4]; nf],
@@ -501,6 +520,9 @@ impl ArapSolver {
                 }),
             },
             free_mask,
+            smooth,
+            area,
+            rot_saved: Vec::new(),
             setup_ms: match (t0, t1) {
                 (Some(a), Some(b)) => b - a,
                 _ => 0.0,
@@ -537,9 +559,39 @@ impl ArapSolver {
         self.clock.map_or(0.0, |c| c())
     }
 
-    /// The options the solver was built with.
+    /// The options the solver was built with (with the smoothness last set by
+    /// [`ArapSolver::set_smoothness`]).
     pub fn options(&self) -> &SolverOptions {
         &self.options
+    }
+
+    /// Sets the bending stiffness `α` of [`EnergyKind::SmoothRotations`] (finite, ≥ 0)
+    /// without a new factorization: the system matrix does not depend on it. The next
+    /// iteration refits the rotations (from the current ones) and the acceleration
+    /// history is cleared. With the other energies the value is only stored. Fails with
+    /// [`ArapError::InvalidOption`] on a negative or non-finite value (nothing changes).
+    pub fn set_smoothness(&mut self, smoothness: f64) -> Result<(), ArapError> {
+        crate::options::check_smoothness(smoothness)?;
+        if smoothness.to_bits() == self.options.smoothness.to_bits() {
+            return Ok(());
+        }
+        self.options.smoothness = smoothness;
+        // Coarse levels (graphs, no area) always run the plain spokes energy.
+        if self.options.energy == EnergyKind::SmoothRotations && self.area > 0.0 {
+            self.smooth =
+                (smoothness > 0.0).then(|| SmoothRotations::new(&self.adj, self.area, smoothness));
+            self.rot_valid = false;
+            self.fixed_valid = false;
+            self.rhs_fresh = false;
+            self.reset_acceleration();
+        }
+        Ok(())
+    }
+
+    /// Rest surface area `A` (model units²), the scale of the smooth-rotations energy's
+    /// bending term; 0 for a coarse level.
+    pub fn surface_area(&self) -> f64 {
+        self.area
     }
 
     /// Number of vertices n.
@@ -811,6 +863,20 @@ impl ArapSolver {
     /// pass, which must have seen the constrained vertices at the current targets.
     fn local(&mut self, use_cache: bool) -> LocalSums {
         let cur_pos = &self.cur;
+        if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
+            // The rotations are coupled: they are all fitted before the right-hand side
+            // is assembled from them (in `global`).
+            self.rhs_fresh = false;
+            return smooth.local(
+                &self.rest_pos,
+                cur_pos,
+                &self.adj,
+                &self.w,
+                rest,
+                &self.edges,
+                &mut self.rot,
+            );
+        }
         // Serially, each block's rotations go straight into the right-hand side while its
         // rows are in cache, instead of a separate pass in `global` (which rewrites every
         // row it reads when the sink is not fed).
@@ -874,7 +940,8 @@ impl ArapSolver {
     /// fixed blocks' cache when valid, and leaves it valid.
     fn local_at_targets(&mut self) -> LocalSums {
         let sums = self.local(self.fixed_valid);
-        self.fixed_valid = true;
+        // The smooth-rotations pass neither reads nor fills the fixed blocks' cache.
+        self.fixed_valid = self.smooth.is_none();
         sums
     }
 
@@ -971,14 +1038,16 @@ impl ArapSolver {
     /// Returns n × 3 positions (input numbering).
     pub fn init_positions(&mut self, init: Init) -> Vec<[f64; 3]> {
         self.cur.copy_from_slice(&self.rest_pos);
+        if self.smooth.is_some() {
+            // A fresh start of the rotation state, as the shape's.
+            self.rot.iter_mut().for_each(|r| *r = IDENTITY);
+        }
         self.write_targets();
         self.rot_valid = false;
         self.reset_acceleration();
         self.coarse_pending = true;
         if init == Init::Laplacian {
-            self.rot
-                .iter_mut()
-                .for_each(|r| *r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+            self.rot.iter_mut().for_each(|r| *r = IDENTITY);
             self.rot_valid = false;
             self.rhs_fresh = false;
             self.fixed_valid = false;
@@ -1000,6 +1069,20 @@ impl ArapSolver {
         // A copy, not `gather`: the run (its acceleration history, its pending coarse
         // start) goes on as if this query had not happened.
         let other: Vec<[f64; 3]> = self.order.iter().map(|&o| cur_pos[o as usize]).collect();
+        if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
+            // Coupled rotations: fitted by sweeps to convergence, in a copy (the run's
+            // rotation state stays as it was).
+            let mut rot = vec![IDENTITY; other.len()];
+            return Ok(smooth.settled_energy(
+                &self.rest_pos,
+                &other,
+                &self.adj,
+                &self.w,
+                rest,
+                &self.edges,
+                &mut rot,
+            ));
+        }
         let kept = std::mem::replace(&mut self.cur, other);
         self.rot_valid = false;
         // The constrained vertices may be anywhere: compute every cell, and forget the
@@ -1044,6 +1127,10 @@ impl ArapSolver {
             self.global()?;
             false
         };
+        if accelerated && self.smooth.is_some() {
+            // The plain step's local step must start from this iteration's rotations.
+            self.rot_saved.clone_from(&self.rot);
+        }
         let mut sums = self.local_at_targets();
         // The energy safeguard: a mixed shape must lower the energy, or the plain step
         // (which cannot raise it) is taken instead.
@@ -1054,6 +1141,9 @@ impl ArapSolver {
             .partial_cmp(&energy_start)
             .is_some_and(|o| o.is_le());
         if accelerated && !lowered {
+            if self.smooth.is_some() {
+                self.rot.copy_from_slice(&self.rot_saved);
+            }
             self.take_plain_step();
             sums = self.local_at_targets();
             accelerated = false;
@@ -1124,7 +1214,13 @@ impl ArapSolver {
     /// level that fails (an overflow) is dropped, and the solver goes on without it.
     fn coarse_start(&mut self, energy_now: f64) -> Option<f64> {
         let mut hierarchy = self.hierarchy.take()?;
+        if self.smooth.is_some() {
+            self.rot_saved.clone_from(&self.rot);
+        }
         if hierarchy.solve_and_prolong(&mut self.rot).is_err() {
+            if self.smooth.is_some() {
+                self.rot.copy_from_slice(&self.rot_saved);
+            }
             return None;
         }
         self.hierarchy = Some(hierarchy);
@@ -1140,6 +1236,9 @@ impl ArapSolver {
             Some(energy)
         } else {
             self.cur = kept;
+            if self.smooth.is_some() {
+                self.rot.copy_from_slice(&self.rot_saved);
+            }
             self.local_at_targets();
             None
         }

@@ -80,6 +80,13 @@ pub fn build(
     let mut h = match kind {
         WeightKind::Uniform => vec![[0.5; 3]; triangles.len()],
         WeightKind::Cotan | WeightKind::CotanClamped => half_cotangents(rest_pos, triangles),
+        WeightKind::CotanAngleClamped => {
+            let mut h = half_cotangents(rest_pos, triangles);
+            if energy != EnergyKind::SpokesAndRims {
+                h.iter_mut().flatten().for_each(|x| *x = x.max(0.0));
+            }
+            h
+        }
     };
     // Repeated vertices inside a triangle: no edge, no weight.
     for (t, tri) in triangles.iter().enumerate() {
@@ -107,11 +114,11 @@ pub fn build(
         w
     };
     match energy {
-        EnergyKind::Spokes => {
+        EnergyKind::Spokes | EnergyKind::SmoothRotations => {
             let mut w = accumulate(&h);
             match kind {
                 WeightKind::Uniform => w.iter_mut().for_each(|x| *x = 1.0),
-                WeightKind::CotanClamped => {
+                WeightKind::CotanClamped | WeightKind::CotanAngleClamped => {
                     let floor = CLAMP_FLOOR * mean_positive(&w);
                     w.iter_mut().for_each(|x| *x = x.max(floor));
                 }
@@ -123,7 +130,10 @@ pub fn build(
             }
         }
         EnergyKind::SpokesAndRims => {
-            if kind == WeightKind::CotanClamped {
+            if matches!(
+                kind,
+                WeightKind::CotanClamped | WeightKind::CotanAngleClamped
+            ) {
                 let flat: Vec<f64> = h.iter().flatten().copied().collect();
                 let floor = CLAMP_FLOOR * mean_positive(&flat);
                 for (t, tri) in triangles.iter().enumerate() {
@@ -140,6 +150,18 @@ pub fn build(
             }
         }
     }
+}
+
+/// Total area of `triangles` at `rest_pos` (model units²), summed in triangle order.
+pub fn surface_area(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| rest_pos[v as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            0.5 * dot(n, n).sqrt()
+        })
+        .sum()
 }
 
 /// Mean of the positive entries of `w`, or 1 when there are none.

@@ -58,6 +58,8 @@ fn dense_arap(
     energy: EnergyKind,
     iterations: usize,
 ) -> Vec<[f64; 3]> {
+    // The smooth-rotations reference is `dense_sre` in tests/smooth_rotations.rs.
+    assert_ne!(energy, EnergyKind::SmoothRotations);
     let n = rest.len();
     let mut h: Vec<[f64; 3]> = tris
         .iter()
@@ -80,7 +82,7 @@ fn dense_arap(
     }
     let edge = |i: usize, j: usize| v3(rest[i]) - v3(rest[j]);
     match energy {
-        EnergyKind::Spokes => {
+        EnergyKind::Spokes | EnergyKind::SmoothRotations => {
             let floor = 1e-8 * mean_positive(w.iter().copied().filter(|&x| x != 0.0));
             let mask = w.map(|x| x != 0.0);
             for i in 0..n {
@@ -123,7 +125,7 @@ fn dense_arap(
     for _ in 0..iterations {
         let mut rot = vec![Matrix3::<f64>::zeros(); n];
         match energy {
-            EnergyKind::Spokes => {
+            EnergyKind::Spokes | EnergyKind::SmoothRotations => {
                 for (i, r) in rot.iter_mut().enumerate() {
                     let mut m = Matrix3::zeros();
                     for j in 0..n {
@@ -154,7 +156,7 @@ fn dense_arap(
         }
         let mut b = vec![Vector3::<f64>::zeros(); n];
         match energy {
-            EnergyKind::Spokes => {
+            EnergyKind::Spokes | EnergyKind::SmoothRotations => {
                 for i in 0..n {
                     for j in 0..n {
                         if w[(i, j)] != 0.0 {

@@ -1,0 +1,345 @@
+//! The local step of the smooth-rotations energy ([`EnergyKind::SmoothRotations`]):
+//! smoothed-rotation ARAP (Levi & Gotsman 2014, "Smooth Rotation Enhanced
+//! As-Rigid-As-Possible Mesh Animation"; CGAL's `SRE_ARAP`).
+//!
+//! # The energy
+//! `E(x, R) = Σ_i [ Σ_{j∈N(i)} w_ij ‖e'_ij − R_i e_ij‖² ] + α·A·Σ_i Σ_{j∈N(i)} b_ij ‖R_i − R_j‖²_F`
+//! with the spokes energy's cells and weights, `A` the rest surface area, `α` the
+//! smoothness and `b_ij = (1/d_i + 1/d_j)/4` (`d_i`: the number of neighbours of i).
+//! Each undirected edge appears twice in the bending sum, as in the spokes sum.
+//!
+//! The bending term does not involve positions, so the global step (and its matrix) is
+//! the spokes energy's. Only the local step changes: the rotations are coupled.
+//!
+//! # The local step
+//! With every rotation but `R_i` fixed, the terms of E that hold `R_i` are
+//! `Σ_j w_ij ‖e'_ij − R_i e_ij‖² + 2αA Σ_j b_ij ‖R_i − R_j‖²` (the edge (i, j) appears in
+//! the sums of i and of j). With `‖R e‖ = ‖e‖` and `‖R_i − R_j‖² = 6 − 2⟨R_i, R_j⟩`
+//! that is a constant minus `2⟨R_i, M_i⟩` with
+//! `M_i = Σ_j w_ij e'_ij e_ijᵀ + 2αA Σ_j b_ij R_j`,
+//! so the best `R_i` is the rotation closest to `M_i`: one 3x3 SVD, as for plain ARAP,
+//! through the same batched kernel ([`svd3::rotations_block`]).
+//!
+//! **Order: Gauss–Seidel by colours.** A Jacobi update (every `R_i` from last
+//! iteration's neighbours) minimises each term for neighbours that change at the same
+//! time, and can raise E. Updating one vertex at a time lowers E at every update, but
+//! is serial. Here the vertices are greedily coloured so that no two neighbours share a
+//! colour, and the colours are updated one after the other; within a colour the
+//! vertices are independent, so a whole colour is one exact block-coordinate step and
+//! runs in SVD batches. E never rises in the local step, the global step minimises E
+//! over the positions exactly, so E never rises over an iteration. The colouring and
+//! every sum have a fixed order, so native and wasm32 results are bitwise equal.
+//!
+//! The rotations are state: each local step starts from the last one's (the identity at
+//! a fresh start), as CGAL's does.
+//!
+//! # Against CGAL
+//! CGAL 5.5's `SRE_ARAP` adds `α·A·R_jᵀ / d_i` to vertex i's covariance (in its
+//! transposed convention) for every neighbour j, and updates the vertices one by one in
+//! vertex order. Its weight `1/d_i` is not symmetric, so its update is not the exact
+//! minimiser of any one energy when neighbours differ in valence (the energy can rise).
+//! `2 b_ij = (1/d_i + 1/d_j)/2` is its symmetric form: equal to CGAL's wherever
+//! neighbours have the same valence. (Levi & Gotsman weigh the bending term with the
+//! cotangent weights instead; CGAL's uniform form is kept so that `α` means what it
+//! means in CGAL.) CGAL's base energy is the spokes energy with its `Cotangent_weight`,
+//! which is [`crate::WeightKind::CotanAngleClamped`] here.
+//!
+//! [`EnergyKind::SmoothRotations`]: crate::EnergyKind::SmoothRotations
+
+use crate::local::{self, EdgeLengths, LocalSums, SpokesRest};
+use crate::svd3::{self, Block, LANES};
+use crate::topology::Csr;
+
+/// Most Gauss–Seidel sweeps of [`SmoothRotations::settled_energy`].
+const QUERY_SWEEPS: usize = 500;
+
+/// The bending term's data and the local step's work arrays (internal numbering).
+#[derive(Clone, Debug)]
+pub(crate) struct SmoothRotations {
+    /// `α·A·b_ij` per adjacency slot.
+    bend: Vec<f64>,
+    /// The vertices by colour, each colour's in increasing order.
+    by_colour: Vec<u32>,
+    /// Start of each colour in `by_colour`, then its length.
+    colour_start: Vec<usize>,
+    /// Per vertex, its spokes covariance `M_i` (row-major) at the last local step.
+    cov: Vec<[f64; 9]>,
+    /// Per vertex, `Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` at the last local step.
+    sq: Vec<f64>,
+}
+
+impl SmoothRotations {
+    /// The bending term of stiffness `smoothness` (α) over `adj` (n rows, symmetric) for
+    /// a rest surface of area `area`.
+    pub fn new(adj: &Csr, area: f64, smoothness: f64) -> Self {
+        let n = adj.offsets.len().saturating_sub(1);
+        let (by_colour, colour_start) = colouring(adj);
+        Self {
+            bend: bend_weights(adj, area * smoothness),
+            by_colour,
+            colour_start,
+            cov: vec![[0.0; 9]; n],
+            sq: vec![0.0; n],
+        }
+    }
+
+    /// Number of colours of the Gauss–Seidel order.
+    pub fn colour_count(&self) -> usize {
+        self.colour_start.len().saturating_sub(1)
+    }
+
+    /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
+    /// colours updating `rot` in place (from its current value). Returns the energy
+    /// `E(cur_pos, rot)` and the edge-length error sum.
+    #[allow(clippy::too_many_arguments)]
+    pub fn local(
+        &mut self,
+        rest_pos: &[[f64; 3]],
+        cur_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        rest: &SpokesRest,
+        edges: &EdgeLengths,
+        rot: &mut [[f64; 9]],
+    ) -> LocalSums {
+        let edge_error_sum = local::spokes_covariances(
+            rest_pos,
+            cur_pos,
+            adj,
+            w,
+            rest,
+            edges,
+            &mut self.cov,
+            &mut self.sq,
+        );
+        self.sweep(adj, rot);
+        LocalSums {
+            energy: self.energy(adj, rot),
+            edge_error_sum,
+        }
+    }
+
+    /// The energy of `cur_pos` with rotations fitted to it: from every cell's own best
+    /// rotation, Gauss–Seidel sweeps until the energy stops falling (relative change
+    /// ≤ 1e-12, at most [`QUERY_SWEEPS`]). `rot` is work space (n entries).
+    #[allow(clippy::too_many_arguments)]
+    pub fn settled_energy(
+        &mut self,
+        rest_pos: &[[f64; 3]],
+        cur_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        rest: &SpokesRest,
+        edges: &EdgeLengths,
+        rot: &mut [[f64; 9]],
+    ) -> f64 {
+        local::spokes_covariances(
+            rest_pos,
+            cur_pos,
+            adj,
+            w,
+            rest,
+            edges,
+            &mut self.cov,
+            &mut self.sq,
+        );
+        let mut m: Block = [[0.0; LANES]; 9];
+        let mut r: Block = [[0.0; LANES]; 9];
+        for (cov, out) in self.cov.chunks(LANES).zip(rot.chunks_mut(LANES)) {
+            for k in 0..9 {
+                m[k] = [0.0; LANES];
+                for (lane, c) in cov.iter().enumerate() {
+                    m[k][lane] = c[k];
+                }
+            }
+            svd3::rotations_block(&m, &mut r);
+            for (lane, o) in out.iter_mut().enumerate() {
+                *o = std::array::from_fn(|k| r[k][lane]);
+            }
+        }
+        let mut energy = self.energy(adj, rot);
+        for _ in 0..QUERY_SWEEPS {
+            self.sweep(adj, rot);
+            let next = self.energy(adj, rot);
+            let settled = !(next < energy - 1e-12 * energy);
+            energy = energy.min(next);
+            if settled {
+                break;
+            }
+        }
+        energy
+    }
+
+    /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
+    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations.
+    fn sweep(&self, adj: &Csr, rot: &mut [[f64; 9]]) {
+        let mut m: Block = [[0.0; LANES]; 9];
+        let mut r: Block = [[0.0; LANES]; 9];
+        for c in 0..self.colour_count() {
+            let colour = &self.by_colour[self.colour_start[c]..self.colour_start[c + 1]];
+            for batch in colour.chunks(LANES) {
+                for lane in 0..LANES {
+                    let mut acc = [0.0; 9];
+                    let mut own = [0.0; 9];
+                    if let Some(&i) = batch.get(lane) {
+                        let i = i as usize;
+                        for k in adj.range(i) {
+                            let rj = &rot[adj.items[k] as usize];
+                            let b = self.bend[k];
+                            for e in 0..9 {
+                                acc[e] += b * rj[e];
+                            }
+                        }
+                        own = self.cov[i];
+                    }
+                    for e in 0..9 {
+                        m[e][lane] = own[e] + 2.0 * acc[e];
+                    }
+                }
+                svd3::rotations_block(&m, &mut r);
+                for (lane, &i) in batch.iter().enumerate() {
+                    rot[i as usize] = std::array::from_fn(|e| r[e][lane]);
+                }
+            }
+        }
+    }
+
+    /// `E(x, rot)` from the covariances of the last local step: each cell's
+    /// `sq_i − 2⟨R_i, M_i⟩` (a sum of squares: rounding below 0 is clamped, a NaN kept)
+    /// plus the bending term, summed in vertex order.
+    fn energy(&self, adj: &Csr, rot: &[[f64; 9]]) -> f64 {
+        let mut cells = 0.0;
+        let mut bending = 0.0;
+        for (i, (m, &sq)) in self.cov.iter().zip(&self.sq).enumerate() {
+            let ri = &rot[i];
+            let mut tr = 0.0;
+            for e in 0..9 {
+                tr += ri[e] * m[e];
+            }
+            let cell = sq - 2.0 * tr;
+            cells += if cell < 0.0 { 0.0 } else { cell };
+            for k in adj.range(i) {
+                let rj = &rot[adj.items[k] as usize];
+                let mut d2 = 0.0;
+                for e in 0..9 {
+                    let d = ri[e] - rj[e];
+                    d2 += d * d;
+                }
+                bending += self.bend[k] * d2;
+            }
+        }
+        cells + bending
+    }
+}
+
+/// `scale · (1/d_i + 1/d_j) / 4` per slot (i, j) of `adj`.
+fn bend_weights(adj: &Csr, scale: f64) -> Vec<f64> {
+    let n = adj.offsets.len().saturating_sub(1);
+    let inv_deg: Vec<f64> = (0..n)
+        .map(|i| {
+            let d = adj.range(i).len();
+            if d == 0 { 0.0 } else { 1.0 / d as f64 }
+        })
+        .collect();
+    let mut bend = Vec::with_capacity(adj.items.len());
+    for (i, &inv_i) in inv_deg.iter().enumerate() {
+        for &j in adj.row(i) {
+            bend.push(scale * (inv_i + inv_deg[j as usize]) * 0.25);
+        }
+    }
+    bend
+}
+
+/// A greedy colouring of `adj` in vertex order (each vertex takes the smallest colour
+/// none of its neighbours has): the vertices by colour, each colour's in increasing
+/// order, and the start of each colour (then the total).
+fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>) {
+    let n = adj.offsets.len().saturating_sub(1);
+    let mut colour = vec![u32::MAX; n];
+    // `seen[c] == i + 1`: a neighbour of vertex i has colour c.
+    let mut seen: Vec<usize> = Vec::new();
+    let mut count = 0usize;
+    for i in 0..n {
+        for &j in adj.row(i) {
+            let c = colour[j as usize];
+            if c != u32::MAX {
+                seen[c as usize] = i + 1;
+            }
+        }
+        let c = (0..count).find(|&c| seen[c] != i + 1).unwrap_or(count);
+        if c == count {
+            count += 1;
+            seen.push(0);
+        }
+        colour[i] = c as u32;
+    }
+    let mut start = vec![0usize; count + 1];
+    for &c in &colour {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..count {
+        start[c + 1] += start[c];
+    }
+    let mut next = start.clone();
+    let mut by_colour = vec![0u32; n];
+    for (i, &c) in colour.iter().enumerate() {
+        by_colour[next[c as usize]] = i as u32;
+        next[c as usize] += 1;
+    }
+    (by_colour, start)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology;
+
+    /// A small closed mesh: the blob demo's icosphere (2 subdivisions).
+    fn sphere() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let m = cactus_mesh::demo::icosphere(2);
+        (m.positions, m.triangles)
+    }
+
+    #[test]
+    fn colouring_is_proper_and_covers_every_vertex_once() {
+        let (rest, tris) = sphere();
+        let adj = topology::adjacency(rest.len(), &tris);
+        let (by_colour, start) = colouring(&adj);
+        let mut colour = vec![usize::MAX; rest.len()];
+        for c in 0..start.len() - 1 {
+            for &v in &by_colour[start[c]..start[c + 1]] {
+                assert_eq!(colour[v as usize], usize::MAX, "vertex {v} twice");
+                colour[v as usize] = c;
+            }
+        }
+        assert!(colour.iter().all(|&c| c != usize::MAX));
+        for i in 0..rest.len() {
+            for &j in adj.row(i) {
+                assert_ne!(colour[i], colour[j as usize], "edge {i}-{j}");
+            }
+        }
+        // Valence 5 and 6: a greedy colouring needs at most 7 colours.
+        assert!(start.len() - 1 <= 7, "{} colours", start.len() - 1);
+    }
+
+    #[test]
+    fn bend_weights_are_symmetric_and_cgal_s_on_uniform_valence() {
+        let (rest, tris) = sphere();
+        let adj = topology::adjacency(rest.len(), &tris);
+        let bend = bend_weights(&adj, 2.0);
+        for i in 0..rest.len() {
+            let di = adj.range(i).len();
+            for k in adj.range(i) {
+                let j = adj.items[k] as usize;
+                let back = adj.range(j).find(|&s| adj.items[s] as usize == i);
+                let back = back.expect("symmetric adjacency");
+                assert_eq!(bend[k].to_bits(), bend[back].to_bits());
+                if adj.range(j).len() == di {
+                    // 2 b_ij α A = α A / d_i: CGAL's weight.
+                    let cgal = 2.0 / di as f64;
+                    assert!((2.0 * bend[k] - cgal).abs() < 1e-15 * cgal);
+                }
+            }
+        }
+    }
+}
