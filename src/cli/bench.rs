@@ -1,5 +1,5 @@
-//! `cactus bench --mesh FILE [--iterations 20] [--energy spokes|spokes-and-rims]
-//! [--weights cotan|cotan-clamped|uniform] [--method local-global|anderson|multilevel]
+//! `cactus bench --mesh FILE [--iterations 20] [--energy spokes|spokes-and-rims|smooth-rotations]
+//! [--smoothness 0.02] [--weights cotan|cotan-clamped|cotan-angle-clamped|uniform] [--method local-global|anderson|multilevel]
 //! [--json OUT.json]`: times the ARAP solver with
 //! the benchmark protocol of `../shared/meshes/README.md` (bottom 10% of the longest axis
 //! static, top 10% rotated 30° about the next axis and moved 0.15 × extent along the
@@ -41,7 +41,7 @@ fn cpu_time_ms() -> Option<f64> {
 pub(super) fn parse_energy(s: &str) -> Result<EnergyKind, CliError> {
     serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
         CliError::new(format!(
-            "--energy: `{s}` is not one of spokes, spokes-and-rims"
+            "--energy: `{s}` is not one of spokes, spokes-and-rims, smooth-rotations"
         ))
     })
 }
@@ -59,7 +59,7 @@ pub(super) fn parse_method(s: &str) -> Result<Method, CliError> {
 pub(super) fn parse_weights(s: &str) -> Result<WeightKind, CliError> {
     serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
         CliError::new(format!(
-            "--weights: `{s}` is not one of cotan, cotan-clamped, uniform"
+            "--weights: `{s}` is not one of cotan, cotan-clamped, cotan-angle-clamped, uniform"
         ))
     })
 }
@@ -87,7 +87,15 @@ fn median(v: &[f64]) -> f64 {
 
 /// Runs the benchmark.
 pub fn run(args: Args) -> Result<(), CliError> {
-    args.check_known(&["mesh", "iterations", "energy", "weights", "method", "json"])?;
+    args.check_known(&[
+        "mesh",
+        "iterations",
+        "energy",
+        "smoothness",
+        "weights",
+        "method",
+        "json",
+    ])?;
     let mesh_path = args.req("mesh")?;
     let iterations: usize = args.parse_or("iterations", 20)?;
     let energy = args
@@ -95,6 +103,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map(parse_energy)
         .transpose()?
         .unwrap_or_default();
+    let smoothness: f64 = args.parse_or("smoothness", cactus_arap::DEFAULT_SMOOTHNESS)?;
     let weights = args
         .opt("weights")
         .map(parse_weights)
@@ -117,6 +126,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // convergence benchmark (`converge` example) compares the methods.
     let options = SolverOptions {
         energy,
+        smoothness,
         weights,
         method,
         ..SolverOptions::default()
@@ -161,7 +171,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         mesh.triangles.len(),
         solver.free_vertex_count()
     );
-    println!("energy/weights   {energy:?} / {weights:?}");
+    if energy == cactus_arap::EnergyKind::SmoothRotations {
+        println!("energy/weights   {energy:?} (smoothness {smoothness}) / {weights:?}");
+    } else {
+        println!("energy/weights   {energy:?} / {weights:?}");
+    }
     println!(
         "method           {method:?} (coarse levels {:?})",
         solver.coarse_level_sizes()
@@ -197,6 +211,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "faces": mesh.triangles.len(),
             "free_vertices": solver.free_vertex_count(),
             "energy_kind": energy,
+            "smoothness": (energy == cactus_arap::EnergyKind::SmoothRotations).then_some(smoothness),
             "weights": weights,
             "method": method,
             "coarse_levels": solver.coarse_level_sizes(),

@@ -66,6 +66,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "faces": mesh.triangles.len(),
             "free_vertices": solver.free_vertex_count(),
             "energy_kind": options.energy,
+            "smoothness": (options.energy == cactus_arap::EnergyKind::SmoothRotations)
+                .then_some(options.smoothness),
+            "surface_area": solver.surface_area(),
             "weights": options.weights,
             "init": options.init,
             "method": options.method,

@@ -13,7 +13,7 @@
 //!   turned by ∓`--degrees`/2 about the longest axis; `--scene SCENE.json`: a scene's
 //!   constraints (and energy and weights).
 //! - `--methods local-global,anderson,multilevel` (default all three), `--history M`,
-//!   `--energy spokes|spokes-and-rims`, `--max-iterations N` (default 3000 per method),
+//!   `--energy spokes|spokes-and-rims|smooth-rotations`, `--smoothness A`, `--max-iterations N` (default 3000 per method),
 //!   `--reference-iterations N` (default 6000: the long run of the default method that
 //!   gives E*), `--trace` (per method, also the accelerated iterations per 100 and
 //!   (E − E*)/E* at a few iterations).
@@ -49,7 +49,7 @@ struct Args {
 fn usage() -> ! {
     eprintln!(
         "usage: converge MESH [--edit bbox|twist] [--degrees D] [--move F] [--scene SCENE.json] \
-         [--methods local-global,anderson] [--history M] [--energy spokes|spokes-and-rims] \
+         [--methods local-global,anderson] [--history M] [--energy spokes|spokes-and-rims|smooth-rotations] [--smoothness A] \
          [--max-iterations N] [--reference-iterations N] [--trace]"
     );
     std::process::exit(2);
@@ -84,7 +84,14 @@ fn parse_args() -> Args {
                 out.options.energy = match args.next().as_deref() {
                     Some("spokes") => EnergyKind::Spokes,
                     Some("spokes-and-rims") => EnergyKind::SpokesAndRims,
+                    Some("smooth-rotations") => EnergyKind::SmoothRotations,
                     _ => usage(),
+                }
+            }
+            "--smoothness" => {
+                out.options.smoothness = match args.next().and_then(|a| a.parse().ok()) {
+                    Some(a) => a,
+                    None => usage(),
                 }
             }
             "--trace" => out.trace = true,

@@ -20,7 +20,7 @@ use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions};
 fn main() {
     let usage = || -> ! {
         eprintln!(
-            "usage: iterate MESH [ITERATIONS] [--bits] [--energy spokes|spokes-and-rims] \
+            "usage: iterate MESH [ITERATIONS] [--bits] [--energy spokes|spokes-and-rims|smooth-rotations] [--smoothness A] \
              [--method local-global|anderson|multilevel]"
         );
         std::process::exit(2);
@@ -49,7 +49,14 @@ fn main() {
                 options.energy = match args.next().as_deref() {
                     Some("spokes") => EnergyKind::Spokes,
                     Some("spokes-and-rims") => EnergyKind::SpokesAndRims,
+                    Some("smooth-rotations") => EnergyKind::SmoothRotations,
                     _ => usage(),
+                }
+            }
+            "--smoothness" => {
+                options.smoothness = match args.next().and_then(|a| a.parse().ok()) {
+                    Some(a) => a,
+                    None => usage(),
                 }
             }
             _ if a.starts_with("--") => usage(),

@@ -161,7 +161,7 @@ impl SmoothRotations {
         for _ in 0..QUERY_SWEEPS {
             self.sweep(adj, rot);
             let next = self.energy(adj, rot);
-            let settled = !(next < energy - 1e-12 * energy);
+            let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
                 break;
@@ -178,6 +178,7 @@ impl SmoothRotations {
         for c in 0..self.colour_count() {
             let colour = &self.by_colour[self.colour_start[c]..self.colour_start[c + 1]];
             for batch in colour.chunks(LANES) {
+                #[allow(clippy::needless_range_loop)] // `lane` indexes all nine rows of `m`
                 for lane in 0..LANES {
                     let mut acc = [0.0; 9];
                     let mut own = [0.0; 9];

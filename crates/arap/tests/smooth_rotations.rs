@@ -199,8 +199,7 @@ fn bad_smoothness_is_a_typed_error_and_changes_nothing() {
     let cons = bbox_constraints(&mesh.0, None, 30.0, 0.1);
     for bad in [f64::NAN, -0.1, f64::INFINITY] {
         let err = ArapSolver::new(&mesh.0, &mesh.1, &cons, &options(Method::Anderson, bad))
-            .err()
-            .expect("refused");
+            .expect_err("refused");
         assert!(
             matches!(
                 err,
@@ -217,8 +216,7 @@ fn bad_smoothness_is_a_typed_error_and_changes_nothing() {
         assert_eq!(s.options().smoothness, 0.1);
     }
     let err = Scene::from_json(r#"{"solver": {"smoothness": "high"}}"#)
-        .err()
-        .expect("a string is not a number");
+        .expect_err("a string is not a number");
     assert!(err.to_string().contains("line 1"), "{err}");
 }
 

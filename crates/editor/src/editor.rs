@@ -78,6 +78,10 @@ pub struct Editor {
     colored: Option<(u64, ConstraintSet, Option<usize>)>,
 }
 
+/// Demos whose default scene uses the smooth-rotations energy: smooth shapes with small
+/// handles, where plain ARAP leaves a crease (issue 19; see the README's energy guide).
+const SMOOTH_DEMOS: &[&str] = &["blob"];
+
 impl Editor {
     /// A new editor with the start-up demo loaded.
     pub fn new(ctx: egui::Context, backend: BackendInfo) -> Self {
@@ -213,7 +217,12 @@ impl Editor {
                 vertices: demo.handle_vertices.clone(),
                 ..Default::default()
             }],
-            solver: Default::default(),
+            solver: cactus_arap::SceneSolver {
+                energy: SMOOTH_DEMOS
+                    .contains(&demo.name)
+                    .then_some(cactus_arap::EnergyKind::SmoothRotations),
+                ..Default::default()
+            },
         };
         self.set_document(Document::new(demo.name, demo.mesh, lines));
         self.apply_scene(scene, false)?;

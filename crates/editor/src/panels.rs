@@ -251,21 +251,47 @@ impl Editor {
                     .selected_text(match options.energy {
                         EnergyKind::Spokes => "spokes",
                         EnergyKind::SpokesAndRims => "spokes-and-rims",
+                        EnergyKind::SmoothRotations => "smooth-rotations",
                     })
                     .show_ui(ui, |ui| {
-                        ui.selectable_value(&mut options.energy, EnergyKind::Spokes, "spokes");
+                        ui.selectable_value(&mut options.energy, EnergyKind::Spokes, "spokes")
+                            .on_hover_text("Sorkine & Alexa: the one-ring of every vertex");
                         ui.selectable_value(
                             &mut options.energy,
                             EnergyKind::SpokesAndRims,
                             "spokes-and-rims",
+                        )
+                        .on_hover_text("Chao et al.: every edge of the incident triangles");
+                        ui.selectable_value(
+                            &mut options.energy,
+                            EnergyKind::SmoothRotations,
+                            "smooth-rotations",
+                        )
+                        .on_hover_text(
+                            "Spokes plus a bending term between neighbouring rotations \
+                             (CGAL's SRE-ARAP): no creases near small handles",
                         );
                     });
                 ui.end_row();
+                if options.energy == EnergyKind::SmoothRotations {
+                    ui.label("Smoothness");
+                    ui.add(
+                        egui::Slider::new(&mut options.smoothness, 0.0..=1.0)
+                            .logarithmic(true)
+                            .smallest_positive(1e-4)
+                            .max_decimals(4),
+                    )
+                    .on_hover_text(
+                        "α of the bending term (CGAL's default 0.02); no new factorization",
+                    );
+                    ui.end_row();
+                }
                 ui.label("Weights");
                 egui::ComboBox::from_id_salt("weights")
                     .selected_text(match options.weights {
                         WeightKind::Cotan => "cotan",
                         WeightKind::CotanClamped => "cotan-clamped",
+                        WeightKind::CotanAngleClamped => "cotan-angle-clamped",
                         WeightKind::Uniform => "uniform",
                     })
                     .show_ui(ui, |ui| {
@@ -274,6 +300,12 @@ impl Editor {
                             WeightKind::CotanClamped,
                             "cotan-clamped",
                         );
+                        ui.selectable_value(
+                            &mut options.weights,
+                            WeightKind::CotanAngleClamped,
+                            "cotan-angle-clamped",
+                        )
+                        .on_hover_text("CGAL's: each cotangent clamped at 0");
                         ui.selectable_value(&mut options.weights, WeightKind::Cotan, "cotan");
                         ui.selectable_value(&mut options.weights, WeightKind::Uniform, "uniform");
                     });

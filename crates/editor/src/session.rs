@@ -139,6 +139,9 @@ pub struct Session {
     /// Transforms and stopping rule last sent to the engine.
     applied: Vec<RigidTransform>,
     limits: (usize, f64),
+    /// Smoothness of the smooth-rotations energy last sent (it changes without a new
+    /// factorization).
+    smoothness: f64,
     /// Epoch of the shape the engine iterates; progress of older shapes is dropped.
     epoch: u64,
     /// Epoch of the last setup sent.
@@ -169,6 +172,7 @@ impl Default for Session {
             problem_live: false,
             applied: Vec::new(),
             limits: (0, 0.0),
+            smoothness: 0.0,
             epoch: 0,
             setup_epoch: 0,
             rest_version: 0,
@@ -188,10 +192,33 @@ impl Session {
                 .iter()
                 .map(|h| h.vertices.clone())
                 .collect(),
-            energy: self.options.energy,
+            energy: self.solver_options().energy,
             weights: self.options.weights,
             rest_version: self.rest_version,
         }
+    }
+
+    /// The bending stiffness the solver runs with: the smoothness for the
+    /// smooth-rotations energy, 0 for plain spokes (bitwise the spokes energy).
+    fn effective_smoothness(&self) -> f64 {
+        if self.options.energy == cactus_arap::EnergyKind::SmoothRotations {
+            self.options.smoothness
+        } else {
+            0.0
+        }
+    }
+
+    /// The options sent to the solver: `spokes` and `smooth-rotations` share one system
+    /// matrix, so both are set up as `smooth-rotations` with the effective smoothness, and
+    /// switching between them (or moving the smoothness slider) sends
+    /// [`Command::Smoothness`] instead of refactorizing.
+    fn solver_options(&self) -> SolverOptions {
+        let mut options = self.options;
+        if options.energy.is_spokes_based() {
+            options.energy = cactus_arap::EnergyKind::SmoothRotations;
+            options.smoothness = self.effective_smoothness();
+        }
+        options
     }
 
     /// Moves the solver to `engine` (the shells install a worker); the next tick sets the
@@ -240,6 +267,7 @@ impl Session {
         self.key.as_ref() != Some(&self.current_key())
             || self.handles_moved()
             || self.limits != self.current_limits()
+            || self.smoothness.to_bits() != self.effective_smoothness().to_bits()
             || (self.engine.is_inline() && (self.status.preparing || !self.status.done()))
     }
 
@@ -354,6 +382,12 @@ impl Session {
             self.limits = limits;
             self.expect_progress();
         }
+        let smoothness = self.effective_smoothness();
+        if smoothness.to_bits() != self.smoothness.to_bits() {
+            self.engine.send(Command::Smoothness(smoothness));
+            self.smoothness = smoothness;
+            self.expect_progress();
+        }
         let events = self.engine.poll(Some(self.budget_ms));
         self.apply_events(doc, events)
     }
@@ -366,6 +400,7 @@ impl Session {
         self.setup_epoch = self.epoch;
         self.applied = self.transforms();
         self.limits = self.current_limits();
+        self.smoothness = self.effective_smoothness();
         self.status.preparing = true;
         self.status.converged = false;
         self.status.capped = false;
@@ -377,7 +412,7 @@ impl Session {
             rest_pos: doc.rest_pos.clone(),
             triangles: doc.triangles.to_vec(),
             constraints: self.constraints.clone(),
-            options: self.options,
+            options: self.solver_options(),
             cur_pos: doc.cur_pos.clone(),
             energy_floor: self.energy_floor,
         })));

@@ -107,6 +107,18 @@ impl LiveSolver {
                 }
                 None
             }
+            Command::Smoothness(alpha) => {
+                let p = self.problem.as_mut()?;
+                if let Err(err) = p.solver.set_smoothness(alpha) {
+                    // The problem stays as it was: the value was refused before any change.
+                    return Some(Event::Failed {
+                        epoch: p.epoch,
+                        message: format!("smoothness: {err}"),
+                    });
+                }
+                p.start_episode(true);
+                None
+            }
             Command::Clear => {
                 self.problem = None;
                 None

@@ -18,7 +18,8 @@ pub struct Setup {
     pub triangles: Vec<[u32; 3]>,
     /// Static anchors and handles, with the handles' current transforms.
     pub constraints: ConstraintSet,
-    /// Energy, weights, initialisation, method, stopping rule and iteration cap.
+    /// Energy (and its smoothness), weights, initialisation, method, stopping rule and
+    /// iteration cap.
     pub options: SolverOptions,
     /// n × 3 starting shape (the editor's current shape: a warm start).
     pub cur_pos: Vec<[f64; 3]>,
@@ -60,6 +61,10 @@ pub enum Command {
         /// change).
         tolerance: f64,
     },
+    /// New bending stiffness `α` of the smooth-rotations energy (finite, ≥ 0): no new
+    /// factorization; iterations resume warm-started as a new edit. Ignored by the
+    /// other energies (the value is kept for a later switch).
+    Smoothness(f64),
     /// Drop the problem (no constraints, or a new mesh); the solver goes idle.
     Clear,
     /// Flow control, not a solver change: the receiver has applied the events sent so

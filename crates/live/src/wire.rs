@@ -41,6 +41,7 @@ impl Wire {
                 put_points(&mut w.f64s, &s.cur_pos);
                 w.f64s.push(s.energy_floor);
                 w.f64s.push(s.options.tolerance);
+                w.f64s.push(s.options.smoothness);
                 for h in &s.constraints.handles {
                     put_transform(&mut w.f64s, &h.transform);
                 }
@@ -85,6 +86,10 @@ impl Wire {
                 w.f64s.push(*tolerance);
                 json!({"kind": "limits", "max_iterations": max_iterations})
             }
+            Command::Smoothness(alpha) => {
+                w.f64s.push(*alpha);
+                json!({"kind": "smoothness"})
+            }
             Command::Clear => json!({"kind": "clear"}),
             Command::Ack => json!({"kind": "ack"}),
         };
@@ -115,6 +120,7 @@ impl Wire {
                 let cur_pos = points(f.take(n3)?);
                 let energy_floor = f.one()?;
                 let tolerance = f.one()?;
+                let smoothness = f.one()?;
                 let mut transforms = Vec::with_capacity(handle_lens.len());
                 for _ in &handle_lens {
                     transforms.push(transform(f.take(TRANSFORM_LEN)?));
@@ -137,6 +143,7 @@ impl Wire {
                     stop: enum_field::<StopKind>(&meta, "stop")?,
                     max_iterations: count(&meta, "max_iterations")?,
                     tolerance,
+                    smoothness,
                 };
                 Command::Setup(Box::new(Setup {
                     epoch: epoch(&meta)?,
@@ -171,6 +178,7 @@ impl Wire {
                 max_iterations: count(&meta, "max_iterations")?,
                 tolerance: f.one()?,
             },
+            "smoothness" => Command::Smoothness(f.one()?),
             "clear" => Command::Clear,
             "ack" => Command::Ack,
             other => return Err(format!("unknown command `{other}`")),

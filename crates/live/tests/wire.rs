@@ -39,8 +39,9 @@ fn commands() -> Vec<Command> {
                 ],
             },
             options: SolverOptions {
-                energy: EnergyKind::SpokesAndRims,
-                weights: WeightKind::Uniform,
+                energy: EnergyKind::SmoothRotations,
+                smoothness: odd(12),
+                weights: WeightKind::CotanAngleClamped,
                 init: Init::Laplacian,
                 method: Method::Anderson,
                 history: 9,
@@ -64,6 +65,7 @@ fn commands() -> Vec<Command> {
             max_iterations: 5,
             tolerance: odd(11),
         },
+        Command::Smoothness(odd(13)),
         Command::Clear,
         Command::Ack,
     ]
