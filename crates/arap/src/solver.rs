@@ -197,10 +197,20 @@ pub struct ArapSolver {
     /// The rotations an iteration started from, kept while a mixed shape or a coarse
     /// start is tried with the smooth-rotations energy (restored when it is rejected).
     rot_saved: Vec<[f64; 9]>,
+    /// Mean rest edge length (model units): the weight of the rotations against the
+    /// positions when Anderson mixes both (smooth-rotations energy).
+    rot_scale: f64,
     setup_ms: f64,
     factor_ms: f64,
     clock: Option<fn() -> f64>,
 }
+
+/// Weight of the rotations against the positions in the Anderson mixing of the
+/// smooth-rotations energy, in mean edge lengths. Measured (bbox edit, α = 0.02):
+/// iterations to (E − E*)/E* ≤ 1e-3 on dino_14k 437 at 1 (history cleared on rejection),
+/// 176 at 10, 109 at 100, 98 at 300, 308 at 1 000; armadillo_43k 118 at 100, 109 at 300,
+/// 460 at 1 000.
+const ROTATION_WEIGHT: f64 = 200.0;
 
 /// The identity rotation, row-major.
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
@@ -234,12 +244,54 @@ fn graph_weights(adj0: &Csr, w0: &[f64], adj: &Csr, order: &[u32]) -> Vec<f64> {
     w
 }
 
-/// [`Method::Anderson`]'s history and work vectors (3 × free vertices each, factor order).
+/// [`Method::Anderson`]'s history and work vectors: 3 × free vertices each (factor
+/// order), then, with the smooth-rotations energy, 9 × vertices (the rotations, scaled
+/// by the mean edge length).
 struct AndersonState {
     mix: Anderson,
     x: Vec<f64>,
     g: Vec<f64>,
     out: Vec<f64>,
+}
+
+impl AndersonState {
+    /// The state for `options`' method over `nf` free of `n` vertices (`None` for
+    /// [`Method::LocalGlobal`]); `with_rotations` for the smooth-rotations energy.
+    fn for_problem(
+        options: &SolverOptions,
+        nf: usize,
+        n: usize,
+        with_rotations: bool,
+    ) -> Option<Self> {
+        let dim = 3 * nf + if with_rotations { 9 * n } else { 0 };
+        match options.method {
+            Method::LocalGlobal => None,
+            Method::Anderson | Method::Multilevel => Some(Self {
+                mix: Anderson::new(options.history, dim),
+                x: vec![0.0; dim],
+                g: vec![0.0; dim],
+                out: vec![0.0; dim],
+            }),
+        }
+    }
+}
+
+/// Mean length of the edges of `adj` at `rest_pos` (1 when there is none or it is not a
+/// positive finite number).
+fn mean_edge_length(rest_pos: &[[f64; 3]], adj: &Csr) -> f64 {
+    let mut sum = 0.0;
+    for (i, p) in rest_pos.iter().enumerate() {
+        for &j in adj.row(i) {
+            let d = weights::sub(*p, rest_pos[j as usize]);
+            sum += weights::dot(d, d).sqrt();
+        }
+    }
+    let mean = sum / adj.items.len().max(1) as f64;
+    if mean.is_finite() && mean > 0.0 {
+        mean
+    } else {
+        1.0
+    }
 }
 
 impl std::fmt::Debug for ArapSolver {
@@ -457,6 +509,8 @@ impl ArapSolver {
         let smooth =
             (energy_kind == EnergyKind::SmoothRotations && options.smoothness > 0.0 && area > 0.0)
                 .then(|| SmoothRotations::new(&adj, area, options.smoothness));
+        let has_smooth = smooth.is_some();
+        let rot_scale = mean_edge_length(rest_pos, &adj);
         let energy = match energy_kind {
             EnergyKind::Spokes | EnergyKind::SmoothRotations => EnergyData::Spokes {
                 rest: SpokesRest::new(rest_pos, &adj, &w),
@@ -510,19 +564,12 @@ impl ArapSolver {
             hierarchy: None,
             coarse_pending: true,
             store_rotations: false,
-            anderson: match options.method {
-                Method::LocalGlobal => None,
-                Method::Anderson | Method::Multilevel => Some(AndersonState {
-                    mix: Anderson::new(options.history, 3 * nf),
-                    x: vec![0.0; 3 * nf],
-                    g: vec![0.0; 3 * nf],
-                    out: vec![0.0; 3 * nf],
-                }),
-            },
+            anderson: AndersonState::for_problem(options, nf, n, has_smooth),
             free_mask,
             smooth,
             area,
             rot_saved: Vec::new(),
+            rot_scale,
             setup_ms: match (t0, t1) {
                 (Some(a), Some(b)) => b - a,
                 _ => 0.0,
@@ -578,8 +625,17 @@ impl ArapSolver {
         self.options.smoothness = smoothness;
         // Coarse levels (graphs, no area) always run the plain spokes energy.
         if self.options.energy == EnergyKind::SmoothRotations && self.area > 0.0 {
+            let had = self.smooth.is_some();
             self.smooth =
                 (smoothness > 0.0).then(|| SmoothRotations::new(&self.adj, self.area, smoothness));
+            if had != self.smooth.is_some() {
+                self.anderson = AndersonState::for_problem(
+                    &self.options,
+                    self.fac_vertex.len(),
+                    self.rest_pos.len(),
+                    self.smooth.is_some(),
+                );
+            }
             self.rot_valid = false;
             self.fixed_valid = false;
             self.rhs_fresh = false;
@@ -1121,17 +1177,24 @@ impl ArapSolver {
         {
             energy_start = energy;
         }
-        let mut accelerated = if self.anderson.is_some() {
-            self.global_mixed()?
-        } else {
+        // With the smooth-rotations energy the rotations are state, and Anderson mixes
+        // them with the shape: the plain step (global and local) comes first.
+        let mut plain = None;
+        let mut accelerated = if self.anderson.is_none() {
             self.global()?;
             false
+        } else if self.smooth.is_some() {
+            let (mixed, plain_sums) = self.global_local_mixed()?;
+            plain = Some(plain_sums);
+            mixed
+        } else {
+            self.global_mixed()?
         };
-        if accelerated && self.smooth.is_some() {
-            // The plain step's local step must start from this iteration's rotations.
-            self.rot_saved.clone_from(&self.rot);
-        }
-        let mut sums = self.local_at_targets();
+        let mut sums = match plain {
+            // Not mixed: the plain step is the iterate, its local step already done.
+            Some(plain_sums) if !accelerated => plain_sums,
+            _ => self.local_at_targets(),
+        };
         // The energy safeguard: a mixed shape must lower the energy, or the plain step
         // (which cannot raise it) is taken instead.
         // The history is cleared too: it modelled the map where it has just failed (fewer
@@ -1141,13 +1204,21 @@ impl ArapSolver {
             .partial_cmp(&energy_start)
             .is_some_and(|o| o.is_le());
         if accelerated && !lowered {
-            if self.smooth.is_some() {
-                self.rot.copy_from_slice(&self.rot_saved);
-            }
             self.take_plain_step();
-            sums = self.local_at_targets();
+            sums = match plain {
+                Some(plain_sums) => {
+                    // The plain step's rotations, kept by `global_local_mixed`.
+                    self.rot.copy_from_slice(&self.rot_saved);
+                    plain_sums
+                }
+                None => self.local_at_targets(),
+            };
             accelerated = false;
-            self.reset_acceleration();
+            // With the rotations in the history, keeping it after a rejection converged
+            // in half the iterations or less (dino_14k, armadillo_43k).
+            if plain.is_none() {
+                self.reset_acceleration();
+            }
         }
         let (energy, rms) = (sums.energy, self.edges.rms(sums.edge_error_sum));
         if !energy.is_finite() {
@@ -1205,6 +1276,61 @@ impl ArapSolver {
         }
         self.anderson = Some(a);
         Ok(mixed)
+    }
+
+    /// [`Method::Anderson`] for the smooth-rotations energy, whose rotations are state
+    /// the local step updates: the plain step `(g, R_g) = F(x, R)` (global, then local
+    /// from `R`), then the mix of both over the history, written into the shape and the
+    /// rotations (the mixed rotations are only the next local step's start; the local
+    /// step makes them rotations again). Returns whether the state is mixed and the plain
+    /// step's local sums; the plain step's rotations are kept in `rot_saved` (and its
+    /// shape in the history's `g`) for the safeguard.
+    fn global_local_mixed(&mut self) -> Result<(bool, LocalSums), ArapError> {
+        let Some(mut a) = self.anderson.take() else {
+            self.global()?;
+            return Ok((false, self.local_at_targets()));
+        };
+        let nf3 = 3 * self.fac_vertex.len();
+        let scale = ROTATION_WEIGHT * self.rot_scale;
+        let put_rot = |out: &mut [f64], rot: &[[f64; 9]]| {
+            for (o, r) in out.chunks_exact_mut(9).zip(rot) {
+                for k in 0..9 {
+                    o[k] = scale * r[k];
+                }
+            }
+        };
+        for (p, &v) in self.fac_vertex.iter().enumerate() {
+            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur[v as usize]);
+        }
+        put_rot(&mut a.x[nf3..], &self.rot);
+        if let Err(err) = self.global() {
+            self.anderson = Some(a);
+            return Err(err);
+        }
+        let plain = self.local_at_targets();
+        for (p, r) in self.x.iter().enumerate() {
+            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
+        }
+        put_rot(&mut a.g[nf3..], &self.rot);
+        let AndersonState { mix, x, g, out } = &mut a;
+        let mut mixed = mix.step(x, g, out);
+        if mixed && !out.iter().all(|v| v.is_finite()) {
+            mix.reset();
+            mixed = false;
+        }
+        if mixed {
+            self.rot_saved.clone_from(&self.rot);
+            for (p, &v) in self.fac_vertex.iter().enumerate() {
+                let o = &out[3 * p..3 * p + 3];
+                self.cur[v as usize] = [o[0], o[1], o[2]];
+            }
+            let inv = 1.0 / scale;
+            for (r, o) in self.rot.iter_mut().zip(out[nf3..].chunks_exact(9)) {
+                *r = std::array::from_fn(|k| inv * o[k]);
+            }
+        }
+        self.anderson = Some(a);
+        Ok((mixed, plain))
     }
 
     /// [`Method::Multilevel`]'s start of a new edit: solves the coarse level, gives every

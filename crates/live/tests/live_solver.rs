@@ -338,3 +338,59 @@ fn overflowing_targets_fail_instead_of_sending_nan() {
     assert!(message.contains("NaN or infinite"), "{message}");
     assert!(live.is_idle());
 }
+
+#[test]
+fn a_new_smoothness_resumes_without_a_setup_and_matches_the_solver_set_by_hand() {
+    let mut setup = bar_setup(1);
+    setup.options.energy = cactus_arap::EnergyKind::SmoothRotations;
+    setup.options.smoothness = 0.0;
+    let mut live = LiveSolver::new();
+    assert!(matches!(
+        live.handle(Command::Setup(Box::new(setup.clone()))),
+        Some(Event::Ready(_))
+    ));
+    live.handle(Command::Transforms(vec![moved()]));
+    let plain = run_to_idle(&mut live);
+    // A new smoothness is answered by progress only (no Ready: nothing refactorized),
+    // and the episode resumes from the settled shape.
+    assert!(live.handle(Command::Smoothness(0.3)).is_none());
+    assert!(!live.is_idle());
+    let smooth = run_to_idle_in_slices_of(&mut live, 0.0);
+    let last = smooth.last().expect("progress");
+    assert!(
+        last.converged && smooth[0].episode_started,
+        "{} iterations, capped {}, gradient {}",
+        last.episode_iterations,
+        last.capped,
+        last.relative_gradient
+    );
+    let plain_last = plain.last().expect("progress");
+    assert!(last.energies.last() != plain_last.energies.last());
+    // The same by hand: settle at α = 0, then set α and iterate as many times.
+    let mut solver = ArapSolver::new(
+        &setup.rest_pos,
+        &setup.triangles,
+        &setup.constraints,
+        &setup.options,
+    )
+    .expect("solver");
+    let mut cur = setup.cur_pos.clone();
+    solver.set_handle_transforms(&[moved()]).expect("move");
+    for _ in 0..plain_last.episode_iterations {
+        solver.step(&mut cur).expect("step");
+    }
+    assert!(
+        plain_last.positions == cur,
+        "bitwise the same shape at α = 0"
+    );
+    solver.set_smoothness(0.3).expect("smoothness");
+    for _ in 0..last.episode_iterations {
+        solver.step(&mut cur).expect("step");
+    }
+    assert!(last.positions == cur, "bitwise the same shape");
+    // A refused value is reported, never applied as NaN.
+    match live.handle(Command::Smoothness(f64::NAN)) {
+        Some(Event::Failed { message, .. }) => assert!(message.contains("smoothness"), "{message}"),
+        other => panic!("expected a failure, got {other:?}"),
+    }
+}
