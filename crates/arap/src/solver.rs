@@ -1293,10 +1293,8 @@ impl ArapSolver {
         let nf3 = 3 * self.fac_vertex.len();
         let scale = ROTATION_WEIGHT * self.rot_scale;
         let put_rot = |out: &mut [f64], rot: &[[f64; 9]]| {
-            for (o, r) in out.chunks_exact_mut(9).zip(rot) {
-                for k in 0..9 {
-                    o[k] = scale * r[k];
-                }
+            for (o, r) in out.as_chunks_mut::<9>().0.iter_mut().zip(rot) {
+                *o = r.map(|x| scale * x);
             }
         };
         for (p, &v) in self.fac_vertex.iter().enumerate() {
@@ -1325,8 +1323,8 @@ impl ArapSolver {
                 self.cur[v as usize] = [o[0], o[1], o[2]];
             }
             let inv = 1.0 / scale;
-            for (r, o) in self.rot.iter_mut().zip(out[nf3..].chunks_exact(9)) {
-                *r = std::array::from_fn(|k| inv * o[k]);
+            for (r, o) in self.rot.iter_mut().zip(out[nf3..].as_chunks::<9>().0) {
+                *r = o.map(|x| inv * x);
             }
         }
         self.anderson = Some(a);
