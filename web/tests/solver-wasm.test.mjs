@@ -155,6 +155,26 @@ function assertSameBitsAccelerated(file, iterations) {
   }
 }
 
+/**
+ * The smooth-rotations energy (coloured Gauss–Seidel rotations, and Anderson mixing of the
+ * shape with the rotations): the same bits natively and as wasm32, and neither the spokes
+ * energy's nor, at α = 0, anything but it.
+ */
+function assertSameBitsSmooth(file, iterations) {
+  for (const method of ["local-global", "anderson"]) {
+    const args = ["--energy", "smooth-rotations", "--smoothness", "0.02", "--method", method];
+    const { native, wasm } = both(file, iterations, args);
+    assert.deepEqual(wasm.energies, native.energies, `${method}: energies differ`);
+    assert.equal(wasm.shape.length, native.shape.length);
+    assert.ok(wasm.shape.every((x, k) => x === native.shape[k]), `${method}: shapes differ`);
+    const spokes = both(file, iterations, ["--method", method]);
+    assert.notEqual(native.energies[iterations], spokes.native.energies[iterations],
+      `${method}: the energy option was ignored`);
+    const zero = both(file, iterations, ["--energy", "smooth-rotations", "--smoothness", "0", "--method", method]);
+    assert.deepEqual(zero.native.energies, spokes.native.energies, `${method}: α = 0 is not spokes`);
+  }
+}
+
 /** `cases` ([mesh path, name in the page, iterations]) in Chromium against the native build. */
 async function assertSameBitsInChromium(cases) {
   assert.ok(existsSync(nativeBin) && existsSync(wasmBin), "build the native and wasm32 examples first");
@@ -225,6 +245,14 @@ test("generated sheet, accelerated methods (multilevel with coarse levels): wasm
 
 corpusTest("armadillo_43k, accelerated methods: wasm32 gives the native bits", () => {
   assertSameBitsAccelerated(armadillo(), 25);
+});
+
+test("generated sheet, smooth-rotations energy: wasm32 gives the native bits", () => {
+  assertSameBitsSmooth(smallSheet, 12);
+});
+
+corpusTest("armadillo_43k, smooth-rotations energy: wasm32 gives the native bits", () => {
+  assertSameBitsSmooth(armadillo(), 8);
 });
 
 test("generated sheets in Chromium too: wasm32 gives the native bits", async () => {
