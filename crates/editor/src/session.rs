@@ -565,3 +565,90 @@ pub fn centroid(positions: &[[f64; 3]], vertices: &[u32]) -> Option<[f64; 3]> {
     }
     (count > 0).then(|| sum.map(|s| s / count as f64))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cactus_arap::EnergyKind;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    /// The inline engine, recording the kind of every command sent.
+    struct Recording {
+        inner: InlineEngine,
+        sent: Rc<RefCell<Vec<String>>>,
+    }
+
+    impl SolveEngine for Recording {
+        fn send(&mut self, command: Command) {
+            let kind = match &command {
+                Command::Setup(s) => format!("setup {:?} {}", s.options.energy, s.options.smoothness),
+                Command::Smoothness(a) => format!("smoothness {a}"),
+                other => format!("{other:?}").chars().take(12).collect(),
+            };
+            self.sent.borrow_mut().push(kind);
+            self.inner.send(command);
+        }
+        fn poll(&mut self, budget_ms: Option<f64>) -> Vec<Event> {
+            self.inner.poll(budget_ms)
+        }
+        fn is_inline(&self) -> bool {
+            true
+        }
+        fn name(&self) -> &'static str {
+            "recording"
+        }
+    }
+
+    fn setups(sent: &[String]) -> Vec<&String> {
+        sent.iter().filter(|s| s.starts_with("setup")).collect()
+    }
+
+    #[test]
+    fn spokes_smooth_rotations_and_the_smoothness_share_one_factorization() {
+        let demo = cactus_mesh::demo::build("bar").expect("bar");
+        let mut doc = Document::new("bar", demo.mesh, Vec::new());
+        let sent = Rc::new(RefCell::new(Vec::new()));
+        let mut session = Session::default();
+        session.set_engine(Box::new(Recording {
+            inner: InlineEngine::default(),
+            sent: sent.clone(),
+        }));
+        session.constraints = ConstraintSet {
+            static_vertices: demo.static_vertices,
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform {
+                    translation: [0.3, 0.0, 0.0],
+                    ..RigidTransform::IDENTITY
+                },
+            }],
+        };
+        let mut settle = |session: &mut Session, doc: &mut Document| {
+            for _ in 0..200 {
+                session.tick(doc);
+            }
+        };
+        settle(&mut session, &mut doc);
+        // Plain spokes runs as smooth-rotations at α = 0 (bitwise spokes).
+        assert_eq!(setups(&sent.borrow()), ["setup SmoothRotations 0"]);
+        let spokes_shape = doc.cur_pos.clone();
+
+        session.options.energy = EnergyKind::SmoothRotations;
+        settle(&mut session, &mut doc);
+        session.options.smoothness = 0.5;
+        settle(&mut session, &mut doc);
+        {
+            let sent = sent.borrow();
+            assert_eq!(setups(&sent).len(), 1, "{sent:?}");
+            let alphas: Vec<&String> = sent.iter().filter(|s| s.starts_with("smooth")).collect();
+            assert_eq!(alphas, ["smoothness 0.02", "smoothness 0.5"]);
+        }
+        assert!(doc.cur_pos != spokes_shape, "the bending term changed nothing");
+
+        // Another matrix: a new factorization.
+        session.options.energy = EnergyKind::SpokesAndRims;
+        settle(&mut session, &mut doc);
+        assert_eq!(setups(&sent.borrow()).len(), 2);
+    }
+}
