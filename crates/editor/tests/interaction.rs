@@ -5,6 +5,7 @@ use cactus_editor::CactusApp;
 use cactus_editor::gizmo::GizmoKind;
 use cactus_editor::selection::Tool;
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 
 fn harness() -> Harness<'static, CactusApp> {
     let mut harness = Harness::builder()
@@ -515,4 +516,35 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
         );
         assert_handle_meets_its_targets(e);
     });
+}
+
+#[test]
+fn the_energy_menu_offers_smooth_rotations_with_a_smoothness_slider() {
+    let mut h = harness();
+    h.state().handle().with(|e| e.load_demo("bar").unwrap());
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("Smoothness").is_none(),
+        "no slider for spokes"
+    );
+    h.get_by_value("spokes").click();
+    h.run_steps(2);
+    h.get_by_label("smooth-rotations").click();
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("Smoothness").is_some(),
+        "the slider appears"
+    );
+    let options = h.state().handle().with(|e| e.session.options);
+    assert_eq!(options.energy, cactus_arap::EnergyKind::SmoothRotations);
+    assert_eq!(options.smoothness, cactus_arap::DEFAULT_SMOOTHNESS);
+    // The blob demo's default scene uses it; the bar's does not.
+    h.state().handle().with(|e| e.load_demo("blob").unwrap());
+    h.run_steps(2);
+    let energy = h.state().handle().with(|e| e.session.options.energy);
+    assert_eq!(energy, cactus_arap::EnergyKind::SmoothRotations);
+    h.state().handle().with(|e| e.load_demo("bar").unwrap());
+    h.run_steps(2);
+    let energy = h.state().handle().with(|e| e.session.options.energy);
+    assert_eq!(energy, cactus_arap::EnergyKind::Spokes);
 }
