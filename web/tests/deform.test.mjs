@@ -148,3 +148,46 @@ for (const backend of ['webgpu', 'webgl2']) {
     }
   });
 }
+
+for (const backend of ['webgpu', 'webgl2']) {
+  test(`smooth-rotations under ${backend}: the worker solves it, a new smoothness needs no refactorization`, { timeout: 300_000 }, async () => {
+    const { page, consoleErrors, close } = await openEditor(server.url, backend);
+    try {
+      await page.evaluate(() => window.cactus.loadDemo('blob'));
+      // The blob demo opens with the smooth-rotations energy at CGAL's default α.
+      let state = await page.evaluate(() => window.cactus.solverState());
+      assert.equal(state.energy, 'smooth-rotations');
+      assert.equal(state.smoothness, 0.02);
+      await page.evaluate(() => window.cactus.loadDemo('bar'));
+      const scene = await page.evaluate(() => window.cactus.scene());
+      const withSolver = (solver) => ({
+        ...scene,
+        handles: [{ ...scene.handles[0], translation: [0.6, 0.3, 0] }],
+        solver: { ...scene.solver, energy: 'smooth-rotations', ...solver },
+      });
+      await page.evaluate((s) => window.cactus.setScene(s), withSolver({ smoothness: 0.02 }));
+      await waitConverged(page);
+      const first = await page.evaluate(() => ({
+        state: window.cactus.solverState(), pos: Array.from(window.cactus.positions()),
+      }));
+      assert.equal(first.state.energy, 'smooth-rotations');
+      assert.equal(first.state.engine, 'web worker');
+      await page.evaluate((s) => window.cactus.setScene(s), withSolver({ smoothness: 2 }));
+      await page.waitForFunction(() => window.cactus.solverState().smoothness === 2);
+      await waitConverged(page);
+      const second = await page.evaluate(() => ({
+        state: window.cactus.solverState(), pos: Array.from(window.cactus.positions()),
+      }));
+      assert.equal(second.state.converged, true, JSON.stringify(second.state));
+      // No new factorization: its reported time is the first one's, to the bit.
+      assert.equal(second.state.factorMs, first.state.factorMs);
+      let moved = 0;
+      for (let k = 0; k < first.pos.length; k++) moved = Math.max(moved, Math.abs(first.pos[k] - second.pos[k]));
+      assert.ok(moved > 1e-3, `a stiffer bending term changed the shape by ${moved}`);
+      assert.ok(second.pos.every(Number.isFinite), 'finite positions');
+      assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
+    } finally {
+      await close();
+    }
+  });
+}

@@ -159,8 +159,9 @@ impl Editor {
         })
     }
 
-    /// `{status, method, iterations, totalIterations, converged, capped, gradientNorm,
-    /// lastIterationMs, factorMs, rmsEdgeError, preparing, message, engine}` for
+    /// `{status, method, energy, smoothness, iterations, totalIterations, converged,
+    /// capped, gradientNorm, lastIterationMs, factorMs, rmsEdgeError, preparing, message,
+    /// engine}` for
     /// `window.cactus`: `converged` only when the stopping rule held, `capped` when the
     /// iteration cap stopped the solver first, `gradientNorm` relative to the start of
     /// the edit.
@@ -169,6 +170,8 @@ impl Editor {
         serde_json::json!({
             "status": s.word(),
             "method": self.session.options.method,
+            "energy": self.session.options.energy,
+            "smoothness": self.session.options.smoothness,
             "iterations": s.iterations,
             "totalIterations": s.total_iterations,
             "converged": s.converged,
