@@ -165,16 +165,24 @@ for (const backend of ['webgpu', 'webgl2']) {
         handles: [{ ...scene.handles[0], translation: [0.6, 0.3, 0] }],
         solver: { ...scene.solver, energy: 'smooth-rotations', ...solver },
       });
+      // Waits until the solver has run past `before` total iterations and converged.
+      const settleAfter = async (before) => {
+        await page.waitForFunction((n) => {
+          const s = window.cactus.solverState();
+          return s.totalIterations > n && s.converged && !s.preparing;
+        }, before, { timeout: 120_000 });
+      };
+      let before = (await page.evaluate(() => window.cactus.solverState())).totalIterations;
       await page.evaluate((s) => window.cactus.setScene(s), withSolver({ smoothness: 0.02 }));
-      await waitConverged(page);
+      await settleAfter(before);
       const first = await page.evaluate(() => ({
         state: window.cactus.solverState(), pos: Array.from(window.cactus.positions()),
       }));
       assert.equal(first.state.energy, 'smooth-rotations');
       assert.equal(first.state.engine, 'web worker');
-      await page.evaluate((s) => window.cactus.setScene(s), withSolver({ smoothness: 2 }));
-      await page.waitForFunction(() => window.cactus.solverState().smoothness === 2);
-      await waitConverged(page);
+      before = first.state.totalIterations;
+      await page.evaluate((s) => window.cactus.setScene(s), withSolver({ smoothness: 0.5 }));
+      await settleAfter(before);
       const second = await page.evaluate(() => ({
         state: window.cactus.solverState(), pos: Array.from(window.cactus.positions()),
       }));
