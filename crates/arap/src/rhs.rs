@@ -155,15 +155,31 @@ impl Rhs {
     ) {
         for l in 0..count {
             let rj: [f64; 9] = std::array::from_fn(|k| r[k][l]);
-            let j = start + l;
-            if free[j] {
-                b[j] = add3(b[j], mat_vec(&rj, &self.own[j]));
-            }
-            for k in adj.range(j) {
-                let i = adj.items[k] as usize;
-                if free[i] {
-                    b[i] = add3(b[i], mat_vec(&rj, &sent.at(j, i, k)));
-                }
+            self.scatter_vertex(adj, sent, free, start + l, &rj, b);
+        }
+    }
+
+    /// One vertex's share of [`Rhs::scatter_block`]: vertex j with rotation `rj`
+    /// (row-major) adds `R_j own_j` to its own row and `R_j g_ji` to every neighbour's
+    /// row, free rows only (the smooth-rotations sweep feeds vertices as their rotations
+    /// become final, in colour order).
+    #[inline]
+    pub fn scatter_vertex(
+        &self,
+        adj: &Csr,
+        sent: Sent<'_>,
+        free: &[bool],
+        j: usize,
+        rj: &[f64; 9],
+        b: &mut [[f64; 3]],
+    ) {
+        if free[j] {
+            b[j] = add3(b[j], mat_vec(rj, &self.own[j]));
+        }
+        for k in adj.range(j) {
+            let i = adj.items[k] as usize;
+            if free[i] {
+                b[i] = add3(b[i], mat_vec(rj, &sent.at(j, i, k)));
             }
         }
     }

@@ -62,6 +62,8 @@ pub(crate) struct SmoothRotations {
     by_colour: Vec<u32>,
     /// Start of each colour in `by_colour`, then its length.
     colour_start: Vec<usize>,
+    /// Colour of each vertex.
+    colour: Vec<u32>,
     /// Per vertex, its spokes covariance `M_i` (row-major) at the last local step.
     cov: Vec<[f64; 9]>,
     /// Per vertex, `Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` at the last local step.
@@ -73,11 +75,12 @@ impl SmoothRotations {
     /// a rest surface of area `area`.
     pub fn new(adj: &Csr, area: f64, smoothness: f64) -> Self {
         let n = adj.offsets.len().saturating_sub(1);
-        let (by_colour, colour_start) = colouring(adj);
+        let (by_colour, colour_start, colour) = colouring(adj);
         Self {
             bend: bend_weights(adj, area * smoothness),
             by_colour,
             colour_start,
+            colour,
             cov: vec![[0.0; 9]; n],
             sq: vec![0.0; n],
         }
@@ -89,8 +92,10 @@ impl SmoothRotations {
     }
 
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
-    /// colours updating `rot` in place (from its current value). Returns the energy
-    /// `E(cur_pos, rot)` and the edge-length error sum.
+    /// colours updating `rot` in place (from its current value), handing each vertex's
+    /// rotation to `on_final(vertex, rotation)` once it is final (the right-hand side is
+    /// fed from there). Returns the energy `E(cur_pos, rot)` and the edge-length error
+    /// sum.
     #[allow(clippy::too_many_arguments)]
     pub fn local(
         &mut self,
@@ -101,6 +106,7 @@ impl SmoothRotations {
         rest: &SpokesRest,
         edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
+        on_final: &mut dyn FnMut(usize, &[f64; 9]),
     ) -> LocalSums {
         let edge_error_sum = local::spokes_covariances(
             rest_pos,
@@ -112,9 +118,8 @@ impl SmoothRotations {
             &mut self.cov,
             &mut self.sq,
         );
-        self.sweep(adj, rot);
         LocalSums {
-            energy: self.energy(adj, rot),
+            energy: self.sweep(adj, rot, on_final),
             edge_error_sum,
         }
     }
@@ -159,8 +164,7 @@ impl SmoothRotations {
         }
         let mut energy = self.energy(adj, rot);
         for _ in 0..QUERY_SWEEPS {
-            self.sweep(adj, rot);
-            let next = self.energy(adj, rot);
+            let next = self.sweep(adj, rot, &mut |_, _| {});
             let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
@@ -171,10 +175,21 @@ impl SmoothRotations {
     }
 
     /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
-    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations.
-    fn sweep(&self, adj: &Csr, rot: &mut [[f64; 9]]) {
+    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations, handed to
+    /// `on_final` once fitted (it does not change again in this sweep). Returns the energy
+    /// with the new rotations, summed on the way: a vertex's cell when it is fitted, and
+    /// each edge's bending term when its later-coloured end is (then both ends are
+    /// final).
+    fn sweep(
+        &self,
+        adj: &Csr,
+        rot: &mut [[f64; 9]],
+        on_final: &mut dyn FnMut(usize, &[f64; 9]),
+    ) -> f64 {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
+        let mut cells = 0.0;
+        let mut bending = 0.0;
         for c in 0..self.colour_count() {
             let colour = &self.by_colour[self.colour_start[c]..self.colour_start[c + 1]];
             for batch in colour.chunks(LANES) {
@@ -199,10 +214,34 @@ impl SmoothRotations {
                 }
                 svd3::rotations_block(&m, &mut r);
                 for (lane, &i) in batch.iter().enumerate() {
-                    rot[i as usize] = std::array::from_fn(|e| r[e][lane]);
+                    let i = i as usize;
+                    let ri: [f64; 9] = std::array::from_fn(|e| r[e][lane]);
+                    rot[i] = ri;
+                    on_final(i, &ri);
+                    let mut tr = 0.0;
+                    for e in 0..9 {
+                        tr += ri[e] * self.cov[i][e];
+                    }
+                    // A sum of squares: rounding below 0 is clamped, a NaN kept.
+                    let cell = self.sq[i] - 2.0 * tr;
+                    cells += if cell < 0.0 { 0.0 } else { cell };
+                    for k in adj.range(i) {
+                        let j = adj.items[k] as usize;
+                        if (self.colour[j] as usize) < c {
+                            let rj = &rot[j];
+                            let mut d2 = 0.0;
+                            for e in 0..9 {
+                                let d = ri[e] - rj[e];
+                                d2 += d * d;
+                            }
+                            // Both ordered pairs (i, j) and (j, i).
+                            bending += 2.0 * self.bend[k] * d2;
+                        }
+                    }
                 }
             }
         }
+        cells + bending
     }
 
     /// `E(x, rot)` from the covariances of the last local step: each cell's
@@ -253,8 +292,8 @@ fn bend_weights(adj: &Csr, scale: f64) -> Vec<f64> {
 
 /// A greedy colouring of `adj` in vertex order (each vertex takes the smallest colour
 /// none of its neighbours has): the vertices by colour, each colour's in increasing
-/// order, and the start of each colour (then the total).
-fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>) {
+/// order, the start of each colour (then the total), and each vertex's colour.
+fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>, Vec<u32>) {
     let n = adj.offsets.len().saturating_sub(1);
     let mut colour = vec![u32::MAX; n];
     // `seen[c] == i + 1`: a neighbour of vertex i has colour c.
@@ -287,7 +326,7 @@ fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>) {
         by_colour[next[c as usize]] = i as u32;
         next[c as usize] += 1;
     }
-    (by_colour, start)
+    (by_colour, start, colour)
 }
 
 #[cfg(test)]
@@ -305,7 +344,7 @@ mod tests {
     fn colouring_is_proper_and_covers_every_vertex_once() {
         let (rest, tris) = sphere();
         let adj = topology::adjacency(rest.len(), &tris);
-        let (by_colour, start) = colouring(&adj);
+        let (by_colour, start, _) = colouring(&adj);
         let mut colour = vec![usize::MAX; rest.len()];
         for c in 0..start.len() - 1 {
             for &v in &by_colour[start[c]..start[c + 1]] {

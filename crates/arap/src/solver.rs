@@ -919,19 +919,33 @@ impl ArapSolver {
     /// pass, which must have seen the constrained vertices at the current targets.
     fn local(&mut self, use_cache: bool) -> LocalSums {
         let cur_pos = &self.cur;
-        if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
-            // The rotations are coupled: they are all fitted before the right-hand side
-            // is assembled from them (in `global`).
-            self.rhs_fresh = false;
-            return smooth.local(
-                &self.rest_pos,
-                cur_pos,
+        if let (Some(smooth), EnergyData::Spokes { rest, rhs }) = (&mut self.smooth, &self.energy) {
+            // The rotations are coupled: each vertex feeds the right-hand side once the
+            // sweep has fitted it for the last time.
+            if !self.b_zero {
+                self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+            }
+            self.b_zero = false;
+            let (adj, w, rest_pos, free, b) = (
                 &self.adj,
-                &self.w,
+                &self.w[..],
+                &self.rest_pos[..],
+                &self.free_mask,
+                &mut self.b,
+            );
+            let sent = Sent::Spokes { rest_pos, w };
+            let sums = smooth.local(
+                rest_pos,
+                cur_pos,
+                adj,
+                w,
                 rest,
                 &self.edges,
                 &mut self.rot,
+                &mut |j, rj| rhs.scatter_vertex(adj, sent, free, j, rj, b),
             );
+            self.rhs_fresh = true;
+            return sums;
         }
         // Serially, each block's rotations go straight into the right-hand side while its
         // rows are in cache, instead of a separate pass in `global` (which rewrites every
@@ -1097,6 +1111,7 @@ impl ArapSolver {
         if self.smooth.is_some() {
             // A fresh start of the rotation state, as the shape's.
             self.rot.iter_mut().for_each(|r| *r = IDENTITY);
+            self.rhs_fresh = false;
         }
         self.write_targets();
         self.rot_valid = false;
@@ -1207,8 +1222,10 @@ impl ArapSolver {
             self.take_plain_step();
             sums = match plain {
                 Some(plain_sums) => {
-                    // The plain step's rotations, kept by `global_local_mixed`.
+                    // The plain step's rotations, kept by `global_local_mixed` (the
+                    // right-hand side is of the rejected ones).
                     self.rot.copy_from_slice(&self.rot_saved);
+                    self.rhs_fresh = false;
                     plain_sums
                 }
                 None => self.local_at_targets(),
@@ -1322,6 +1339,7 @@ impl ArapSolver {
                 let o = &out[3 * p..3 * p + 3];
                 self.cur[v as usize] = [o[0], o[1], o[2]];
             }
+            self.rhs_fresh = false;
             let inv = 1.0 / scale;
             for (r, o) in self.rot.iter_mut().zip(out[nf3..].as_chunks::<9>().0) {
                 *r = o.map(|x| inv * x);
