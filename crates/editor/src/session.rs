@@ -582,7 +582,9 @@ mod tests {
     impl SolveEngine for Recording {
         fn send(&mut self, command: Command) {
             let kind = match &command {
-                Command::Setup(s) => format!("setup {:?} {}", s.options.energy, s.options.smoothness),
+                Command::Setup(s) => {
+                    format!("setup {:?} {}", s.options.energy, s.options.smoothness)
+                }
                 Command::Smoothness(a) => format!("smoothness {a}"),
                 other => format!("{other:?}").chars().take(12).collect(),
             };
@@ -644,7 +646,10 @@ mod tests {
             let alphas: Vec<&String> = sent.iter().filter(|s| s.starts_with("smooth")).collect();
             assert_eq!(alphas, ["smoothness 0.02", "smoothness 0.5"]);
         }
-        assert!(doc.cur_pos != spokes_shape, "the bending term changed nothing");
+        assert!(
+            doc.cur_pos != spokes_shape,
+            "the bending term changed nothing"
+        );
 
         // Another matrix: a new factorization.
         session.options.energy = EnergyKind::SpokesAndRims;
