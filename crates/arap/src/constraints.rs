@@ -46,7 +46,59 @@ impl VertexRole {
     }
 }
 
+/// The centroid of the distinct vertices of `vertices` at `rest_pos` (summed in
+/// increasing vertex order, then scaled by `1 / count`): the pivot of a handle that has
+/// none of its own, as the solver rotates about it and the editor draws its gizmo.
+/// `None` when `vertices` is empty or holds an index out of range.
+pub fn handle_centroid(rest_pos: &[[f64; 3]], vertices: &[u32]) -> Option<[f64; 3]> {
+    let mut vs = vertices.to_vec();
+    vs.sort_unstable();
+    vs.dedup();
+    let mut c = [0.0; 3];
+    for &v in &vs {
+        let p = rest_pos.get(v as usize)?;
+        for k in 0..3 {
+            c[k] += p[k];
+        }
+    }
+    let inv = 1.0 / vs.len() as f64;
+    (!vs.is_empty()).then(|| c.map(|x| x * inv))
+}
+
 impl ConstraintSet {
+    /// The same set with every vertex list sorted and free of duplicates: the form the
+    /// editor keeps (its selection edits binary-search and merge the lists) and the
+    /// solver works with. Transforms and the order of the handles stay.
+    pub fn normalized(mut self) -> Self {
+        let tidy = |v: &mut Vec<u32>| {
+            v.sort_unstable();
+            v.dedup();
+        };
+        tidy(&mut self.static_vertices);
+        for h in &mut self.handles {
+            tidy(&mut h.vertices);
+        }
+        self
+    }
+
+    /// Whether every vertex list is sorted and free of duplicates (see
+    /// [`ConstraintSet::normalized`]).
+    pub fn is_normalized(&self) -> bool {
+        let tidy = |v: &[u32]| v.windows(2).all(|w| w[0] < w[1]);
+        tidy(&self.static_vertices) && self.handles.iter().all(|h| tidy(&h.vertices))
+    }
+
+    /// The rotation centre of handle `h` in rest space: its transform's pivot, or else
+    /// [`handle_centroid`] of its vertices (what the solver uses). `None` for a handle
+    /// that does not exist, is empty or holds an index out of range.
+    pub fn pivot(&self, rest_pos: &[[f64; 3]], h: usize) -> Option<[f64; 3]> {
+        let handle = self.handles.get(h)?;
+        match handle.transform.pivot {
+            Some(p) => Some(p),
+            None => handle_centroid(rest_pos, &handle.vertices),
+        }
+    }
+
     /// Whether the set holds no vertex at all.
     pub fn is_empty(&self) -> bool {
         self.static_vertices.is_empty() && self.handles.iter().all(|h| h.vertices.is_empty())

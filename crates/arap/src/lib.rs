@@ -80,7 +80,7 @@ mod topology;
 mod transform;
 mod weights;
 
-pub use constraints::{ConstraintSet, Handle, VertexRole};
+pub use constraints::{ConstraintSet, Handle, VertexRole, handle_centroid};
 pub use error::ArapError;
 pub use options::{
     DEFAULT_GRADIENT_TOLERANCE, DEFAULT_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_SMOOTHNESS,

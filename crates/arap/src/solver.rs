@@ -416,16 +416,11 @@ impl ArapSolver {
                 let mut vs = h.vertices.clone();
                 vs.sort_unstable();
                 vs.dedup();
-                let mut c = [0.0; 3];
-                for &v in &vs {
-                    for k in 0..3 {
-                        c[k] += rest_pos[v as usize][k];
-                    }
-                }
-                let inv = 1.0 / vs.len().max(1) as f64;
                 HandleData {
+                    // `roles` above checked the handle is not empty and in range.
+                    centroid: crate::constraints::handle_centroid(rest_pos, &vs)
+                        .unwrap_or([0.0; 3]),
                     vertices: vs,
-                    centroid: [c[0] * inv, c[1] * inv, c[2] * inv],
                     transform: h.transform,
                 }
             })

@@ -1,7 +1,10 @@
 //! SCENE.json: parsing, defaults, round trips and error positions.
 
+mod common;
+
 use cactus_arap::{
-    ArapError, EnergyKind, Init, Method, RigidTransform, Scene, SolverOptions, StopKind, WeightKind,
+    ArapError, ArapSolver, ConstraintSet, EnergyKind, Handle, Init, Method, RigidTransform, Scene,
+    SolverOptions, StopKind, WeightKind,
 };
 
 const ISSUE_EXAMPLE: &str = r#"{
@@ -181,4 +184,58 @@ fn errors_name_line_and_column() {
     let scene = Scene::from_json(r#"{"handles": [{"vertices": [1], "rotation": {"degrees": 5}}]}"#)
         .expect("parse");
     assert!(scene.constraints().is_err());
+}
+
+/// Unsorted, repeated lists (as a hand-written SCENE.json may hold) normalise to sorted,
+/// duplicate-free ones, and the pivot a caller resolves is the one the solver rotates
+/// about, to the bit.
+#[test]
+fn constraint_lists_normalise_and_the_pivot_is_the_solvers() {
+    let mesh = common::lumpy_tube();
+    let rotation = cactus_arap::RigidTransform::rotation_from_axis_degrees([0.3, 1.0, 0.2], 40.0)
+        .expect("rotation");
+    let n = mesh.0.len() as u32;
+    let top: Vec<u32> = (n - 30..n).rev().chain([n - 1, n - 5, n - 1]).collect();
+    let set = ConstraintSet {
+        static_vertices: vec![7, 3, 3, 0, 1, 2, 7],
+        handles: vec![Handle {
+            vertices: top.clone(),
+            transform: RigidTransform {
+                rotation,
+                translation: [0.1, 0.2, 0.3],
+                pivot: None,
+            },
+        }],
+    };
+    assert!(!set.is_normalized());
+    let tidy = set.clone().normalized();
+    assert!(tidy.is_normalized());
+    assert_eq!(tidy.static_vertices, [0, 1, 2, 3, 7]);
+    let mut expected: Vec<u32> = (n - 30..n).collect();
+    expected.dedup();
+    assert_eq!(tidy.handles[0].vertices, expected);
+    assert_eq!(tidy.handles[0].transform, set.handles[0].transform);
+    let pivot = tidy.pivot(&mesh.0, 0).expect("pivot");
+    assert_eq!(
+        set.pivot(&mesh.0, 0),
+        Some(pivot),
+        "duplicates do not move it"
+    );
+    let solver = ArapSolver::new(&mesh.0, &mesh.1, &set, &SolverOptions::default()).expect("setup");
+    for (v, target) in solver.targets() {
+        if expected.contains(&v) {
+            let mine = set.handles[0].transform.apply(pivot, mesh.0[v as usize]);
+            assert_eq!(
+                mine.map(f64::to_bits),
+                target.map(f64::to_bits),
+                "vertex {v}"
+            );
+        }
+    }
+    assert_eq!(set.pivot(&mesh.0, 1), None);
+    assert_eq!(
+        cactus_arap::handle_centroid(&mesh.0, &[n]),
+        None,
+        "out of range"
+    );
 }

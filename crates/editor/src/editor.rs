@@ -307,7 +307,11 @@ impl Editor {
     /// the mesh. `undoable`: record the previous state first. On error nothing changes.
     pub fn apply_scene(&mut self, scene: Scene, undoable: bool) -> Result<(), String> {
         let n = self.vertex_count();
-        let constraints = scene.constraints().map_err(|e| format!("scene: {e}"))?;
+        // Sorted, duplicate-free lists: what the selection edits and the pivot expect.
+        let constraints = scene
+            .constraints()
+            .map_err(|e| format!("scene: {e}"))?
+            .normalized();
         if !constraints.is_empty() {
             constraints.roles(n).map_err(|e| format!("scene: {e}"))?;
         }

@@ -305,11 +305,7 @@ impl Session {
     /// The pivot of handle `h` in rest space: its own, or the centroid of its rest
     /// positions.
     pub fn pivot_rest(&self, doc: &Document, h: usize) -> Option<[f64; 3]> {
-        let handle = self.constraints.handles.get(h)?;
-        if let Some(p) = handle.transform.pivot {
-            return Some(p);
-        }
-        centroid(&doc.rest_pos, &handle.vertices)
+        self.constraints.pivot(&doc.rest_pos, h)
     }
 
     /// Drops the problem (a new mesh was loaded); keeps options, budget and engine.
@@ -550,20 +546,6 @@ impl Session {
         self.active_handle = Some(h);
         h
     }
-}
-
-/// Centroid of `positions[vertices]`, or `None` if empty or out of range.
-pub fn centroid(positions: &[[f64; 3]], vertices: &[u32]) -> Option<[f64; 3]> {
-    let mut sum = [0.0; 3];
-    let mut count = 0usize;
-    for &v in vertices {
-        let p = positions.get(v as usize)?;
-        for k in 0..3 {
-            sum[k] += p[k];
-        }
-        count += 1;
-    }
-    (count > 0).then(|| sum.map(|s| s / count as f64))
 }
 
 #[cfg(test)]

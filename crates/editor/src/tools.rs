@@ -219,7 +219,7 @@ impl Editor {
         let Some(doc) = &self.doc else { return };
         for h in &mut self.session.constraints.handles {
             if h.transform.pivot.is_none() {
-                h.transform.pivot = crate::session::centroid(&doc.rest_pos, &h.vertices);
+                h.transform.pivot = cactus_arap::handle_centroid(&doc.rest_pos, &h.vertices);
             }
         }
     }

@@ -548,3 +548,35 @@ fn the_energy_menu_offers_smooth_rotations_with_a_smoothness_slider() {
     let energy = h.state().handle().with(|e| e.session.options.energy);
     assert_eq!(energy, cactus_arap::EnergyKind::Spokes);
 }
+
+#[test]
+fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pivot() {
+    let h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        let mut scene = e.scene();
+        let mut handle = scene.handles[0].vertices.clone();
+        handle.reverse();
+        handle.extend_from_slice(&[handle[0], handle[1], handle[0]]);
+        let mut anchors = scene.static_vertices.clone();
+        anchors.reverse();
+        anchors.push(anchors[0]);
+        scene.handles[0].vertices = handle.clone();
+        scene.handles[0].pivot = None;
+        scene.static_vertices = anchors;
+        e.apply_scene(scene, false).unwrap();
+        let stored = e.scene();
+        let sorted = |v: &[u32]| v.windows(2).all(|w| w[0] < w[1]);
+        assert!(sorted(&stored.static_vertices), "{:?}", stored.static_vertices);
+        assert!(sorted(&stored.handles[0].vertices));
+        let mut unique = handle;
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(stored.handles[0].vertices, unique);
+        // The gizmo's pivot is the solver's: the centroid of the distinct vertices.
+        let doc = e.doc.as_ref().expect("document");
+        let pivot = e.session.pivot_rest(doc, 0).expect("pivot");
+        let solver = cactus_arap::handle_centroid(&doc.rest_pos, &unique).expect("centroid");
+        assert_eq!(pivot.map(f64::to_bits), solver.map(f64::to_bits));
+    });
+}
