@@ -608,7 +608,7 @@ mod tests {
                 },
             }],
         };
-        let mut settle = |session: &mut Session, doc: &mut Document| {
+        let settle = |session: &mut Session, doc: &mut Document| {
             for _ in 0..200 {
                 session.tick(doc);
             }
