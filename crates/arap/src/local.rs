@@ -173,6 +173,38 @@ pub fn spokes_covariances(
         w,
         edges,
     };
+    #[cfg(target_arch = "x86_64")]
+    if crate::lanes::use_avx2() {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { covariances_avx2(&cells, rest, cov, sq) };
+    }
+    covariances(&cells, rest, cov, sq)
+}
+
+/// [`covariances`] compiled for AVX2 (the same IEEE operations without FMA, so the same
+/// bits).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn covariances_avx2(
+    cells: &SpokesCells<'_>,
+    rest: &SpokesRest,
+    cov: &mut [[f64; 9]],
+    sq: &mut [f64],
+) -> f64 {
+    covariances(cells, rest, cov, sq)
+}
+
+/// The body of [`spokes_covariances`].
+#[inline(always)]
+fn covariances(
+    cells: &SpokesCells<'_>,
+    rest: &SpokesRest,
+    cov: &mut [[f64; 9]],
+    sq: &mut [f64],
+) -> f64 {
     let mut m: Block = [[0.0; LANES]; 9];
     let mut q = [0.0; LANES];
     let mut edge_error_sum = 0.0;

@@ -161,8 +161,7 @@ impl Rhs {
 
     /// One vertex's share of [`Rhs::scatter_block`]: vertex j with rotation `rj`
     /// (row-major) adds `R_j own_j` to its own row and `R_j g_ji` to every neighbour's
-    /// row, free rows only (the smooth-rotations sweep feeds vertices as their rotations
-    /// become final, in colour order).
+    /// row, free rows only.
     #[inline]
     pub fn scatter_vertex(
         &self,

@@ -92,10 +92,8 @@ impl SmoothRotations {
     }
 
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
-    /// colours updating `rot` in place (from its current value), handing each vertex's
-    /// rotation to `on_final(vertex, rotation)` once it is final (the right-hand side is
-    /// fed from there). Returns the energy `E(cur_pos, rot)` and the edge-length error
-    /// sum.
+    /// colours updating `rot` in place (from its current value). Returns the energy
+    /// `E(cur_pos, rot)` and the edge-length error sum.
     #[allow(clippy::too_many_arguments)]
     pub fn local(
         &mut self,
@@ -106,7 +104,6 @@ impl SmoothRotations {
         rest: &SpokesRest,
         edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
-        on_final: &mut dyn FnMut(usize, &[f64; 9]),
     ) -> LocalSums {
         let edge_error_sum = local::spokes_covariances(
             rest_pos,
@@ -119,7 +116,7 @@ impl SmoothRotations {
             &mut self.sq,
         );
         LocalSums {
-            energy: self.sweep(adj, rot, on_final),
+            energy: self.sweep(adj, rot),
             edge_error_sum,
         }
     }
@@ -164,7 +161,7 @@ impl SmoothRotations {
         }
         let mut energy = self.energy(adj, rot);
         for _ in 0..QUERY_SWEEPS {
-            let next = self.sweep(adj, rot, &mut |_, _| {});
+            let next = self.sweep(adj, rot);
             let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
@@ -175,17 +172,32 @@ impl SmoothRotations {
     }
 
     /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
-    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations, handed to
-    /// `on_final` once fitted (it does not change again in this sweep). Returns the energy
-    /// with the new rotations, summed on the way: a vertex's cell when it is fitted, and
-    /// each edge's bending term when its later-coloured end is (then both ends are
-    /// final).
-    fn sweep(
-        &self,
-        adj: &Csr,
-        rot: &mut [[f64; 9]],
-        on_final: &mut dyn FnMut(usize, &[f64; 9]),
-    ) -> f64 {
+    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations. Returns the
+    /// energy with the new rotations, summed on the way: a vertex's cell when it is
+    /// fitted, and each edge's bending term when its later-coloured end is (then both
+    /// ends are final).
+    fn sweep(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if crate::lanes::use_avx2() {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.sweep_avx2(adj, rot) };
+        }
+        self.sweep_impl(adj, rot)
+    }
+
+    /// [`SmoothRotations::sweep`] compiled for AVX2 (wider loads and arithmetic for the
+    /// neighbour sums; the same IEEE operations without FMA, so the same bits).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn sweep_avx2(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
+        self.sweep_impl(adj, rot)
+    }
+
+    #[inline(always)]
+    fn sweep_impl(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         let mut cells = 0.0;
@@ -217,7 +229,6 @@ impl SmoothRotations {
                     let i = i as usize;
                     let ri: [f64; 9] = std::array::from_fn(|e| r[e][lane]);
                     rot[i] = ri;
-                    on_final(i, &ri);
                     let mut tr = 0.0;
                     for e in 0..9 {
                         tr += ri[e] * self.cov[i][e];
