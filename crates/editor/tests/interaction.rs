@@ -567,7 +567,11 @@ fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pi
         e.apply_scene(scene, false).unwrap();
         let stored = e.scene();
         let sorted = |v: &[u32]| v.windows(2).all(|w| w[0] < w[1]);
-        assert!(sorted(&stored.static_vertices), "{:?}", stored.static_vertices);
+        assert!(
+            sorted(&stored.static_vertices),
+            "{:?}",
+            stored.static_vertices
+        );
         assert!(sorted(&stored.handles[0].vertices));
         let mut unique = handle;
         unique.sort_unstable();
