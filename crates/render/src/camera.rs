@@ -26,6 +26,9 @@ impl Ray {
 }
 
 /// A camera orbiting a pivot point, with yaw about world +y and pitch above the horizon.
+///
+/// Yaw 0 and pitch 0 look along −z (the *front* view, eye on +z); pitch +90° looks
+/// straight down (*top*, screen up = −z), −90° straight up (*bottom*, screen up = +z).
 #[derive(Clone, Debug, PartialEq)]
 pub struct OrbitCamera {
     /// The point the camera orbits and looks at, world space.
@@ -34,7 +37,7 @@ pub struct OrbitCamera {
     pub distance: f32,
     /// Rotation about world +y, radians.
     pub yaw: f32,
-    /// Elevation above the horizontal plane, radians, kept within ±89°.
+    /// Elevation above the horizontal plane, radians, kept within ±90°.
     pub pitch: f32,
     /// Vertical field of view, radians.
     pub fov_y: f32,
@@ -42,15 +45,87 @@ pub struct OrbitCamera {
     pub scene_radius: f32,
 }
 
-const MAX_PITCH: f32 = 89.0 * std::f32::consts::PI / 180.0;
+const MAX_PITCH: f32 = std::f32::consts::FRAC_PI_2;
+
+/// Yaw of the canonical three-quarter view a new mesh opens in, radians (35°: from the
+/// front right).
+pub const CANONICAL_YAW: f32 = 35.0 * std::f32::consts::PI / 180.0;
+/// Pitch of the canonical three-quarter view, radians (20° above the horizon).
+pub const CANONICAL_PITCH: f32 = 20.0 * std::f32::consts::PI / 180.0;
+
+/// The standard views: the eye on one side of the pivot, looking along a world axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StandardView {
+    /// Eye on +z, looking along −z.
+    Front,
+    /// Eye on −z, looking along +z.
+    Back,
+    /// Eye on −x, looking along +x.
+    Left,
+    /// Eye on +x, looking along −x.
+    Right,
+    /// Eye on +y, looking down along −y (screen up = −z).
+    Top,
+    /// Eye on −y, looking up along +y (screen up = +z).
+    Bottom,
+}
+
+impl StandardView {
+    /// All six, in menu order.
+    pub const ALL: [StandardView; 6] = [
+        StandardView::Front,
+        StandardView::Back,
+        StandardView::Left,
+        StandardView::Right,
+        StandardView::Top,
+        StandardView::Bottom,
+    ];
+
+    /// Yaw and pitch, radians.
+    pub fn yaw_pitch(self) -> (f32, f32) {
+        use std::f32::consts::{FRAC_PI_2, PI};
+        match self {
+            StandardView::Front => (0.0, 0.0),
+            StandardView::Back => (PI, 0.0),
+            StandardView::Left => (PI + FRAC_PI_2, 0.0),
+            StandardView::Right => (FRAC_PI_2, 0.0),
+            StandardView::Top => (0.0, FRAC_PI_2),
+            StandardView::Bottom => (0.0, -FRAC_PI_2),
+        }
+    }
+
+    /// The direction the camera looks along, world space.
+    pub fn forward_world(self) -> Vec3 {
+        match self {
+            StandardView::Front => -Vec3::Z,
+            StandardView::Back => Vec3::Z,
+            StandardView::Left => Vec3::X,
+            StandardView::Right => -Vec3::X,
+            StandardView::Top => -Vec3::Y,
+            StandardView::Bottom => Vec3::Y,
+        }
+    }
+
+    /// The view's name in menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            StandardView::Front => "Front",
+            StandardView::Back => "Back",
+            StandardView::Left => "Left",
+            StandardView::Right => "Right",
+            StandardView::Top => "Top",
+            StandardView::Bottom => "Bottom",
+        }
+    }
+}
 
 impl Default for OrbitCamera {
     fn default() -> Self {
         Self {
             pivot_world: Vec3::ZERO,
             distance: 3.0,
-            yaw: 0.6,
-            pitch: 0.35,
+            yaw: CANONICAL_YAW,
+            pitch: CANONICAL_PITCH,
             fov_y: 45f32.to_radians(),
             scene_radius: 1.0,
         }
@@ -72,10 +147,13 @@ impl OrbitCamera {
 
     /// The camera's rigid pose: maps view-space points to world space.
     ///
-    /// Columns: right, up and back (= −forward) axes, and the eye position.
+    /// Columns: right, up and back (= −forward) axes, and the eye position. The right axis
+    /// is horizontal and depends on the yaw only, so that the straight-down and
+    /// straight-up views (pitch ±90°) are well defined.
     pub fn world_from_view(&self) -> Mat4 {
         let back = self.back_world();
-        let right = Vec3::Y.cross(back).normalize_or(Vec3::X);
+        let (sy, cy) = self.yaw.sin_cos();
+        let right = Vec3::new(cy, 0.0, -sy);
         let up = back.cross(right);
         Mat4::from_cols(
             right.extend(0.0),
@@ -197,7 +275,121 @@ impl OrbitCamera {
         self.pivot_world = pivot_world;
         self.distance = dist;
         self.pitch = b.y.clamp(-1.0, 1.0).asin().clamp(-MAX_PITCH, MAX_PITCH);
-        self.yaw = b.x.atan2(b.z);
+        // Straight above or below the yaw is undefined: keep it.
+        if b.x.hypot(b.z) > 1e-6 {
+            self.yaw = b.x.atan2(b.z);
+        }
+    }
+
+    /// Turns the camera about its pivot to look along a standard view (distance kept).
+    pub fn set_standard_view(&mut self, view: StandardView) {
+        (self.yaw, self.pitch) = view.yaw_pitch();
+    }
+
+    /// Turns the camera about its pivot to the canonical three-quarter view.
+    pub fn set_canonical_view(&mut self) {
+        self.yaw = CANONICAL_YAW;
+        self.pitch = CANONICAL_PITCH;
+    }
+
+    /// The smallest distance from the pivot (direction and pivot kept) at which every
+    /// point of `points` projects inside a viewport of `viewport_px` (points or pixels)
+    /// shrunk by `margin_px` on every side, and every disc `(centre, radius_px)` (a
+    /// screen-sized widget such as the gizmo) lies inside it too. A disc too large for
+    /// the viewport only needs its centre inside.
+    pub fn fit_distance(
+        &self,
+        points: &[Vec3],
+        discs: &[(Vec3, f32)],
+        viewport_px: Vec2,
+        margin_px: f32,
+    ) -> f32 {
+        let w = viewport_px.x.max(1.0);
+        let h = viewport_px.y.max(1.0);
+        let f = 1.0 / (0.5 * self.fov_y).tan();
+        let world_from_view = self.world_from_view();
+        let right = world_from_view.x_axis.truncate();
+        let up = world_from_view.y_axis.truncate();
+        let back = world_from_view.z_axis.truncate();
+        let margin = margin_px.clamp(0.0, 0.25 * w.min(h));
+        let half = Vec2::new(0.5 * w - margin, 0.5 * h - margin);
+        // View-plane offsets from the pivot and height towards the eye.
+        let items: Vec<(Vec2, f32, f32)> = points
+            .iter()
+            .map(|&p| (p, 0.0))
+            .chain(discs.iter().copied())
+            .filter(|(p, _)| p.is_finite())
+            .map(|(p, r)| {
+                let d = p - self.pivot_world;
+                let r = if r < 0.9 * half.min_element() { r } else { 0.0 };
+                (Vec2::new(d.dot(right), d.dot(up)), d.dot(back), r.max(0.0))
+            })
+            .collect();
+        // Pixels from the viewport centre at distance `dist` (projection: y pixels per
+        // unit of tan = h/2 · f).
+        let fits = |dist: f32| {
+            items.iter().all(|&(xy, z, r)| {
+                let depth = dist - z;
+                if depth <= 0.0 {
+                    return false;
+                }
+                let px = xy * (0.5 * h * f / depth);
+                px.x.abs() + r <= half.x && px.y.abs() + r <= half.y
+            })
+        };
+        let scale = self.scene_radius.max(1e-6);
+        let nearest = items.iter().map(|&(_, z, _)| z).fold(0.0f32, f32::max);
+        let mut lo = nearest + scale * 1e-3;
+        if fits(lo) {
+            return lo;
+        }
+        let mut hi = lo.max(scale) * 2.0;
+        let mut doublings = 0;
+        while !fits(hi) && doublings < 60 {
+            lo = hi;
+            hi *= 2.0;
+            doublings += 1;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid) { hi = mid } else { lo = mid }
+        }
+        hi
+    }
+
+    /// Frames the axis-aligned box `[min, max]` (world space) and screen-sized discs in a
+    /// viewport of `viewport_px`: the pivot goes to the centre of the box (grown to hold
+    /// the discs' centres), the direction stays, and the distance is the smallest at which
+    /// the box's corners and the discs fit with `margin_px` to spare
+    /// ([`Self::fit_distance`]). `scene_radius` becomes the box's.
+    pub fn frame_bounds_in_view(
+        &mut self,
+        min: Vec3,
+        max: Vec3,
+        discs: &[(Vec3, f32)],
+        viewport_px: Vec2,
+        margin_px: f32,
+    ) {
+        if !(min.is_finite() && max.is_finite()) {
+            return;
+        }
+        let (mut lo, mut hi) = (min, max);
+        for (c, _) in discs.iter().filter(|(c, _)| c.is_finite()) {
+            lo = lo.min(*c);
+            hi = hi.max(*c);
+        }
+        self.pivot_world = (lo + hi) * 0.5;
+        self.scene_radius = ((hi - lo).length() * 0.5).max(1e-6);
+        let corners: Vec<Vec3> = (0..8)
+            .map(|i| {
+                Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect();
+        self.distance = self.fit_distance(&corners, discs, viewport_px, margin_px);
     }
 
     /// Frames the axis-aligned box `[min, max]` (world space): the pivot goes to its centre
@@ -333,6 +525,119 @@ mod tests {
         assert!(approx(cam.eye_world(), eye, 1e-4));
         let ndc = cam.ndc_from_world(Vec3::new(0.5, 0.2, -0.1), 1.0).unwrap();
         assert!(ndc.truncate().length() < 1e-4);
+    }
+
+    #[test]
+    fn each_standard_view_looks_along_its_axis() {
+        let mut cam = OrbitCamera {
+            pivot_world: Vec3::new(0.5, -1.0, 2.0),
+            yaw: 1.0,
+            pitch: -0.7,
+            ..Default::default()
+        };
+        for view in StandardView::ALL {
+            cam.set_standard_view(view);
+            let forward = -cam.world_from_view().z_axis.truncate();
+            assert!(
+                approx(forward, view.forward_world(), 1e-6),
+                "{view:?}: {forward}"
+            );
+            // A proper rotation, even straight up or down.
+            let m = cam.world_from_view();
+            let (r, u, b) = (
+                m.x_axis.truncate(),
+                m.y_axis.truncate(),
+                m.z_axis.truncate(),
+            );
+            assert!(approx(r.cross(u), b, 1e-6), "{view:?}");
+            assert!((r.length() - 1.0).abs() < 1e-6 && (u.length() - 1.0).abs() < 1e-6);
+            // The pivot stays at the screen centre.
+            let ndc = cam.ndc_from_world(cam.pivot_world, 1.3).unwrap();
+            assert!(ndc.truncate().length() < 1e-5, "{view:?}");
+        }
+        // Top: screen up is −z (the back of the model), bottom: +z.
+        cam.set_standard_view(StandardView::Top);
+        assert!(approx(
+            cam.world_from_view().y_axis.truncate(),
+            -Vec3::Z,
+            1e-6
+        ));
+        cam.set_standard_view(StandardView::Bottom);
+        assert!(approx(
+            cam.world_from_view().y_axis.truncate(),
+            Vec3::Z,
+            1e-6
+        ));
+    }
+
+    #[test]
+    fn orbit_reaches_straight_down_and_no_further() {
+        let mut cam = OrbitCamera::default();
+        cam.orbit(0.3, 10.0);
+        assert_eq!(cam.pitch, std::f32::consts::FRAC_PI_2);
+        assert!(cam.world_from_view().is_finite());
+        cam.orbit(0.0, -20.0);
+        assert_eq!(cam.pitch, -std::f32::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn set_pivot_from_straight_above_keeps_the_yaw() {
+        let mut cam = OrbitCamera {
+            yaw: 0.8,
+            ..Default::default()
+        };
+        cam.set_standard_view(StandardView::Top);
+        cam.yaw = 0.8;
+        let eye = cam.eye_world();
+        cam.set_pivot_keep_eye(cam.pivot_world);
+        assert_eq!(cam.yaw, 0.8);
+        assert!(approx(cam.eye_world(), eye, 1e-5));
+    }
+
+    /// Pixels from the top-left of a `size` viewport.
+    fn px(cam: &OrbitCamera, p: Vec3, size: Vec2) -> Vec2 {
+        let ndc = cam.ndc_from_world(p, size.x / size.y).unwrap();
+        viewport_px_from_ndc(ndc.truncate(), size)
+    }
+
+    #[test]
+    fn framing_fits_the_box_and_a_screen_sized_disc_with_the_margin() {
+        for size in [Vec2::new(800.0, 500.0), Vec2::new(400.0, 900.0)] {
+            let mut cam = OrbitCamera::default();
+            let (lo, hi) = (Vec3::new(-2.0, -0.2, -0.2), Vec3::new(2.0, 0.2, 0.2));
+            // A gizmo of radius 90 px on the end of a long bar.
+            let disc = (Vec3::new(2.0, 0.0, 0.0), 90.0);
+            let margin = 12.0;
+            cam.frame_bounds_in_view(lo, hi, &[disc], size, margin);
+            let inside = |p: Vec2, r: f32| {
+                p.x >= margin + r - 0.5
+                    && p.y >= margin + r - 0.5
+                    && p.x <= size.x - margin - r + 0.5
+                    && p.y <= size.y - margin - r + 0.5
+            };
+            for i in 0..8 {
+                let c = Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                assert!(inside(px(&cam, c, size), 0.0), "{size}: corner {c}");
+            }
+            let g = px(&cam, disc.0, size);
+            assert!(inside(g, disc.1), "{size}: gizmo at {g}");
+            // And it is tight: a little closer and something is out.
+            let mut closer = cam.clone();
+            closer.distance *= 0.97;
+            let out = (0..8).any(|i| {
+                let c = Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                !inside(px(&closer, c, size), 0.0)
+            }) || !inside(px(&closer, disc.0, size), disc.1);
+            assert!(out, "{size}: the fit is tight");
+        }
     }
 
     #[test]
