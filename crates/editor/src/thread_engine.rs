@@ -3,15 +3,11 @@
 
 use std::sync::mpsc::{self, Receiver, Sender, TryRecvError};
 
-use cactus_live::{Command, Event, LiveSolver};
+use cactus_live::{Command, Driver, Event};
 
 use crate::engine::SolveEngine;
 
-/// How long the worker iterates before it reports the shape, ms. Shorter slices show
-/// handle moves sooner; longer ones send fewer copies of the positions.
-pub const SLICE_MS: f64 = 12.0;
-
-/// A [`LiveSolver`] on its own thread; see the module docs. Dropping it lets the thread
+/// A [`Driver`] on its own thread; see the module docs. Dropping it lets the thread
 /// finish its current slice and stop.
 pub struct ThreadEngine {
     commands: Sender<Command>,
@@ -20,8 +16,8 @@ pub struct ThreadEngine {
 }
 
 impl ThreadEngine {
-    /// Starts the worker. `wake` is called (from the worker thread) after every event,
-    /// e.g. `egui::Context::request_repaint`.
+    /// Starts the worker. `wake` is called (from the worker thread) after every batch of
+    /// events, e.g. `egui::Context::request_repaint`.
     pub fn spawn(wake: impl Fn() + Send + 'static) -> std::io::Result<Self> {
         let (command_tx, command_rx) = mpsc::channel::<Command>();
         let (event_tx, event_rx) = mpsc::channel::<Event>();
@@ -36,37 +32,46 @@ impl ThreadEngine {
     }
 }
 
+/// The thread's loop: blocks for a command while the driver has nothing to do, takes
+/// whatever else arrived, runs a slice. Returns when either channel closes.
 fn run(commands: &Receiver<Command>, events: &Sender<Event>, wake: &dyn Fn()) {
-    let mut live = LiveSolver::new();
+    let mut driver = Driver::new();
+    let post = |out: Vec<Event>| -> bool {
+        let any = !out.is_empty();
+        for event in out {
+            if events.send(event).is_err() {
+                return false;
+            }
+        }
+        if any {
+            wake();
+        }
+        true
+    };
     loop {
-        // Idle: block for the next command. Busy: take whatever arrived, then iterate.
-        let mut pending = Vec::new();
-        if live.is_idle() {
+        if !driver.has_work() {
             match commands.recv() {
-                Ok(c) => pending.push(c),
+                Ok(c) => {
+                    if !post(driver.receive(c)) {
+                        return;
+                    }
+                }
                 Err(_) => return,
             }
         }
         loop {
             match commands.try_recv() {
-                Ok(c) => pending.push(c),
+                Ok(c) => {
+                    if !post(driver.receive(c)) {
+                        return;
+                    }
+                }
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        for command in cactus_live::coalesce(pending) {
-            if let Some(event) = live.handle(command) {
-                if events.send(event).is_err() {
-                    return;
-                }
-                wake();
-            }
-        }
-        if let Some(event) = live.pump(SLICE_MS) {
-            if events.send(event).is_err() {
-                return;
-            }
-            wake();
+        if driver.has_work() && !post(driver.slice()) {
+            return;
         }
     }
 }
@@ -79,6 +84,10 @@ impl SolveEngine for ThreadEngine {
 
     fn poll(&mut self, _budget_ms: Option<f64>) -> Vec<Event> {
         let mut events: Vec<Event> = self.events.try_iter().collect();
+        if events.iter().any(|e| matches!(e, Event::Progress(_))) {
+            // Applied once this frame's tick returns: the thread may send the next one.
+            self.send(Command::Ack);
+        }
         if !self.stopped && matches!(self.events.try_recv(), Err(TryRecvError::Disconnected)) {
             self.stopped = true;
             events.push(Event::Failed {

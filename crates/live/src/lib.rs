@@ -14,14 +14,18 @@
 //! - [`live_solver`]: the state machine that turns commands into progress.
 //! - [`outbox`]: flow control, so a solver running ahead sends one merged progress per
 //!   acknowledgement.
+//! - [`driver`]: the loop of an off-thread engine (inbox, coalesced commands, slices,
+//!   outbox), shared by the native solver thread and the Web Worker.
 //! - [`wire`]: a flat encoding of both (a small JSON header plus `f64`/`u32` arrays),
 //!   for `postMessage` with transferable buffers.
 
+pub mod driver;
 pub mod live_solver;
 pub mod message;
 pub mod outbox;
 pub mod wire;
 
+pub use driver::{Driver, MAX_SLICES_AHEAD, SLICE_MS};
 pub use live_solver::LiveSolver;
 pub use message::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup, coalesce};
 pub use outbox::Outbox;

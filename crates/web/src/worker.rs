@@ -1,48 +1,27 @@
-//! The solver's Web Worker: runs a [`LiveSolver`] on commands from the page and posts
-//! its events back. Iterations run in slices, one task each, so that new commands (a
-//! moved handle) are read between slices. Progress goes through an [`Outbox`]: one
-//! merged message per acknowledgement from the page, however far the solver runs ahead.
+//! The solver's Web Worker: runs a [`Driver`] (the live solver with its inbox, outbox
+//! and flow control, shared with the native solver thread) on commands from the page and
+//! posts its events back. Each slice is one task, so that new commands (a moved handle)
+//! are read between slices.
 
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use cactus_live::wire::Wire;
-use cactus_live::{Command, Event, LiveSolver, Outbox};
+use cactus_live::{Driver, Event};
 use wasm_bindgen::prelude::*;
 
 use crate::wire_js;
 
-/// How long the worker iterates before it posts the shape, ms.
-pub const SLICE_MS: f64 = 12.0;
-
-/// Slices the worker runs past the last one the page acknowledged. A page that draws
-/// slowly (software rendering on the same CPU) then gets the CPU back instead of
-/// competing with a solver whose results it cannot show yet.
-pub const MAX_SLICES_AHEAD: u32 = 4;
-
 struct Worker {
     scope: web_sys::DedicatedWorkerGlobalScope,
-    live: RefCell<LiveSolver>,
-    outbox: RefCell<Outbox>,
-    /// Commands received and not yet applied (applied, coalesced, at the next slice).
-    inbox: RefCell<Vec<Command>>,
+    driver: RefCell<Driver>,
     /// Schedules the next slice (a message to ourselves: runs after pending commands).
     tick_port: web_sys::MessagePort,
     scheduled: Cell<bool>,
-    /// Slices run since the page last acknowledged.
-    ahead: Cell<u32>,
 }
 
 impl Worker {
-    /// Queues an event and posts whatever the outbox lets through.
-    fn send(&self, event: Option<Event>) {
-        let events = {
-            let mut outbox = self.outbox.borrow_mut();
-            if let Some(event) = event {
-                outbox.push(event);
-            }
-            outbox.take()
-        };
+    fn post_all(&self, events: Vec<Event>) {
         for event in &events {
             self.post(event);
         }
@@ -57,14 +36,11 @@ impl Worker {
     }
 
     fn on_command(&self, data: &JsValue) {
-        let command = wire_js::from_js(data).and_then(|w| w.to_command());
-        match command {
-            Ok(Command::Ack) => {
-                self.ahead.set(0);
-                self.outbox.borrow_mut().ack();
-                self.send(None);
+        match wire_js::from_js(data).and_then(|w| w.to_command()) {
+            Ok(command) => {
+                let events = self.driver.borrow_mut().receive(command);
+                self.post_all(events);
             }
-            Ok(command) => self.inbox.borrow_mut().push(command),
             Err(message) => self.post(&Event::Failed {
                 epoch: cactus_live::ENGINE_FAILED,
                 message: format!("bad message to the solver worker: {message}"),
@@ -73,12 +49,9 @@ impl Worker {
         self.schedule();
     }
 
-    /// Schedules the next slice when there are commands to apply or iterations to run
-    /// (and the page is not too far behind).
+    /// Schedules the next slice when the driver has work.
     fn schedule(&self) {
-        let work = !self.inbox.borrow().is_empty()
-            || (self.ahead.get() < MAX_SLICES_AHEAD && !self.live.borrow().is_idle());
-        if work && !self.scheduled.get() {
+        if self.driver.borrow().has_work() && !self.scheduled.get() {
             self.scheduled.set(true);
             if self.tick_port.post_message(&JsValue::NULL).is_err() {
                 self.scheduled.set(false);
@@ -88,19 +61,8 @@ impl Worker {
 
     fn on_tick(&self) {
         self.scheduled.set(false);
-        let commands = std::mem::take(&mut *self.inbox.borrow_mut());
-        for command in cactus_live::coalesce(commands) {
-            let event = self.live.borrow_mut().handle(command);
-            self.send(event);
-        }
-        if self.ahead.get() >= MAX_SLICES_AHEAD {
-            return;
-        }
-        let event = self.live.borrow_mut().pump(SLICE_MS);
-        if matches!(event, Some(Event::Progress(_))) {
-            self.ahead.set(self.ahead.get() + 1);
-        }
-        self.send(event);
+        let events = self.driver.borrow_mut().slice();
+        self.post_all(events);
         self.schedule();
     }
 }
@@ -113,12 +75,9 @@ pub fn worker_main(queued: js_sys::Array) -> Result<(), JsValue> {
     let channel = web_sys::MessageChannel::new()?;
     let worker = Rc::new(Worker {
         scope,
-        live: RefCell::new(LiveSolver::new()),
-        outbox: RefCell::new(Outbox::default()),
-        inbox: RefCell::new(Vec::new()),
+        driver: RefCell::new(Driver::new()),
         tick_port: channel.port1(),
         scheduled: Cell::new(false),
-        ahead: Cell::new(0),
     });
 
     let w = Rc::clone(&worker);

@@ -1,0 +1,125 @@
+//! The off-thread engines' shared loop: commands wait for the next slice and are
+//! coalesced, progress waits for acknowledgements, and the solver stops
+//! `MAX_SLICES_AHEAD` slices past the last acknowledged one.
+
+use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_live::{Command, Driver, Event, MAX_SLICES_AHEAD, Setup};
+
+fn bar_setup(epoch: u64) -> Setup {
+    let demo = cactus_mesh::demo::build("bar").expect("bar demo");
+    Setup {
+        epoch,
+        cur_pos: demo.mesh.positions.clone(),
+        rest_pos: demo.mesh.positions,
+        triangles: demo.mesh.triangles,
+        constraints: ConstraintSet {
+            static_vertices: demo.static_vertices,
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform::IDENTITY,
+            }],
+        },
+        options: SolverOptions {
+            // Never converges within the test: every slice has progress to report.
+            tolerance: 0.0,
+            max_iterations: 1_000_000,
+            ..SolverOptions::default()
+        },
+        energy_floor: 0.0,
+    }
+}
+
+fn moved() -> RigidTransform {
+    RigidTransform {
+        rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 50.0).expect("axis"),
+        translation: [0.3, 0.6, -0.1],
+        pivot: None,
+    }
+}
+
+fn count(events: &[Event], f: impl Fn(&Event) -> bool) -> usize {
+    events.iter().filter(|e| f(e)).count()
+}
+
+#[test]
+fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements() {
+    let mut driver = Driver::new();
+    // Two setups before the first slice: the first is moot.
+    assert!(
+        driver
+            .receive(Command::Setup(Box::new(bar_setup(1))))
+            .is_empty()
+    );
+    assert!(
+        driver
+            .receive(Command::Setup(Box::new(bar_setup(2))))
+            .is_empty()
+    );
+    assert!(
+        driver
+            .receive(Command::Transforms(vec![moved()]))
+            .is_empty()
+    );
+    assert!(driver.has_work());
+    let first = driver.slice();
+    let ready: Vec<u64> = first
+        .iter()
+        .filter_map(|e| match e {
+            Event::Ready(r) => Some(r.epoch),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(ready, [2], "one factorization, of the last setup");
+    assert_eq!(count(&first, |e| matches!(e, Event::Progress(_))), 1);
+
+    // Without an acknowledgement, progress stays in the outbox, merged, and the solver
+    // stops after MAX_SLICES_AHEAD slices.
+    let mut slices = 1;
+    while driver.has_work() {
+        let out = driver.slice();
+        assert!(
+            out.is_empty(),
+            "progress sent without credit: {}",
+            out.len()
+        );
+        slices += 1;
+        assert!(slices <= MAX_SLICES_AHEAD, "ran {slices} slices ahead");
+    }
+    assert_eq!(slices, MAX_SLICES_AHEAD);
+    // The acknowledgement releases one merged progress with every energy since, and
+    // lets the solver run again.
+    let released = driver.receive(Command::Ack);
+    assert_eq!(released.len(), 1);
+    let Event::Progress(p) = &released[0] else {
+        panic!("expected progress, got {released:?}");
+    };
+    assert!(!p.positions.is_empty(), "the latest shape");
+    assert!(
+        p.energies.len() >= (MAX_SLICES_AHEAD - 1) as usize,
+        "{}",
+        p.energies.len()
+    );
+    assert!(driver.has_work());
+    // Sending it used the credit: the next slice's progress waits for the next ack.
+    assert!(driver.slice().is_empty());
+    let next = driver.receive(Command::Ack);
+    assert_eq!(count(&next, |e| matches!(e, Event::Progress(_))), 1);
+}
+
+#[test]
+fn a_failed_setup_answers_at_once_and_leaves_nothing_to_do() {
+    let mut driver = Driver::new();
+    let mut bad = bar_setup(3);
+    bad.triangles[0][0] = u32::MAX;
+    driver.receive(Command::Setup(Box::new(bad)));
+    let out = driver.slice();
+    assert!(
+        matches!(out.as_slice(), [Event::Failed { epoch: 3, .. }]),
+        "{out:?}"
+    );
+    assert!(!driver.has_work());
+    // Handle moves without a problem are ignored.
+    driver.receive(Command::Transforms(vec![moved()]));
+    assert!(driver.slice().is_empty());
+    assert!(!driver.has_work());
+}
