@@ -1,6 +1,16 @@
 //! The translate/rotate gizmo on the active handle (transform-gizmo-egui), driven by hand
 //! so that the viewport keeps its own orbit/pan/zoom input: the gizmo only takes a drag
 //! that starts on one of its parts.
+//!
+//! The translate gizmo is picked here, not by the crate: transform-gizmo 0.11 ranks an
+//! arrow by its parameter along a 1e14-long ray (≈ 0) and a plane or the view-plane
+//! circle by the distance along the ray, so any arrow within reach wins, and an arrow
+//! that points at the camera (drawn as a stub over the centre) takes a press on the
+//! centre circle and drags the handle along the view direction. [`GizmoState::pick`]
+//! mirrors the crate's geometry but lets the centre circle win inside its radius and
+//! otherwise takes the nearest part on screen; the drag then runs with the crate's
+//! `mode_override` set to that part, so the crate's own view-plane mode (a plane through
+//! the handle facing the camera) moves it under the cursor.
 
 use cactus_arap::RigidTransform;
 use glam::{DMat3, DQuat, DVec3};
@@ -45,6 +55,22 @@ pub struct GizmoState {
     drag_start: Option<(usize, RigidTransform)>,
     /// The drag was cancelled with Esc: ignore the gizmo until the button is released.
     cancelled: bool,
+    /// The part being dragged (translate gizmo: picked by [`Self::pick`]).
+    active_mode: Option<GizmoMode>,
+    /// The gizmo's pose and the view as configured last (for [`Self::pick`]).
+    last: Option<PickFrame>,
+}
+
+/// What picking needs of the last configured frame.
+#[derive(Clone, Copy)]
+struct PickFrame {
+    centre: DVec3,
+    rotation: DQuat,
+    eye: DVec3,
+    clip_from_world: glam::DMat4,
+    rect: egui::Rect,
+    /// World units per screen point at the gizmo's depth.
+    per_point: f64,
 }
 
 impl Default for GizmoState {
@@ -60,6 +86,8 @@ impl Default for GizmoState {
             },
             drag_start: None,
             cancelled: false,
+            active_mode: None,
+            last: None,
         }
     }
 }
@@ -128,14 +156,184 @@ pub fn handle_transform(
     }
 }
 
+/// The translate gizmo's parts, in the order that wins a tie.
+const TRANSLATE_PARTS: [GizmoMode; 7] = [
+    GizmoMode::TranslateView,
+    GizmoMode::TranslateYZ,
+    GizmoMode::TranslateXZ,
+    GizmoMode::TranslateXY,
+    GizmoMode::TranslateX,
+    GizmoMode::TranslateY,
+    GizmoMode::TranslateZ,
+];
+
+/// The ray through a screen point, as the crate builds it (near to far plane), world space.
+fn pointer_ray(f: &PickFrame, pos: egui::Pos2) -> (DVec3, DVec3) {
+    let inv = f.clip_from_world.inverse();
+    let x = ((pos.x - f.rect.min.x) / f.rect.width().max(1.0)) as f64 * 2.0 - 1.0;
+    let y = 1.0 - ((pos.y - f.rect.min.y) / f.rect.height().max(1.0)) as f64 * 2.0;
+    let near = inv.project_point3(DVec3::new(x, y, 0.0));
+    let far = inv.project_point3(DVec3::new(x, y, 1.0));
+    (near, (far - near).normalize_or(DVec3::NEG_Z))
+}
+
+/// Screen position (points) of a world point.
+fn screen_of(f: &PickFrame, p: DVec3) -> Option<egui::Pos2> {
+    let clip = f.clip_from_world * p.extend(1.0);
+    if clip.w <= 1e-12 {
+        return None;
+    }
+    let ndc = clip.truncate() / clip.w;
+    Some(egui::pos2(
+        f.rect.min.x + ((ndc.x + 1.0) * 0.5) as f32 * f.rect.width(),
+        f.rect.min.y + ((1.0 - ndc.y) * 0.5) as f32 * f.rect.height(),
+    ))
+}
+
+/// Distance from `p` to the segment `a`–`b`, screen points.
+fn segment_distance(p: egui::Pos2, a: egui::Pos2, b: egui::Pos2) -> f32 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_sq().max(1e-12)).clamp(0.0, 1.0);
+    p.distance(a + ab * t)
+}
+
 impl GizmoState {
-    fn configure(&mut self, view: &ViewState, mesh_diagonal: f64) {
+    /// The translate part under `pos` (screen points) on the gizmo as configured last, or
+    /// `None`. Mirrors transform-gizmo 0.11's geometry and fades (arrows from the inner
+    /// circle to the gizmo size, hidden when they point within 8° of the eye; plane
+    /// squares at half the size, hidden when nearly edge-on; the centre circle of 20 %
+    /// of the size), with the crate's reach of half a stroke plus 5 points. Inside the
+    /// centre circle the view plane wins; elsewhere the nearest part on screen.
+    pub fn pick(&self, pos: egui::Pos2) -> Option<GizmoMode> {
+        let (in_centre, parts) = self.parts_in_reach(pos)?;
+        if in_centre {
+            return Some(GizmoMode::TranslateView);
+        }
+        parts
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, m)| m)
+    }
+
+    /// Whether `pos` is inside the centre circle, and the translate parts within reach
+    /// of it with their distances (screen points), in [`TRANSLATE_PARTS`] order.
+    fn parts_in_reach(&self, pos: egui::Pos2) -> Option<(bool, Vec<(f64, GizmoMode)>)> {
+        let f = self.last.as_ref()?;
+        if self.kind != GizmoKind::Translate || !f.rect.contains(pos) {
+            return None;
+        }
+        let v = self.gizmo.config().visuals;
+        let (size, stroke) = (f64::from(v.gizmo_size), f64::from(v.stroke_width));
+        let reach = stroke / 2.0 + 5.0;
+        let inner = size * 0.2;
+        let centre_px = screen_of(f, f.centre)?;
+        let to_eye = (f.eye - f.centre).normalize_or(DVec3::Z);
+        let axis = |k: usize| {
+            let a = [DVec3::X, DVec3::Y, DVec3::Z][k];
+            if self.local { f.rotation * a } else { a }
+        };
+        let d_centre = f64::from(pos.distance(centre_px));
+        let (ray_origin, ray_dir) = pointer_ray(f, pos);
+        // Distance in screen points from the cursor to each part that is within reach.
+        let distance = |mode: GizmoMode| -> Option<f64> {
+            let (k, plane) = match mode {
+                GizmoMode::TranslateView => {
+                    let d = (d_centre - inner).max(0.0);
+                    return (d <= reach).then_some(d);
+                }
+                GizmoMode::TranslateX => (0, false),
+                GizmoMode::TranslateY => (1, false),
+                GizmoMode::TranslateZ => (2, false),
+                GizmoMode::TranslateYZ => (0, true),
+                GizmoMode::TranslateXZ => (1, true),
+                GizmoMode::TranslateXY => (2, true),
+                _ => return None,
+            };
+            let dir = axis(k);
+            let dot = to_eye.dot(dir).abs();
+            if plane {
+                // Normal `dir`; the square's centre is half the size along both others.
+                if 1.0 - dot > 0.86 - 1e-9 {
+                    return None;
+                }
+                let (a, b) = (axis((k + 1) % 3), axis((k + 2) % 3));
+                let origin = f.centre + (a + b) * (size * 0.5 * f.per_point);
+                let denom = dir.dot(ray_dir);
+                if denom.abs() < 1e-7 {
+                    return None;
+                }
+                let t = (origin - ray_origin).dot(dir) / denom;
+                let hit = ray_origin + ray_dir * t;
+                let radius = (size * 0.1 + stroke * 2.0) * f.per_point;
+                let d = ((hit - origin).length() - radius) / f.per_point;
+                (t >= 0.0 && d <= 0.0).then_some(0.0)
+            } else {
+                if dot >= 0.99 {
+                    return None;
+                }
+                let start = inner + stroke * 0.5;
+                let end = size - 2.0 * stroke;
+                let a = screen_of(f, f.centre + dir * (start * f.per_point))?;
+                let b = screen_of(f, f.centre + dir * (end * f.per_point))?;
+                let d = f64::from(segment_distance(pos, a, b));
+                (d <= reach).then_some(d)
+            }
+        };
+        let parts = TRANSLATE_PARTS
+            .iter()
+            .filter_map(|&m| distance(m).map(|d| (d, m)))
+            .collect();
+        Some((d_centre <= inner, parts))
+    }
+
+    /// Whether the crate, picking on its own, would focus the part that [`Self::pick`]
+    /// chose (it lets any arrow within reach win): its hover highlight is shown only then.
+    fn crate_agrees(&self, pos: egui::Pos2) -> bool {
+        let Some(chosen) = self.pick(pos) else {
+            return false;
+        };
+        let Some((_, parts)) = self.parts_in_reach(pos) else {
+            return false;
+        };
+        let arrows: Vec<GizmoMode> = parts
+            .iter()
+            .map(|&(_, m)| m)
+            .filter(|m| {
+                matches!(
+                    m,
+                    GizmoMode::TranslateX | GizmoMode::TranslateY | GizmoMode::TranslateZ
+                )
+            })
+            .collect();
+        match arrows.as_slice() {
+            [] => true,
+            [only] => *only == chosen,
+            _ => false,
+        }
+    }
+
+    fn configure(&mut self, view: &ViewState, mesh_diagonal: f64, centre: DVec3, rotation: DQuat) {
         let aspect = view.aspect();
+        let view_from_world = view.camera.view_from_world().as_dmat4();
+        let clip_from_view = view.camera.clip_from_view(aspect).as_dmat4();
+        let clip_from_world = clip_from_view * view_from_world;
+        // World units per point at the gizmo's depth, as the crate scales it.
+        let w = (clip_from_world * centre.extend(1.0)).w;
+        let per_point = w / clip_from_view.x_axis.x / f64::from(view.rect.width().max(1.0)) * 2.0;
+        self.last = Some(PickFrame {
+            centre,
+            rotation,
+            eye: view.camera.eye_world().as_dvec3(),
+            clip_from_world,
+            rect: view.rect,
+            per_point,
+        });
         let cfg = GizmoConfig {
-            view_matrix: row_major(view.camera.view_from_world().as_dmat4()),
-            projection_matrix: row_major(view.camera.clip_from_view(aspect).as_dmat4()),
+            view_matrix: row_major(view_from_world),
+            projection_matrix: row_major(clip_from_view),
             viewport: egui::Rect::from_min_max(view.rect.min, view.rect.max),
             modes: modes(self.kind),
+            mode_override: self.active_mode,
             orientation: if self.local {
                 GizmoOrientation::Local
             } else {
@@ -157,7 +355,10 @@ impl GizmoState {
 
     /// Whether the pointer at `pos` is over a part of the gizmo as drawn last frame.
     pub fn hit(&self, pos: egui::Pos2) -> bool {
-        self.gizmo.pick_preview((pos.x, pos.y))
+        match self.kind {
+            GizmoKind::Translate => self.pick(pos).is_some(),
+            GizmoKind::Rotate => self.gizmo.pick_preview((pos.x, pos.y)),
+        }
     }
 
     /// Runs one frame of the gizmo on handle `handle` (with rest pivot `pivot_rest` and
@@ -173,7 +374,6 @@ impl GizmoState {
         current: &RigidTransform,
         pointer_free: bool,
     ) -> GizmoOutcome {
-        self.configure(view, mesh_diagonal);
         let (cursor, pressed, down, esc) = ui.input(|i| {
             (
                 i.pointer.hover_pos(),
@@ -187,9 +387,31 @@ impl GizmoState {
         if !down {
             self.cancelled = false;
         }
-        let targets = [gizmo_transform(pivot_rest, current)];
+        let target = gizmo_transform(pivot_rest, current);
+        let targets = [target];
+        let escape = self.dragging() && esc;
+        // The translate gizmo: our pick (on the gizmo as drawn last frame) chooses the part
+        // at the press, and the crate drags only that part until the release.
+        let translate = self.kind == GizmoKind::Translate;
+        if !translate || !down || escape {
+            self.active_mode = None;
+        } else if self.active_mode.is_none()
+            && pressed
+            && in_view
+            && pointer_free
+            && !self.cancelled
+            && !self.dragging()
+        {
+            self.active_mode = self.pick(cursor);
+        }
+        self.configure(
+            view,
+            mesh_diagonal,
+            target.translation.into(),
+            target.rotation.into(),
+        );
         let mut outcome = GizmoOutcome::Idle;
-        if self.dragging() && esc {
+        if escape {
             let start = self.drag_start.take();
             self.cancelled = true;
             // Release the gizmo's own drag state.
@@ -200,11 +422,23 @@ impl GizmoState {
                 outcome = GizmoOutcome::Cancelled(t);
             }
         } else if !self.cancelled {
-            let interaction = GizmoInteraction {
-                cursor_pos: (cursor.x, cursor.y),
-                hovered: in_view && (pointer_free || self.dragging()),
-                drag_started: pressed,
-                dragging: down,
+            let free = in_view && (pointer_free || self.dragging());
+            let interaction = if translate {
+                let dragging = self.active_mode.is_some();
+                GizmoInteraction {
+                    cursor_pos: (cursor.x, cursor.y),
+                    // While not dragging, only for the hover highlight.
+                    hovered: dragging || (free && self.crate_agrees(cursor)),
+                    drag_started: dragging,
+                    dragging,
+                }
+            } else {
+                GizmoInteraction {
+                    cursor_pos: (cursor.x, cursor.y),
+                    hovered: free,
+                    drag_started: pressed,
+                    dragging: down,
+                }
             };
             match self.gizmo.update(interaction, &targets) {
                 Some((result, new)) => {

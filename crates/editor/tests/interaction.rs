@@ -242,6 +242,73 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     });
 }
 
+/// A demo in a standard view, framed on the whole mesh, so that the handle is off the
+/// view's centre and the arrow of the axis facing the camera is drawn and pickable.
+fn demo_in_view(
+    demo: &str,
+    view: cactus_render::camera::StandardView,
+) -> Harness<'static, CactusApp> {
+    let mut h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo(demo).unwrap();
+        e.view.camera.set_standard_view(view);
+    });
+    h.run_steps(3);
+    h
+}
+
+fn gizmo_centre_world(e: &cactus_editor::Editor) -> glam::DVec3 {
+    let doc = e.doc.as_ref().unwrap();
+    let t = e.session.constraints.handles[0].transform;
+    glam::DVec3::from_array(e.session.pivot_rest(doc, 0).unwrap())
+        + glam::DVec3::from_array(t.translation)
+}
+
+#[test]
+fn a_view_plane_drag_follows_the_cursor_with_no_depth_change() {
+    use cactus_render::camera::StandardView;
+    for (demo, view) in [("cactus", StandardView::Top), ("bar", StandardView::Front)] {
+        view_plane_drag(demo, view);
+    }
+}
+
+fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
+    let mut h = demo_in_view(demo, view);
+    let (centre, before) = h.state().handle().with(|e| {
+        let p = e.gizmo_points().expect("the active handle has a gizmo");
+        (pos(p.center), gizmo_centre_world(e))
+    });
+    // The handle is well off the view's centre: its y arrow is drawn and pickable.
+    let view_centre = h.state().handle().with(|e| e.view.rect.center());
+    assert!(
+        (centre - view_centre).length() > 100.0,
+        "{demo} {view:?}: the handle is off centre: {centre:?} vs {view_centre:?}"
+    );
+    assert!(h.state().handle().with(|e| e.gizmo.hit(centre)));
+    let delta = egui::vec2(80.0, -50.0);
+    drag(&mut h, centre, centre + delta, 10);
+    h.run_steps(2);
+    let (after_screen, after, depth_axis) = h.state().handle().with(|e| {
+        let w = gizmo_centre_world(e);
+        let s = e
+            .view
+            .screen_from_world(w.as_vec3())
+            .expect("the handle is in view");
+        let back = e.view.camera.world_from_view().z_axis.truncate().as_dvec3();
+        (s, w, back)
+    });
+    let moved = after - before;
+    assert!(
+        moved.dot(depth_axis).abs() < 1e-9 * moved.length().max(1.0),
+        "{demo} {view:?}: a view-plane drag does not move along the view direction: {moved:?}"
+    );
+    let on_screen = after_screen - centre;
+    assert!(
+        (on_screen - delta).length() < 1.5,
+        "{demo} {view:?}: the handle follows the cursor: moved {on_screen:?} on screen for a drag of {delta:?}"
+    );
+}
+
 #[test]
 fn dragging_a_ring_rotates_the_handle() {
     let mut h = bar_with_handle();
