@@ -98,7 +98,9 @@ pub enum Method {
     /// minimum than `local-global` from rest settles in, see the crate docs). Meshes
     /// under 4 000 free vertices have no coarse level (then this is `anderson`). Much
     /// faster than `anderson` for a large bend of one handle on a large mesh (and there
-    /// it found lower minima), slower for twists; see the README's table.
+    /// it found lower minima), slower for twists; see the README's table. With
+    /// [`EnergyKind::SmoothRotations`] at a positive smoothness it runs as `anderson`
+    /// (the coarse start, from the plain spokes energy, led to far higher minima).
     Multilevel,
 }
 

@@ -575,17 +575,7 @@ impl ArapSolver {
             },
             clock,
         };
-        if options.method == Method::Multilevel {
-            let centroids: Vec<[f64; 3]> = solver.handles.iter().map(|h| h.centroid).collect();
-            solver.hierarchy = Hierarchy::new(
-                &solver.rest_pos,
-                &solver.adj,
-                &solver.w,
-                &solver.int_roles,
-                &centroids,
-                options,
-            );
-        }
+        solver.build_hierarchy();
         let transforms: Vec<RigidTransform> = solver.handles.iter().map(|h| h.transform).collect();
         solver.set_handle_transforms(&transforms)?;
         Ok(solver)
@@ -624,6 +614,7 @@ impl ArapSolver {
             self.smooth =
                 (smoothness > 0.0).then(|| SmoothRotations::new(&self.adj, self.area, smoothness));
             if had != self.smooth.is_some() {
+                self.build_hierarchy();
                 self.anderson = AndersonState::for_problem(
                     &self.options,
                     self.fac_vertex.len(),
@@ -637,6 +628,28 @@ impl ArapSolver {
             self.reset_acceleration();
         }
         Ok(())
+    }
+
+    /// The coarse level of [`Method::Multilevel`], when the method asks for it and the
+    /// bending term is off. With the smooth-rotations energy the coarse start (from the
+    /// plain spokes energy of the cluster graph) led armadillo_43k's bbox edit into a
+    /// minimum 4 times higher than the one `anderson` reaches, so there the method runs
+    /// as `anderson`.
+    fn build_hierarchy(&mut self) {
+        self.hierarchy = None;
+        if self.options.method != Method::Multilevel || self.smooth.is_some() {
+            return;
+        }
+        let centroids: Vec<[f64; 3]> = self.handles.iter().map(|h| h.centroid).collect();
+        self.hierarchy = Hierarchy::new(
+            &self.rest_pos,
+            &self.adj,
+            &self.w,
+            &self.int_roles,
+            &centroids,
+            &self.options,
+        );
+        self.coarse_pending = true;
     }
 
     /// Rest surface area `A` (model units²), the scale of the smooth-rotations energy's

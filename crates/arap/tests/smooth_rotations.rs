@@ -481,3 +481,24 @@ fn the_bending_term_removes_the_crease_of_a_sideways_drag() {
     eprintln!("largest normal-angle change: spokes {a:.3} rad, smooth-rotations {b:.3} rad");
     assert!(b < 0.3 * a, "spokes {a}, smooth-rotations {b}");
 }
+
+#[test]
+fn multilevel_runs_as_anderson_with_the_bending_term_and_gets_its_levels_back_without() {
+    let mesh = tube(32, 160);
+    let cons = bbox_constraints(&mesh.0, None, 90.0, 0.5);
+    let mut s = ArapSolver::new(&mesh.0, &mesh.1, &cons, &options(Method::Multilevel, 0.02))
+        .expect("setup");
+    assert!(s.coarse_level_sizes().is_empty());
+    s.set_smoothness(0.0).expect("α = 0");
+    assert!(
+        !s.coarse_level_sizes().is_empty(),
+        "plain spokes: a coarse level"
+    );
+    s.set_smoothness(0.5).expect("α = 0.5");
+    assert!(s.coarse_level_sizes().is_empty());
+    // And the same iterates as Anderson's.
+    let rule = StopRule::gradient(30, 0.0);
+    let (_, a, _) = run(&mesh, &cons, &options(Method::Multilevel, 0.5), &rule);
+    let (_, b, _) = run(&mesh, &cons, &options(Method::Anderson, 0.5), &rule);
+    assert!(a == b, "multilevel with the bending term is anderson");
+}
