@@ -229,6 +229,8 @@ impl Editor {
         };
         self.set_document(Document::new(demo.name, demo.mesh, lines));
         self.apply_scene(scene, false)?;
+        // Again, now with the default handle's gizmo.
+        self.frame_all();
         Ok(())
     }
 
@@ -242,7 +244,8 @@ impl Editor {
     }
 
     fn set_document(&mut self, doc: Document) {
-        self.view.frame_document(&doc);
+        // A new mesh opens from the canonical three-quarter view, whatever the last one's.
+        self.view.camera.set_canonical_view();
         for line in &doc.report_lines {
             self.messages.push((Level::Info, line.clone()));
         }
@@ -251,7 +254,65 @@ impl Editor {
         self.undo.clear();
         self.pointer = PointerTool::default();
         self.colored = None;
+        self.frame_all();
         self.ctx.request_repaint();
+    }
+
+    /// The active handle's gizmo centre (its pivot moved by its translation), world
+    /// space, when there is one with a finite pose.
+    pub fn active_gizmo_centre(&self) -> Option<glam::DVec3> {
+        let doc = self.doc.as_ref()?;
+        let h = self
+            .session
+            .active_handle
+            .filter(|&h| h < self.session.constraints.handles.len())?;
+        let pivot = self.session.pivot_rest(doc, h)?;
+        let t = self.session.constraints.handles[h].transform;
+        let c = glam::DVec3::from_array(pivot) + glam::DVec3::from_array(t.translation);
+        c.is_finite().then_some(c)
+    }
+
+    /// Frames the mesh and the active gizmo (F, Home; every load), keeping the view
+    /// direction.
+    pub fn frame_all(&mut self) {
+        let gizmo = self
+            .active_gizmo_centre()
+            .map(|c| (c.as_vec3(), self.gizmo.screen_radius()));
+        if let Some(doc) = &self.doc {
+            self.view.frame_document(doc, gizmo);
+        }
+    }
+
+    /// Centres the view on the active handle's gizmo and zooms out if needed so that
+    /// the handle and its gizmo fit (View ▸ Frame handle, `.`). Nothing without one.
+    pub fn frame_handle(&mut self) {
+        let (Some(centre), Some(doc)) = (self.active_gizmo_centre(), self.doc.as_ref()) else {
+            return;
+        };
+        let Some(h) = self.session.active_handle else {
+            return;
+        };
+        let pos = doc.cur_pos_f32();
+        let points: Vec<glam::Vec3> = self.session.constraints.handles[h]
+            .vertices
+            .iter()
+            .filter_map(|&v| pos.get(v as usize))
+            .map(|&p| glam::Vec3::from_array(p))
+            .collect();
+        let radius = self.gizmo.screen_radius();
+        self.view.frame_handle(centre.as_vec3(), radius, &points);
+    }
+
+    /// The canonical three-quarter view, framed (View ▸ Reset view).
+    pub fn reset_view(&mut self) {
+        self.view.camera.set_canonical_view();
+        self.frame_all();
+    }
+
+    /// Turns to a standard view about the pivot and frames (View ▸ Front … Bottom).
+    pub fn standard_view(&mut self, view: cactus_render::camera::StandardView) {
+        self.view.camera.set_standard_view(view);
+        self.frame_all();
     }
 
     /// The undoable part of the state.

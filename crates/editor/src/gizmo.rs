@@ -348,6 +348,13 @@ impl GizmoState {
         self.gizmo.update_config(cfg);
     }
 
+    /// The radius of the gizmo on screen, points: its outer rotation ring (the largest
+    /// part of either kind) with its stroke, so that framing fits it whichever is shown.
+    pub fn screen_radius(&self) -> f32 {
+        let v = self.gizmo.config().visuals;
+        v.gizmo_size + v.stroke_width * 1.5 + 5.0
+    }
+
     /// Whether a drag of the gizmo is in progress.
     pub fn dragging(&self) -> bool {
         self.drag_start.is_some()

@@ -84,10 +84,37 @@ impl Editor {
                     ui.checkbox(&mut self.view.settings.wireframe, "Wireframe");
                     ui.checkbox(&mut self.view.settings.grid, "Ground grid");
                     if ui.button("Frame mesh (F)").clicked() {
-                        if let Some(doc) = &self.doc {
-                            self.view.frame_document(doc);
-                        }
+                        self.frame_all();
                         ui.close();
+                    }
+                    if ui
+                        .add_enabled(
+                            self.active_gizmo_centre().is_some(),
+                            egui::Button::new("Frame handle (.)"),
+                        )
+                        .clicked()
+                    {
+                        self.frame_handle();
+                        ui.close();
+                    }
+                    if ui.button("Reset view (Shift+F)").clicked() {
+                        self.reset_view();
+                        ui.close();
+                    }
+                    ui.separator();
+                    use cactus_render::camera::StandardView as V;
+                    for (view, key) in [
+                        (V::Front, "Shift+1"),
+                        (V::Back, "Ctrl+Shift+1"),
+                        (V::Left, "Ctrl+Shift+3"),
+                        (V::Right, "Shift+3"),
+                        (V::Top, "Shift+7"),
+                        (V::Bottom, "Ctrl+Shift+7"),
+                    ] {
+                        if ui.button(format!("{} ({key})", view.label())).clicked() {
+                            self.standard_view(view);
+                            ui.close();
+                        }
                     }
                 });
             });

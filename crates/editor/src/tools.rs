@@ -90,6 +90,15 @@ impl Editor {
 
     /// Handles pointer input in the view, draws the view, the gizmo and the overlays.
     pub(crate) fn viewport_ui(&mut self, ui: &mut egui::Ui, rect: egui::Rect) {
+        if self.view.frame_pending {
+            // A load before the view was laid out: frame now that its size is known, and
+            // again while the layout still changes it (the first frames).
+            let settled = self.view.shown && self.view.rect == rect;
+            self.view.rect = rect;
+            self.view.shown = true;
+            self.frame_all();
+            self.view.frame_pending = !settled;
+        }
         let (pressed, press_pos, down, hover, modifiers) = ui.input(|i| {
             (
                 i.pointer.primary_pressed(),
@@ -384,15 +393,40 @@ impl Editor {
             self.undo();
         }
         let pressed = |k: Key| ui.input(|i| i.key_pressed(k) && !i.modifiers.command);
+        // Shift+digits are the views, below.
+        let plain =
+            |k: Key| ui.input(|i| i.key_pressed(k) && !i.modifiers.command && !i.modifiers.shift);
         for (key, tool) in [
-            (Key::Q, Tool::Navigate),
             (Key::Num1, Tool::Static),
             (Key::Num2, Tool::Handle),
             (Key::Num3, Tool::Erase),
         ] {
-            if pressed(key) {
+            if plain(key) {
                 self.tool = tool;
             }
+        }
+        if pressed(Key::Q) {
+            self.tool = Tool::Navigate;
+        }
+        // The view: F / Home frame the mesh and gizmo, Shift+F (or Shift+Home) resets to
+        // the canonical view, `.` frames the active handle (Blender's numpad `.`). The
+        // standard views are Blender's numpad 1 / 3 / 7 (front, right, top; Ctrl: the
+        // opposite) on the number row with Shift, since the plain digits are the tools
+        // (egui cannot tell the numpad from the number row); matched on the physical key
+        // so that Shift+1 is `!` on no layout.
+        let shift = ui.input(|i| i.modifiers.shift);
+        if pressed(Key::F) || pressed(Key::Home) {
+            if shift {
+                self.reset_view();
+            } else {
+                self.frame_all();
+            }
+        }
+        if pressed(Key::Period) {
+            self.frame_handle();
+        }
+        if let Some(view) = ui.input(standard_view_key) {
+            self.standard_view(view);
         }
         if pressed(Key::W) || pressed(Key::G) {
             self.gizmo.kind = GizmoKind::Translate;
@@ -431,6 +465,34 @@ impl Editor {
             }
         }
     }
+}
+
+/// The standard view asked for by a key press this frame: Shift+1 / 3 / 7 front, right,
+/// top; Ctrl+Shift+1 / 3 / 7 back, left, bottom (physical number-row keys).
+fn standard_view_key(i: &egui::InputState) -> Option<cactus_render::camera::StandardView> {
+    use cactus_render::camera::StandardView as V;
+    use egui::Key;
+    i.events.iter().rev().find_map(|e| match e {
+        egui::Event::Key {
+            key,
+            physical_key,
+            pressed: true,
+            modifiers,
+            ..
+        } if modifiers.shift && !modifiers.alt => {
+            let opposite = modifiers.ctrl || modifiers.command;
+            match (physical_key.unwrap_or(*key), opposite) {
+                (Key::Num1, false) => Some(V::Front),
+                (Key::Num1, true) => Some(V::Back),
+                (Key::Num3, false) => Some(V::Right),
+                (Key::Num3, true) => Some(V::Left),
+                (Key::Num7, false) => Some(V::Top),
+                (Key::Num7, true) => Some(V::Bottom),
+                _ => None,
+            }
+        }
+        _ => None,
+    })
 }
 
 impl Editor {

@@ -1,8 +1,9 @@
 //! The 3D view widget: camera navigation and the paint callback.
 //!
-//! Mouse: left-drag orbits (when the active tool lets it), right-drag, middle-drag or
-//! Shift+left-drag pans, the wheel zooms toward the cursor, double-click sets the orbit
-//! pivot on the surface. Keys: F or Home frames the mesh.
+//! Mouse: left-drag orbits (when the active tool lets it) at 0.4° per point, as Blender
+//! does, right-drag, middle-drag or Shift+left-drag pans, the wheel zooms toward the
+//! cursor, double-click sets the orbit pivot on the surface. The view keys (framing,
+//! standard views) are the editor's shortcuts (`tools.rs`): framing fits the gizmo too.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
@@ -14,8 +15,10 @@ use glam::{Vec2, Vec3};
 use crate::document::Document;
 use crate::gpu::{MeshFrame, ViewportFrame};
 
-/// Radians of orbit per point of mouse drag.
-const ORBIT_SPEED: f32 = 0.008;
+/// Radians of orbit per point of mouse drag: 0.4°, Blender's turntable rate.
+pub const ORBIT_SPEED: f32 = 0.4 * std::f32::consts::PI / 180.0;
+/// Space kept free around the framed mesh and gizmo, points.
+pub const FRAME_MARGIN: f32 = 16.0;
 /// Zoom factor exponent per point of wheel scroll.
 const ZOOM_SPEED: f32 = 0.0015;
 
@@ -31,6 +34,11 @@ pub struct ViewState {
     pub pixels_per_point: f32,
     /// Frames rendered by the GPU so far.
     pub gpu_frames: Arc<AtomicU64>,
+    /// The view has been laid out at least once (`rect` is real).
+    pub shown: bool,
+    /// Frame the mesh and gizmo again once the view is laid out (a load before the
+    /// first frame).
+    pub frame_pending: bool,
 }
 
 impl Default for ViewState {
@@ -44,6 +52,8 @@ impl Default for ViewState {
             rect: egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             pixels_per_point: 1.0,
             gpu_frames: Arc::new(AtomicU64::new(0)),
+            shown: false,
+            frame_pending: false,
         }
     }
 }
@@ -89,13 +99,40 @@ impl ViewState {
             .ray_from_ndc(self.ndc_from_screen(pos), self.aspect())
     }
 
-    /// Frames the current shape of `doc` and puts the ground under it.
-    pub fn frame_document(&mut self, doc: &Document) {
+    /// Frames the current shape of `doc` and the gizmo (`(centre, radius in points)`)
+    /// with [`FRAME_MARGIN`] to spare, keeping the view direction, and puts the ground
+    /// under the mesh. Before the view is laid out, frames again on its first frame.
+    pub fn frame_document(&mut self, doc: &Document, gizmo: Option<(Vec3, f32)>) {
         if let Some((lo, hi)) = doc.cur_bounds() {
-            self.camera.frame_bounds(lo, hi);
+            let discs: Vec<(Vec3, f32)> = gizmo.into_iter().collect();
+            self.camera.frame_bounds_in_view(
+                lo,
+                hi,
+                &discs,
+                Vec2::new(self.rect.width(), self.rect.height()),
+                FRAME_MARGIN,
+            );
             self.settings.ground_height = lo.y;
             self.settings.grid_spacing = grid_spacing_for(hi - lo);
         }
+        self.frame_pending = !self.shown;
+    }
+
+    /// Centres the view on the gizmo at `centre` (radius `radius` points) and zooms out
+    /// if needed so that `points` (the handle's vertices) and the gizmo fit with
+    /// [`FRAME_MARGIN`] to spare; the view direction stays.
+    pub fn frame_handle(&mut self, centre: Vec3, radius: f32, points: &[Vec3]) {
+        if !centre.is_finite() {
+            return;
+        }
+        self.camera.pivot_world = centre;
+        let fit = self.camera.fit_distance(
+            points,
+            &[(centre, radius)],
+            Vec2::new(self.rect.width(), self.rect.height()),
+            FRAME_MARGIN,
+        );
+        self.camera.distance = self.camera.distance.max(fit);
     }
 
     /// Handles navigation input and paints the view into `rect`.
@@ -110,6 +147,7 @@ impl ViewState {
         primary_orbits: bool,
     ) -> ViewInput {
         self.rect = rect;
+        self.shown = true;
         self.pixels_per_point = ui.ctx().pixels_per_point();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let shift = ui.input(|i| i.modifiers.shift);
@@ -148,13 +186,6 @@ impl ViewState {
             if let Some(hit) = d.raycast(&ray) {
                 self.camera.set_pivot_keep_eye(Vec3::from_array(hit.point));
             }
-        }
-        let frame_key = ui.input(|i| i.key_pressed(egui::Key::F) || i.key_pressed(egui::Key::Home));
-        if frame_key
-            && !ui.ctx().egui_wants_keyboard_input()
-            && let Some(d) = doc.as_deref()
-        {
-            self.frame_document(d);
         }
 
         let size_px = [
@@ -205,8 +236,13 @@ mod tests {
             rect: egui::Rect::from_min_size(egui::pos2(100.0, 50.0), egui::vec2(640.0, 480.0)),
             ..Default::default()
         };
-        view.camera
-            .frame_bounds(Vec3::splat(-1.0), Vec3::splat(1.0));
+        view.camera.frame_bounds_in_view(
+            Vec3::splat(-1.0),
+            Vec3::splat(1.0),
+            &[],
+            Vec2::new(640.0, 480.0),
+            FRAME_MARGIN,
+        );
         let p = Vec3::new(0.3, 0.2, -0.4);
         let screen = view.screen_from_world(p).unwrap();
         assert!(view.rect.contains(screen));

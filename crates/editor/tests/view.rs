@@ -1,0 +1,260 @@
+//! The camera as a user drives it (egui_kittest on wgpu / lavapipe): framing that keeps
+//! the gizmo on screen, Frame handle, the orbit rate, the standard views and their keys,
+//! and the canonical view a new mesh opens in.
+
+use cactus_editor::CactusApp;
+use cactus_editor::gizmo::GizmoKind;
+use cactus_editor::selection::Tool;
+use cactus_render::camera::{CANONICAL_PITCH, CANONICAL_YAW, StandardView};
+use egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use glam::Vec3;
+
+fn harness() -> Harness<'static, CactusApp> {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1000.0, 700.0))
+        .wgpu()
+        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
+    harness.run_steps(3);
+    harness
+}
+
+/// Every gizmo part (centre, arrow tips, ring points) and the whole gizmo disc (its outer
+/// ring) lie inside the view with `margin` points to spare.
+fn assert_gizmo_in_view(h: &Harness<'static, CactusApp>, what: &str, margin: f32) {
+    h.state().handle().with(|e| {
+        let rect = e.view.rect;
+        let inner = rect.shrink(margin);
+        let points = e
+            .gizmo_points()
+            .unwrap_or_else(|| panic!("{what}: the active handle has a gizmo"));
+        for p in std::iter::once(points.center)
+            .chain(points.translate)
+            .chain(points.rotate)
+        {
+            assert!(
+                inner.contains(egui::pos2(p[0], p[1])),
+                "{what}: gizmo point {p:?} outside {inner:?}"
+            );
+        }
+        let c = egui::pos2(points.center[0], points.center[1]);
+        let r = e.gizmo.screen_radius();
+        assert!(
+            inner.shrink(r).contains(c),
+            "{what}: the gizmo (radius {r}) around {c:?} leaves {inner:?}"
+        );
+    });
+}
+
+/// Every vertex of the current shape projects inside the view.
+fn assert_mesh_in_view(h: &Harness<'static, CactusApp>, what: &str) {
+    h.state().handle().with(|e| {
+        let rect = e.view.rect;
+        let doc = e.doc.as_ref().unwrap();
+        for (i, p) in doc.cur_pos_f32().iter().enumerate().step_by(3) {
+            let s = e
+                .view
+                .screen_from_world(Vec3::from_array(*p))
+                .unwrap_or_else(|| panic!("{what}: vertex {i} behind the eye"));
+            assert!(
+                rect.contains(s),
+                "{what}: vertex {i} at {s:?} outside {rect:?}"
+            );
+        }
+    });
+}
+
+fn forward(h: &Harness<'static, CactusApp>) -> Vec3 {
+    h.state()
+        .handle()
+        .with(|e| -e.view.camera.world_from_view().z_axis.truncate())
+}
+
+#[test]
+fn every_demo_opens_and_frames_with_the_whole_gizmo_in_view() {
+    let mut h = harness();
+    // The start-up demo, framed on the first frames.
+    assert_gizmo_in_view(&h, "start-up", 8.0);
+    assert_mesh_in_view(&h, "start-up");
+    for demo in cactus_mesh::demo::names() {
+        for kind in [GizmoKind::Translate, GizmoKind::Rotate] {
+            h.state().handle().with(|e| {
+                e.gizmo.kind = kind;
+                e.load_demo(demo).unwrap();
+            });
+            h.run_steps(2);
+            assert_gizmo_in_view(&h, &format!("{demo} {kind:?} on load"), 8.0);
+            assert_mesh_in_view(&h, &format!("{demo} on load"));
+            // Look from somewhere else, move the pivot off, zoom in; then F.
+            h.state().handle().with(|e| {
+                e.view.camera.orbit(2.0, -0.9);
+                e.view.camera.pivot_world += Vec3::new(0.3, -0.2, 0.1);
+                e.view.camera.distance *= 0.3;
+            });
+            h.key_press(Key::F);
+            h.run_steps(2);
+            assert_gizmo_in_view(&h, &format!("{demo} {kind:?} after F"), 8.0);
+            assert_mesh_in_view(&h, &format!("{demo} after F"));
+        }
+    }
+}
+
+#[test]
+fn frame_handle_brings_a_far_moved_gizmo_back_into_view() {
+    let mut h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        // A large edit: the handle five mesh diagonals away, behind the camera's side.
+        let d = e.mesh_diagonal() * 5.0;
+        e.session.constraints.handles[0].transform.translation = [d, -d, d];
+    });
+    h.run_steps(2);
+    let off = h.state().handle().with(|e| {
+        e.gizmo_points()
+            .is_none_or(|p| !e.view.rect.contains(egui::pos2(p.center[0], p.center[1])))
+    });
+    assert!(off, "the edit took the gizmo out of view");
+    h.key_press(Key::Period);
+    h.run_steps(2);
+    assert_gizmo_in_view(&h, "after Frame handle (.)", 8.0);
+    // The menu entry does the same.
+    h.state().handle().with(|e| {
+        e.view.camera.pivot_world = Vec3::splat(-50.0);
+    });
+    h.run_steps(1);
+    h.get_by_label("View").click();
+    h.run_steps(2);
+    h.get_by_label("Frame handle (.)").click();
+    h.run_steps(2);
+    assert_gizmo_in_view(&h, "after View ▸ Frame handle", 8.0);
+}
+
+#[test]
+fn a_100_point_orbit_drag_turns_the_camera_by_40_degrees() {
+    let mut h = harness();
+    h.state().handle().with(|e| e.tool = Tool::Navigate);
+    let (rect, yaw0, pitch0) = h
+        .state()
+        .handle()
+        .with(|e| (e.view.rect, e.view.camera.yaw, e.view.camera.pitch));
+    // Empty space near the view's top-left corner (the mesh and gizmo are centred).
+    let from = rect.min + egui::vec2(40.0, 40.0);
+    for (delta, horizontal) in [
+        (egui::vec2(100.0, 0.0), true),
+        (egui::vec2(0.0, 100.0), false),
+    ] {
+        let (yaw_before, pitch_before) = h
+            .state()
+            .handle()
+            .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
+        h.hover_at(from);
+        h.step();
+        h.drag_at(from);
+        h.step();
+        for i in 1..=20 {
+            h.hover_at(from + delta * (i as f32 / 20.0));
+            h.step();
+        }
+        h.drop_at(from + delta);
+        h.run_steps(2);
+        let (yaw, pitch) = h
+            .state()
+            .handle()
+            .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
+        let turned = if horizontal {
+            let d = (yaw_before - yaw).rem_euclid(std::f32::consts::TAU);
+            d.to_degrees()
+        } else {
+            (pitch - pitch_before).to_degrees()
+        };
+        assert!(
+            (turned - 40.0).abs() <= 3.0,
+            "a 100-point drag {delta:?} turned the camera by {turned}° (from yaw {yaw0}, pitch {pitch0})"
+        );
+    }
+}
+
+#[test]
+fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
+    let mut h = harness();
+    h.state().handle().with(|e| e.tool = Tool::Navigate);
+    let shift = Modifiers::SHIFT;
+    let ctrl_shift = Modifiers::SHIFT | Modifiers::CTRL;
+    for (mods, key, view) in [
+        (shift, Key::Num1, StandardView::Front),
+        (ctrl_shift, Key::Num1, StandardView::Back),
+        (shift, Key::Num3, StandardView::Right),
+        (ctrl_shift, Key::Num3, StandardView::Left),
+        (shift, Key::Num7, StandardView::Top),
+        (ctrl_shift, Key::Num7, StandardView::Bottom),
+    ] {
+        h.key_press_modifiers(mods, key);
+        h.run_steps(2);
+        let f = forward(&h);
+        assert!(
+            (f - view.forward_world()).length() < 1e-5,
+            "{mods:?}+{key:?}: looks along {f}, not {view:?}"
+        );
+        assert_eq!(
+            h.state().handle().with(|e| e.tool),
+            Tool::Navigate,
+            "{key:?}"
+        );
+        assert_gizmo_in_view(&h, &format!("{view:?}"), 8.0);
+    }
+    // The View menu has them too.
+    h.get_by_label("View").click();
+    h.run_steps(2);
+    h.get_by_label("Front (Shift+1)").click();
+    h.run_steps(2);
+    assert!((forward(&h) - StandardView::Front.forward_world()).length() < 1e-5);
+    // Shift+F resets to the canonical three-quarter view.
+    h.key_press_modifiers(shift, Key::F);
+    h.run_steps(2);
+    let (yaw, pitch) = h
+        .state()
+        .handle()
+        .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
+    assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH));
+    // The plain digits are still the tools.
+    h.key_press(Key::Num1);
+    h.run_steps(1);
+    assert_eq!(h.state().handle().with(|e| e.tool), Tool::Static);
+}
+
+#[test]
+fn a_new_mesh_opens_at_the_canonical_view_whatever_the_last_view_was() {
+    let mut h = harness();
+    for (demo, view) in [
+        ("bar", StandardView::Bottom),
+        ("blob", StandardView::Back),
+        ("cactus", StandardView::Left),
+    ] {
+        h.state().handle().with(|e| {
+            e.standard_view(view);
+            e.view.camera.orbit(0.4, -0.3);
+        });
+        h.run_steps(1);
+        h.state().handle().with(|e| e.load_demo(demo).unwrap());
+        h.run_steps(2);
+        let (yaw, pitch) = h
+            .state()
+            .handle()
+            .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
+        assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH), "{demo}");
+    }
+    // A mesh file too.
+    h.state().handle().with(|e| {
+        e.standard_view(StandardView::Top);
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+        e.load_mesh_bytes("tet.obj", obj.as_bytes()).unwrap();
+    });
+    h.run_steps(2);
+    let (yaw, pitch) = h
+        .state()
+        .handle()
+        .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
+    assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH), "tet.obj");
+    assert_mesh_in_view(&h, "tet.obj");
+}
