@@ -284,7 +284,12 @@ fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
         (centre - view_centre).length() > 100.0,
         "{demo} {view:?}: the handle is off centre: {centre:?} vs {view_centre:?}"
     );
-    assert!(h.state().handle().with(|e| e.gizmo.hit(centre)));
+    // The centre circle wins over the arrow drawn as a stub over it.
+    assert_eq!(
+        h.state().handle().with(|e| e.gizmo.pick(centre)),
+        Some(transform_gizmo_egui::GizmoMode::TranslateView),
+        "{demo} {view:?}"
+    );
     let delta = egui::vec2(80.0, -50.0);
     drag(&mut h, centre, centre + delta, 10);
     h.run_steps(2);
