@@ -469,7 +469,41 @@ impl GizmoState {
             }
         }
         self.paint(ui, view);
+        if matches!(outcome, GizmoOutcome::Hovered | GizmoOutcome::Idle)
+            && !self.dragging()
+            && translate
+            && in_view
+            && pointer_free
+            && self.pick(cursor) == Some(GizmoMode::TranslateView)
+            && !self.crate_agrees(cursor)
+        {
+            // The crate would highlight the arrow over the centre: highlight the circle
+            // that a press takes instead.
+            self.paint_centre_highlight(ui, view);
+        }
         outcome
+    }
+
+    /// The centre circle drawn as the crate draws it focused.
+    fn paint_centre_highlight(&self, ui: &egui::Ui, view: &ViewState) {
+        let Some(f) = self.last.as_ref() else { return };
+        let Some(c) = screen_of(f, f.centre) else {
+            return;
+        };
+        let v = self.gizmo.config().visuals;
+        let color = v
+            .highlight_color
+            .unwrap_or(v.s_color)
+            .linear_multiply(v.highlight_alpha);
+        let [r, g, b, a] = color.to_array();
+        ui.painter().with_clip_rect(view.rect).circle_stroke(
+            c,
+            v.gizmo_size * 0.2,
+            egui::Stroke::new(
+                v.stroke_width,
+                egui::Color32::from_rgba_premultiplied(r, g, b, a),
+            ),
+        );
     }
 
     fn paint(&self, ui: &egui::Ui, view: &ViewState) {
