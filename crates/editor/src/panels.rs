@@ -476,7 +476,8 @@ impl Editor {
             ));
         }
         ui.label("Drag: orbit · Right/Shift-drag: pan · Wheel: zoom");
-        ui.label("Double-click: set pivot · F/Home: frame");
+        ui.label("Double-click: set pivot · F/Home: frame · .: frame handle");
+        ui.label("Shift+1/3/7: front/right/top (Ctrl: opposite) · Shift+F: reset view");
         if !self.messages.is_empty() {
             ui.separator();
             ui.horizontal(|ui| {
