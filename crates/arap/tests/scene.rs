@@ -239,3 +239,113 @@ fn constraint_lists_normalise_and_the_pivot_is_the_solvers() {
         "out of range"
     );
 }
+
+/// SCENE.json parsing, constraint building, normalisation and validation never panic on
+/// damaged documents: 20 000 deterministic mutations (characters replaced, inserted or
+/// deleted; numbers replaced by extreme ones) of a full scene. Each ends in a value or a
+/// typed error; a set that validates is normalised and its pivots finite or `None`.
+#[test]
+fn fuzzed_scene_json_parses_or_fails_but_never_panics() {
+    let base = Scene::from_parts(
+        &ConstraintSet {
+            static_vertices: vec![0, 1, 2, 3],
+            handles: vec![
+                Handle {
+                    vertices: vec![9, 8, 8, 7],
+                    transform: RigidTransform {
+                        rotation: RigidTransform::rotation_from_axis_degrees([0.0, 1.0, 0.0], 30.0)
+                            .expect("rotation"),
+                        translation: [0.5, 0.0, -0.25],
+                        pivot: Some([1.0, 2.0, 3.0]),
+                    },
+                },
+                Handle {
+                    vertices: vec![5],
+                    transform: RigidTransform::IDENTITY,
+                },
+            ],
+        },
+        &SolverOptions::default(),
+    )
+    .to_json_pretty();
+    let rest: Vec<[f64; 3]> = (0..12).map(|i| [i as f64, (i * i) as f64, 1.0]).collect();
+    let nasty = [
+        "-1",
+        "1e400",
+        "4294967296",
+        "NaN",
+        "null",
+        "\"x\"",
+        "[]",
+        "{}",
+        "1e-400",
+        "0",
+    ];
+    let pieces = ["{", "}", "[", "]", ",", ":", "\"", "-", "e", "9", " "];
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n.max(1) as u64) as usize
+    };
+    let (mut parsed, mut refused) = (0, 0);
+    for _ in 0..20_000 {
+        let mut text = base.clone();
+        for _ in 0..1 + next(3) {
+            let at = next(text.len());
+            if !text.is_char_boundary(at) {
+                continue;
+            }
+            match next(4) {
+                0 => text.insert_str(at, pieces[next(pieces.len())]),
+                1 => {
+                    let end = (at + 1 + next(4)).min(text.len());
+                    if text.is_char_boundary(end) {
+                        text.replace_range(at..end, "");
+                    }
+                }
+                2 => {
+                    // Replace the number starting at or after `at`.
+                    if let Some(off) = text[at..].find(|c: char| c.is_ascii_digit()) {
+                        let s = at + off;
+                        let e = s + text[s..]
+                            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+                            .unwrap_or(text.len() - s);
+                        text.replace_range(s..e, nasty[next(nasty.len())]);
+                    }
+                }
+                _ => {
+                    let end = (at + 1).min(text.len());
+                    if text.is_char_boundary(end) {
+                        text.replace_range(at..end, pieces[next(pieces.len())]);
+                    }
+                }
+            }
+        }
+        let Ok(scene) = Scene::from_json(&text) else {
+            refused += 1;
+            continue;
+        };
+        parsed += 1;
+        let _ = scene.solver_options().validate();
+        let Ok(set) = scene.constraints() else {
+            continue;
+        };
+        let set = set.normalized();
+        assert!(set.is_normalized());
+        if set.roles(rest.len()).is_ok() {
+            for h in 0..set.handles.len() {
+                if let Some(p) = set.pivot(&rest, h) {
+                    assert!(
+                        p.iter().all(|x| x.is_finite()) || set.handles[h].transform.pivot.is_some()
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        parsed > 1000 && refused > 1000,
+        "{parsed} parsed, {refused} refused"
+    );
+}

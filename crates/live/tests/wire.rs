@@ -158,3 +158,126 @@ fn truncated_or_garbled_messages_are_errors() {
     };
     assert!(unknown.to_event().is_err() && unknown.to_command().is_err());
 }
+
+/// A small deterministic generator (xorshift64*), so that every run mutates the same way.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// Header numbers that stress the decoder's arithmetic: huge counts, zero, negatives.
+const NASTY: [&str; 8] = [
+    "0",
+    "1",
+    "-1",
+    "4294967295",
+    "18446744073709551615",
+    "6148914691236517206",
+    "1e308",
+    "null",
+];
+
+/// One random damage to an encoded message: a header number replaced by a nasty one, a
+/// header byte changed, floats or indices dropped, duplicated, or set to NaN/∞/huge.
+fn mutate(w: &mut Wire, rng: &mut Rng) {
+    match rng.below(6) {
+        0 => {
+            // Replace the k-th number of the header.
+            let digits: Vec<(usize, usize)> = {
+                let b = w.meta.as_bytes();
+                let mut spans = Vec::new();
+                let mut i = 0;
+                while i < b.len() {
+                    if b[i].is_ascii_digit() {
+                        let s = i;
+                        while i < b.len() && b[i].is_ascii_digit() {
+                            i += 1;
+                        }
+                        spans.push((s, i));
+                    }
+                    i += 1;
+                }
+                spans
+            };
+            if !digits.is_empty() {
+                let (s, e) = digits[rng.below(digits.len())];
+                w.meta.replace_range(s..e, NASTY[rng.below(NASTY.len())]);
+            }
+        }
+        1 => {
+            if !w.meta.is_empty() {
+                let i = rng.below(w.meta.len());
+                if w.meta.is_char_boundary(i) && w.meta.is_char_boundary(i + 1) {
+                    let c = b"{}[]\":,0x-"[rng.below(10)] as char;
+                    w.meta.replace_range(i..i + 1, &c.to_string());
+                }
+            }
+        }
+        2 => {
+            let k = rng.below(w.f64s.len() + 1);
+            w.f64s.truncate(k);
+        }
+        3 => {
+            let k = rng.below(w.u32s.len() + 1);
+            w.u32s.truncate(k);
+            if rng.below(2) == 0 {
+                let extra: Vec<u32> = (0..rng.below(8)).map(|_| rng.next() as u32).collect();
+                w.u32s.extend(extra);
+            }
+        }
+        4 => {
+            if !w.f64s.is_empty() {
+                let i = rng.below(w.f64s.len());
+                w.f64s[i] = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e308, -0.0][rng.below(5)];
+            }
+        }
+        _ => {
+            if !w.u32s.is_empty() {
+                let i = rng.below(w.u32s.len());
+                w.u32s[i] = [u32::MAX, 0, 1 << 31][rng.below(3)];
+            }
+        }
+    }
+}
+
+/// The decoder never panics (nor allocates without bound) on damaged messages: 20 000
+/// random mutations of every command and event, one to three damages each. Each decodes
+/// to a value or to an error; a decoded Setup still has consistent lengths.
+#[test]
+fn fuzzed_messages_decode_or_fail_but_never_panic() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let commands: Vec<Wire> = commands().iter().map(Wire::from_command).collect();
+    let events: Vec<Wire> = events().iter().map(Wire::from_event).collect();
+    let (mut ok, mut err) = (0, 0);
+    for round in 0..20_000 {
+        let pool = if round % 2 == 0 { &commands } else { &events };
+        let mut w = pool[rng.below(pool.len())].clone();
+        for _ in 0..1 + rng.below(3) {
+            mutate(&mut w, &mut rng);
+        }
+        let decoded = if round % 2 == 0 {
+            w.to_command().map(|c| {
+                if let Command::Setup(s) = &c {
+                    assert_eq!(s.rest_pos.len(), s.cur_pos.len(), "round {round}");
+                }
+            })
+        } else {
+            w.to_event().map(|_| ())
+        };
+        match decoded {
+            Ok(()) => ok += 1,
+            Err(_) => err += 1,
+        }
+    }
+    // Both outcomes happen: the mutations reach past the first check.
+    assert!(ok > 1000 && err > 1000, "{ok} decoded, {err} refused");
+}
