@@ -20,6 +20,46 @@
 //!   the RMS edge-length error.
 //! - [`Scene`] is the SCENE.json format shared by the editor and the CLI.
 //!
+//! ```
+//! use cactus_arap::{
+//!     ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions, StopRule,
+//! };
+//!
+//! // A strip of 8 × 2 squares in the xy plane: 9 × 3 vertices, 32 triangles.
+//! let (nx, ny) = (9u32, 3u32);
+//! let rest_pos: Vec<[f64; 3]> = (0..ny)
+//!     .flat_map(|y| (0..nx).map(move |x| [x as f64, y as f64, 0.0]))
+//!     .collect();
+//! let mut triangles = Vec::new();
+//! for y in 0..ny - 1 {
+//!     for x in 0..nx - 1 {
+//!         let v = y * nx + x;
+//!         triangles.push([v, v + 1, v + nx + 1]);
+//!         triangles.push([v, v + nx + 1, v + nx]);
+//!     }
+//! }
+//! // The left column is held at rest; the right column is a handle lifted by 2 along z.
+//! let column = |x: u32| (0..ny).map(|y| y * nx + x).collect::<Vec<u32>>();
+//! let constraints = ConstraintSet {
+//!     static_vertices: column(0),
+//!     handles: vec![Handle {
+//!         vertices: column(nx - 1),
+//!         transform: RigidTransform { translation: [0.0, 0.0, 2.0], ..RigidTransform::IDENTITY },
+//!     }],
+//! };
+//! let options = SolverOptions::default();
+//! let mut solver = ArapSolver::new(&rest_pos, &triangles, &constraints, &options)?;
+//! let mut cur_pos = solver.init_positions(Init::Rest);
+//! let report = solver.solve(&mut cur_pos, &StopRule::from_options(&options))?;
+//! assert!(report.converged);
+//! // Constraints are met exactly; the free middle bends up between them.
+//! assert_eq!(cur_pos[(nx - 1) as usize][2], 2.0);
+//! assert_eq!(cur_pos[0], rest_pos[0]);
+//! let middle = cur_pos[(nx / 2) as usize][2];
+//! assert!(middle > 0.2 && middle < 1.8, "{middle}");
+//! # Ok::<(), cactus_arap::ArapError>(())
+//! ```
+//!
 //! Points: `rest_pos` is the undeformed shape, `cur_pos` the deformed one; both are
 //! n × 3 arrays of `f64` in model units, in the caller's vertex numbering. Rotations are
 //! row-major 3x3.
@@ -51,6 +91,8 @@
 //! depend on the thread count. Timings use `std::time::Instant`, except on wasm32-unknown-unknown where
 //! [`ArapSolver::new_with_clock`] or [`ArapSolver::set_clock`] supply one (e.g.
 //! `performance.now`).
+
+#![warn(missing_docs)]
 
 mod anderson;
 #[cfg(target_arch = "x86_64")]

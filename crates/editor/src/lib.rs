@@ -24,6 +24,8 @@
 //! - `native_platform`: the native window's system file dialogs (rfd).
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
 
+#![warn(missing_docs)]
+
 pub mod app;
 pub mod backend;
 pub mod document;

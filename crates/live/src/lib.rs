@@ -19,6 +19,8 @@
 //! - [`wire`]: a flat encoding of both (a small JSON header plus `f64`/`u32` arrays),
 //!   for `postMessage` with transferable buffers.
 
+#![warn(missing_docs)]
+
 pub mod driver;
 pub mod live_solver;
 pub mod message;

@@ -44,6 +44,8 @@
 //! # Ok::<(), cactus_pick::PickError>(())
 //! ```
 
+#![warn(missing_docs)]
+
 mod aabb;
 mod adjacency;
 mod brush;

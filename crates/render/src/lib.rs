@@ -10,6 +10,8 @@
 //! - [`readback`]: copies a texture back to the CPU (tests and screenshots).
 //! - [`shaders`]: the WGSL sources.
 
+#![warn(missing_docs)]
+
 pub mod camera;
 pub mod gpu_mesh;
 #[cfg(not(target_arch = "wasm32"))]

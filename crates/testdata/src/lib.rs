@@ -12,6 +12,8 @@
 //! assert!(dir.is_dir());
 //! ```
 
+#![warn(missing_docs)]
+
 use std::io::Write as _;
 use std::path::{Component, Path, PathBuf};
 

@@ -1,6 +1,8 @@
 //! Mesh connectivity shared by the solver (`cactus-arap`) and picking (`cactus-pick`):
 //! the vertex adjacency of a triangle mesh in compressed sparse rows.
 
+#![warn(missing_docs)]
+
 /// Symmetric vertex adjacency from the triangles' edges, in compressed sparse rows:
 /// returns `(offsets, items)` where row v is `items[offsets[v]..offsets[v + 1]]`
 /// (`offsets` has `vertex_count + 1` entries), v's distinct neighbours in increasing order,

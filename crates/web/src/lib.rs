@@ -7,6 +7,8 @@
 //! main thread only draws; `?solver=inline` in the page URL keeps it on the main thread.
 //! Native builds compile this crate empty.
 
+#![warn(missing_docs)]
+
 #[cfg(target_arch = "wasm32")]
 pub mod api;
 
