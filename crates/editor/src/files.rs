@@ -183,13 +183,7 @@ impl Editor {
         let doc = self.doc.as_ref().ok_or("no mesh to export")?;
         let bytes = cactus_mesh::write(format, &doc.cur_pos, &doc.triangles)
             .map_err(|e| format!("export: {e}"))?;
-        let stem = doc
-            .name
-            .rsplit_once('.')
-            .map_or(doc.name.as_str(), |(s, _)| s)
-            .trim_end_matches(".ply")
-            .trim_end_matches(".off")
-            .trim_end_matches(".obj");
+        let stem = file_stem(&doc.name);
         let ext = match format {
             cactus_mesh::Format::Obj => "obj",
             cactus_mesh::Format::Off => "off",
@@ -205,10 +199,15 @@ impl Editor {
         self.offer_save(name, bytes)
     }
 
-    /// File → Save scene: offers the SCENE.json of the current edits.
+    /// File → Save scene: offers the SCENE.json of the current edits, named after the
+    /// mesh (`dino_14k.off` → `dino_14k.scene.json`; `scene.json` without a mesh).
     pub fn save_scene(&mut self) -> Result<(), String> {
         let json = self.scene().to_json_pretty();
-        self.offer_save("scene.json".to_string(), json.into_bytes())
+        let name = match &self.doc {
+            Some(doc) => format!("{}.scene.json", file_stem(&doc.name)),
+            None => "scene.json".to_string(),
+        };
+        self.offer_save(name, json.into_bytes())
     }
 
     /// Files dropped on the window: read natively here, handed to the shell on the web
@@ -307,5 +306,37 @@ impl Editor {
         if keep {
             self.path_dialog = Some(dialog);
         }
+    }
+}
+
+/// A mesh file's name without its directory, compression and mesh extensions
+/// (`dir/dino_14k.off.gz` → `dino_14k`), for the names of files saved from it; `mesh`
+/// when nothing is left.
+fn file_stem(name: &str) -> &str {
+    let base = name.rsplit(['/', '\\']).next().unwrap_or(name);
+    let mut stem = base.strip_suffix(".gz").unwrap_or(base);
+    for ext in [
+        ".obj", ".off", ".ply", ".stl", ".OBJ", ".OFF", ".PLY", ".STL",
+    ] {
+        if let Some(s) = stem.strip_suffix(ext) {
+            stem = s;
+            break;
+        }
+    }
+    if stem.is_empty() { "mesh" } else { stem }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::file_stem;
+
+    #[test]
+    fn saved_files_are_named_after_the_mesh() {
+        assert_eq!(file_stem("dino_14k.off"), "dino_14k");
+        assert_eq!(file_stem("dir/sub/arm_1m.ply.gz"), "arm_1m");
+        assert_eq!(file_stem("C:\\models\\Knight.OBJ"), "Knight");
+        assert_eq!(file_stem("model.v2.stl"), "model.v2");
+        assert_eq!(file_stem("cactus"), "cactus");
+        assert_eq!(file_stem(".obj"), "mesh");
     }
 }

@@ -183,6 +183,17 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     let saved = platform.saved.borrow().clone();
     assert_eq!(saved.len(), 1);
     assert_eq!(saved[0].0, "tetra-deformed.obj");
+    // Save scene is named after the mesh too.
+    h.state()
+        .handle()
+        .with(|e| e.save_scene())
+        .expect("save scene");
+    let saved = platform.saved.borrow().clone();
+    assert_eq!(saved.len(), 2);
+    assert_eq!(saved[1].0, "tetra.scene.json");
+    assert!(
+        cactus_arap::Scene::from_json(std::str::from_utf8(&saved[1].1).expect("utf-8")).is_ok()
+    );
     let reloaded = cactus_mesh::load_bytes(&saved[0].0, &saved[0].1).expect("valid OBJ");
     assert_eq!(reloaded.mesh.positions.len(), 4);
     assert_eq!(
