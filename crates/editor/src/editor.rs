@@ -73,6 +73,8 @@ pub struct Editor {
     pub(crate) pointer: PointerTool,
     pub(crate) platform: Option<Box<dyn Platform>>,
     pub(crate) path_dialog: Option<PathDialog>,
+    /// "Apply as rest" was asked for while undo steps exist: the confirmation is open.
+    pub(crate) confirm_apply_rest: bool,
     pub(crate) pending_open: Option<PendingOpen>,
     pub(crate) gizmo_points: Option<GizmoPoints>,
     colored: Option<(u64, ConstraintSet, Option<usize>)>,
@@ -100,6 +102,7 @@ impl Editor {
             pointer: PointerTool::default(),
             platform: None,
             path_dialog: None,
+            confirm_apply_rest: false,
             pending_open: None,
             gizmo_points: None,
             colored: None,
@@ -446,6 +449,7 @@ impl Editor {
             self.viewport_ui(ui, rect);
         });
         self.path_dialog_ui(ui);
+        self.confirm_apply_rest_ui(ui);
         self.pending_open_ui(ui);
 
         // egui may run several passes per frame (a discarded layout pass): solve once per

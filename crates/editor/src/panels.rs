@@ -440,13 +440,48 @@ impl Editor {
                 .button("Apply as rest")
                 .on_hover_text("Make the current shape the new rest shape")
                 .clicked()
+                && self.doc.is_some()
             {
-                self.apply_as_rest();
+                // It clears the undo history: ask first when there is any.
+                if self.undo.undo_len() + self.undo.redo_len() > 0 {
+                    self.confirm_apply_rest = true;
+                } else {
+                    self.apply_as_rest();
+                }
             }
         });
         ui.checkbox(&mut self.view.settings.wireframe, "Wireframe");
         if let Some(msg) = &self.session.status.message {
             ui.label(msg);
+        }
+    }
+
+    /// The confirmation of "Apply as rest" when undo steps would be lost: Apply, or
+    /// Cancel (also Esc or a click outside).
+    pub(crate) fn confirm_apply_rest_ui(&mut self, ui: &egui::Ui) {
+        if !self.confirm_apply_rest {
+            return;
+        }
+        let steps = self.undo.undo_len() + self.undo.redo_len();
+        let mut apply = false;
+        let mut cancel = false;
+        let modal = egui::Modal::new(egui::Id::new("confirm_apply_rest")).show(ui.ctx(), |ui| {
+            ui.heading("Apply as rest?");
+            ui.label(format!(
+                "The current shape becomes the rest shape and the handles reset. The undo \
+                 history ({steps} step{}) is cleared: it cannot be undone.",
+                if steps == 1 { "" } else { "s" }
+            ));
+            ui.horizontal(|ui| {
+                apply = ui.button("Apply").clicked();
+                cancel = ui.button("Cancel").clicked();
+            });
+        });
+        if apply {
+            self.apply_as_rest();
+        }
+        if apply || cancel || modal.should_close() {
+            self.confirm_apply_rest = false;
         }
     }
 

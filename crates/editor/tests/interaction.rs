@@ -656,3 +656,58 @@ fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pi
         assert_eq!(pivot.map(f64::to_bits), solver.map(f64::to_bits));
     });
 }
+
+#[test]
+fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
+    let mut h = harness();
+    h.state().handle().with(|e| {
+        e.load_demo("bar").unwrap();
+        let mut scene = e.scene();
+        scene.handles[0].translation = [0.0, 0.3, 0.0];
+        // Undoable: one undo step.
+        e.apply_scene(scene, true).unwrap();
+    });
+    h.run_steps(20);
+    let rest_before = h
+        .state()
+        .handle()
+        .with(|e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    h.get_by_label("Apply as rest").click();
+    h.run_steps(3);
+    assert!(
+        h.query_by_label("Apply as rest?").is_some(),
+        "a confirmation opens"
+    );
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Apply as rest?").is_none());
+    let rest = h
+        .state()
+        .handle()
+        .with(|e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    assert!(rest == rest_before, "cancel keeps the rest shape");
+
+    h.get_by_label("Apply as rest").click();
+    h.run_steps(3);
+    h.get_by_label("Apply").click();
+    h.run_steps(3);
+    let (rest, moved) = h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().expect("doc");
+        (doc.rest_pos.clone(), doc.cur_pos.clone())
+    });
+    assert!(rest != rest_before, "applied");
+    let off = rest
+        .iter()
+        .zip(&moved)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    assert!(
+        off < 1e-9,
+        "the shown shape is the new rest shape ({off} off)"
+    );
+    assert_eq!(h.state().handle().with(|e| e.undo.undo_len()), 0);
+    // Now there is no history to lose: the next one applies at once.
+    h.get_by_label("Apply as rest").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Apply as rest?").is_none());
+}
