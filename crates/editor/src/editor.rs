@@ -450,6 +450,7 @@ impl Editor {
         });
         self.path_dialog_ui(ui);
         self.confirm_apply_rest_ui(ui);
+        self.drop_zone_ui(ui);
         self.pending_open_ui(ui);
 
         // egui may run several passes per frame (a discarded layout pass): solve once per

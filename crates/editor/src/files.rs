@@ -212,6 +212,52 @@ impl Editor {
 
     /// Files dropped on the window: read natively here, handed to the shell on the web
     /// (browsers read files asynchronously).
+    /// While files are dragged over the window or page: a drop zone over everything that
+    /// says what can be dropped.
+    pub(crate) fn drop_zone_ui(&self, ui: &egui::Ui) {
+        let names: Vec<String> = ui.input(|i| {
+            i.raw
+                .hovered_files
+                .iter()
+                .filter_map(|f| f.path.as_ref())
+                .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                .collect()
+        });
+        if !ui.input(|i| !i.raw.hovered_files.is_empty()) {
+            return;
+        }
+        let rect = ui.ctx().content_rect().shrink(10.0);
+        let accent = ui.visuals().selection.bg_fill;
+        egui::Area::new(egui::Id::new("drop_zone"))
+            .order(egui::Order::Foreground)
+            .fixed_pos(rect.min)
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::new()
+                    .fill(egui::Color32::from_black_alpha(170))
+                    .stroke(egui::Stroke::new(3.0, accent))
+                    .corner_radius(12.0)
+                    .show(ui, |ui| {
+                        ui.set_min_size(rect.size() - egui::vec2(6.0, 6.0));
+                        ui.centered_and_justified(|ui| {
+                            let what = if names.is_empty() {
+                                String::new()
+                            } else {
+                                format!("{}\n", names.join(", "))
+                            };
+                            ui.label(
+                                egui::RichText::new(format!(
+                                    "{what}Drop to open: a mesh (OBJ, OFF, PLY, STL, optionally \
+                                     .gz) or a SCENE.json"
+                                ))
+                                .size(20.0)
+                                .color(egui::Color32::WHITE),
+                            );
+                        });
+                    });
+            });
+    }
+
     pub(crate) fn handle_dropped_files(&mut self, ui: &egui::Ui) {
         let dropped = ui.input(|i| i.raw.dropped_files.clone());
         for file in dropped {

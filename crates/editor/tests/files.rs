@@ -230,3 +230,26 @@ fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
     });
     assert!(h.query_by_label_contains("Loading big.off").is_none());
 }
+
+#[test]
+fn a_file_dragged_over_the_window_shows_a_drop_zone_until_it_leaves() {
+    let mut h = harness();
+    assert!(h.query_by_label_contains("Drop to open").is_none());
+    h.input_mut().hovered_files.push(egui::HoveredFile {
+        path: Some("models/dino_14k.off".into()),
+        mime: String::new(),
+    });
+    h.run_steps(2);
+    h.get_by_label_contains("Drop to open");
+    assert!(
+        h.query_by_label_contains("dino_14k.off").is_some(),
+        "names the file"
+    );
+    assert!(
+        h.query_by_label_contains("SCENE.json").is_some(),
+        "says what can be dropped"
+    );
+    h.input_mut().hovered_files.clear();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("Drop to open").is_none());
+}
