@@ -510,7 +510,7 @@ impl Editor {
                 doc.triangle_count()
             ));
         }
-        ui.label("Drag: orbit · Right/Shift-drag: pan · Wheel: zoom");
+        ui.label("Drag / middle-drag: orbit · Right/Shift-drag: pan · Wheel: zoom");
         ui.label("Double-click: set pivot · F/Home: frame · .: frame handle");
         ui.label("Shift+1/3/7: front/right/top (Ctrl: opposite) · Shift+F: reset view");
         if !self.messages.is_empty() {

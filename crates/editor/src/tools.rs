@@ -2,10 +2,11 @@
 //! anchors and handles, box selection, the gizmo on the active handle, and the keyboard
 //! shortcuts.
 //!
-//! A left press on the mesh in a selection mode starts a stroke (a click selects the
-//! vertex under the cursor; a drag paints with the brush); a left press on empty space
-//! orbits; a press on the gizmo drags the gizmo. Alt+drag (or the Box button) selects the
-//! visible vertices in a rectangle.
+//! A left press anywhere in the view in a selection mode starts a stroke (a click selects
+//! the vertex under the cursor, or nothing off the mesh; a drag paints with the brush
+//! wherever it touches the surface); in navigate mode a left drag orbits; the middle
+//! button orbits in every mode; a press on the gizmo drags the gizmo. Alt+drag (or the
+//! Box button) selects the visible vertices in a rectangle.
 
 use cactus_pick::{VertexAdjacency, brush_region};
 use glam::{DVec3, Vec3};
@@ -23,6 +24,9 @@ pub(crate) struct Stroke {
     start: egui::Pos2,
     painted: bool,
     target_handle: Option<usize>,
+    /// Started off the surface: the undo step is recorded at the first change (a click
+    /// on empty space then leaves the undo and redo history alone).
+    undo_pending: bool,
 }
 
 /// A box selection in progress.
@@ -126,14 +130,21 @@ impl Editor {
                     start: pos,
                 });
                 self.record_undo();
-            } else if self.pick(pos).is_some() {
-                self.record_undo();
+            } else {
+                // A stroke starts anywhere in the view (not only on the surface): one that
+                // starts just off the silhouette paints once the brush reaches the mesh,
+                // and a click off the mesh selects nothing. The middle button orbits.
+                let on_surface = self.pick(pos).is_some();
+                if on_surface {
+                    self.record_undo();
+                }
                 self.session.hold = true;
                 self.pointer.stroke = Some(Stroke {
                     op: SelectOp::from_modifiers(modifiers, SelectOp::Replace),
                     start: pos,
                     painted: false,
                     target_handle: None,
+                    undo_pending: !on_surface,
                 });
             }
         }
@@ -185,6 +196,9 @@ impl Editor {
                 };
                 for p in samples {
                     if let Some(hit) = self.pick(p) {
+                        if std::mem::take(&mut stroke.undo_pending) {
+                            self.record_undo();
+                        }
                         let verts = self.brush_vertices(&hit);
                         let mut target = stroke.target_handle;
                         self.select(op, &verts, &mut target);

@@ -1,7 +1,8 @@
 //! The 3D view widget: camera navigation and the paint callback.
 //!
-//! Mouse: left-drag orbits (when the active tool lets it) at 0.4° per point, as Blender
-//! does, right-drag, middle-drag or Shift+left-drag pans, the wheel zooms toward the
+//! Mouse: left-drag (when the active tool lets it) and middle-drag (always) orbit at 0.4°
+//! per point, as Blender does, right-drag, Shift+middle-drag or Shift+left-drag pans, the
+//! wheel zooms toward the
 //! cursor, double-click sets the orbit pivot on the surface. The view keys (framing,
 //! standard views) are the editor's shortcuts (`tools.rs`): framing fits the gizmo too.
 
@@ -152,16 +153,21 @@ impl ViewState {
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let shift = ui.input(|i| i.modifiers.shift);
         let delta = response.drag_delta();
+        let middle = response.dragged_by(egui::PointerButton::Middle);
         let pan_drag = response.dragged_by(egui::PointerButton::Secondary)
-            || response.dragged_by(egui::PointerButton::Middle)
+            || (middle && shift)
             || (response.dragged_by(egui::PointerButton::Primary) && shift);
+        // The middle button orbits in every mode (as in Blender), so that a paint mode,
+        // whose left button always paints, can still orbit.
+        let orbit_drag =
+            middle || (primary_orbits && response.dragged_by(egui::PointerButton::Primary));
         if pan_drag {
             let delta_ndc = Vec2::new(
                 delta.x / rect.width().max(1.0) * 2.0,
                 -delta.y / rect.height().max(1.0) * 2.0,
             );
             self.camera.pan(delta_ndc, self.aspect());
-        } else if primary_orbits && response.dragged_by(egui::PointerButton::Primary) {
+        } else if orbit_drag {
             self.camera
                 .orbit(-delta.x * ORBIT_SPEED, delta.y * ORBIT_SPEED);
         }

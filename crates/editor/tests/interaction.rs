@@ -711,3 +711,77 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
     h.run_steps(3);
     assert!(h.query_by_label("Apply as rest?").is_none());
 }
+
+#[test]
+fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_modes() {
+    let mut h = harness();
+    clear_scene(&mut h);
+    h.state().handle().with(|e| e.tool = Tool::Static);
+    h.run_steps(2);
+    let (_, on_mesh) = visible_vertex_near_centre(&h);
+    let corner = h.state().handle().with(|e| e.view.rect.min) + egui::vec2(12.0, 12.0);
+    let off_mesh = h.state().handle().with(|e| {
+        let ray = e.view.ray_at(corner);
+        e.doc.as_mut().expect("doc").raycast(&ray).is_none()
+    });
+    assert!(off_mesh, "the corner of the view is off the mesh");
+    let yaw = h.state().handle().with(|e| e.view.camera.yaw);
+    // A click off the mesh selects nothing and keeps the history.
+    click(&mut h, corner);
+    let (anchors, undo) = h.state().handle().with(|e| {
+        (
+            e.session.constraints.static_vertices.len(),
+            e.undo.undo_len(),
+        )
+    });
+    assert_eq!((anchors, undo), (0, 0));
+    // A stroke from off the mesh onto it paints (and does not orbit).
+    drag(&mut h, corner, on_mesh, 12);
+    h.run_steps(2);
+    let (anchors, undo, yaw_after) = h.state().handle().with(|e| {
+        (
+            e.session.constraints.static_vertices.len(),
+            e.undo.undo_len(),
+            e.view.camera.yaw,
+        )
+    });
+    assert!(anchors > 0, "the stroke painted once it reached the mesh");
+    assert_eq!(undo, 1, "one undo step for the stroke");
+    assert_eq!(yaw_after, yaw, "a paint stroke does not orbit");
+    // The middle button orbits in a paint mode.
+    let modifiers = egui::Modifiers::NONE;
+    let button = egui::PointerButton::Middle;
+    h.event(egui::Event::PointerMoved(on_mesh));
+    h.event(egui::Event::PointerButton {
+        pos: on_mesh,
+        button,
+        pressed: true,
+        modifiers,
+    });
+    h.step();
+    for i in 1..=8 {
+        h.event(egui::Event::PointerMoved(
+            on_mesh + egui::vec2(10.0 * i as f32, 0.0),
+        ));
+        h.step();
+    }
+    let end = on_mesh + egui::vec2(80.0, 0.0);
+    h.event(egui::Event::PointerButton {
+        pos: end,
+        button,
+        pressed: false,
+        modifiers,
+    });
+    h.run_steps(2);
+    let (orbited, anchors_after) = h.state().handle().with(|e| {
+        (
+            e.view.camera.yaw,
+            e.session.constraints.static_vertices.len(),
+        )
+    });
+    assert!(
+        (orbited - yaw).abs() > 0.1,
+        "middle drag orbited: {yaw} -> {orbited}"
+    );
+    assert_eq!(anchors_after, anchors, "and painted nothing");
+}
