@@ -46,27 +46,6 @@ fn run(
     (s, cur, report)
 }
 
-fn assert_monotone(label: &str, energy: &[f64]) {
-    for (k, w) in energy.windows(2).enumerate() {
-        assert!(
-            w[1] <= w[0] * (1.0 + 1e-12),
-            "{label}: energy rose at iteration {k}: {} -> {}",
-            w[0],
-            w[1]
-        );
-    }
-}
-
-fn assert_targets_exact(label: &str, s: &ArapSolver, cur: &[[f64; 3]]) {
-    for (v, t) in s.targets() {
-        assert_eq!(
-            cur[v as usize].map(f64::to_bits),
-            t.map(f64::to_bits),
-            "{label}: vertex {v} is off its target"
-        );
-    }
-}
-
 #[test]
 fn multilevel_reaches_the_plain_iterations_fixed_point_in_far_fewer_iterations() {
     let mesh = long_tube();

@@ -30,25 +30,6 @@ fn mean_positive(v: impl Iterator<Item = f64>) -> f64 {
     s / c as f64
 }
 
-/// Best rotation R maximising tr(Rᵀ M), by nalgebra's SVD with the reflection fix.
-fn rotation(m: &Matrix3<f64>) -> Matrix3<f64> {
-    let svd = m.svd(true, true);
-    let u = svd.u.unwrap_or_default();
-    let vt = svd.v_t.unwrap_or_default();
-    let mut r = u * vt;
-    if r.determinant() < 0.0 {
-        let k = (0..3)
-            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
-            .unwrap_or(2);
-        let mut uf = u;
-        for row in 0..3 {
-            uf[(row, k)] = -uf[(row, k)];
-        }
-        r = uf * vt;
-    }
-    r
-}
-
 /// Dense ARAP: `iterations` local/global steps from rest with `fixed` vertices at their
 /// targets, in libigl's order (local then global), cotan-clamped weights.
 fn dense_arap(

@@ -31,17 +31,6 @@ fn tube(nu: usize, nv: usize) -> Mesh {
     (pos, tris)
 }
 
-fn assert_monotone(label: &str, energy: &[f64]) {
-    for (k, w) in energy.windows(2).enumerate() {
-        assert!(
-            w[1] <= w[0] * (1.0 + 1e-12),
-            "{label}: energy rose at iteration {k}: {} -> {}",
-            w[0],
-            w[1]
-        );
-    }
-}
-
 fn run(
     mesh: &Mesh,
     cons: &ConstraintSet,
@@ -74,13 +63,7 @@ fn energy_never_rises_and_constraints_hold_with_every_method() {
             let last = *report.energy.last().expect("energies");
             assert!(last < 0.5 * first, "{label}: {first} -> {last}");
             assert!(cur.iter().flatten().all(|x| x.is_finite()), "{label}");
-            for (v, t) in s.targets() {
-                assert_eq!(
-                    cur[v as usize].map(f64::to_bits),
-                    t.map(f64::to_bits),
-                    "{label}: vertex {v} is off its target"
-                );
-            }
+            assert_targets_exact(&label, &s, &cur);
         }
     }
 }
@@ -272,24 +255,6 @@ fn angle_clamped_weights(rest: &[[f64; 3]], tris: &[[u32; 3]]) -> DMatrix<f64> {
         }
     }
     w
-}
-
-fn rotation(m: &Matrix3<f64>) -> Matrix3<f64> {
-    let svd = m.svd(true, true);
-    let u = svd.u.unwrap_or_default();
-    let vt = svd.v_t.unwrap_or_default();
-    let mut r = u * vt;
-    if r.determinant() < 0.0 {
-        let k = (0..3)
-            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
-            .unwrap_or(2);
-        let mut uf = u;
-        for row in 0..3 {
-            uf[(row, k)] = -uf[(row, k)];
-        }
-        r = uf * vt;
-    }
-    r
 }
 
 /// Dense SRE-ARAP as the crate documents it, written independently: vertex-by-vertex

@@ -202,3 +202,46 @@ pub const SMALL_REAL: [&str; 4] = [
     "real/fertility_4494_genus4.off",
     "real/camelhead_11381_boundary.off",
 ];
+
+/// Asserts that `energy` never rises by more than a relative 1e-12 from one entry to the
+/// next.
+pub fn assert_monotone(label: &str, energy: &[f64]) {
+    for (k, w) in energy.windows(2).enumerate() {
+        assert!(
+            w[1] <= w[0] * (1.0 + 1e-12),
+            "{label}: energy rose at iteration {k}: {} -> {}",
+            w[0],
+            w[1]
+        );
+    }
+}
+
+/// Asserts that every constrained vertex of `s` is at its target in `cur`, bit for bit.
+pub fn assert_targets_exact(label: &str, s: &cactus_arap::ArapSolver, cur: &[[f64; 3]]) {
+    for (v, t) in s.targets() {
+        assert_eq!(
+            cur[v as usize].map(f64::to_bits),
+            t.map(f64::to_bits),
+            "{label}: vertex {v} is off its target"
+        );
+    }
+}
+
+/// Best rotation R maximising tr(Rᵀ M), by nalgebra's SVD with the reflection fix.
+pub fn rotation(m: &nalgebra::Matrix3<f64>) -> nalgebra::Matrix3<f64> {
+    let svd = m.svd(true, true);
+    let u = svd.u.unwrap_or_default();
+    let vt = svd.v_t.unwrap_or_default();
+    let mut r = u * vt;
+    if r.determinant() < 0.0 {
+        let k = (0..3)
+            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+            .unwrap_or(2);
+        let mut uf = u;
+        for row in 0..3 {
+            uf[(row, k)] = -uf[(row, k)];
+        }
+        r = uf * vt;
+    }
+    r
+}
