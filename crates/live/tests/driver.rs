@@ -2,31 +2,19 @@
 //! coalesced, progress waits for acknowledgements, and the solver stops
 //! `MAX_SLICES_AHEAD` slices past the last acknowledged one.
 
-use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_arap::RigidTransform;
 use cactus_live::{Command, Driver, Event, MAX_SLICES_AHEAD, Setup};
 
+mod common;
+
+/// The bar demo's setup, never converging within the test: every slice has progress
+/// to report.
 fn bar_setup(epoch: u64) -> Setup {
-    let demo = cactus_mesh::demo::build("bar").expect("bar demo");
-    Setup {
-        epoch,
-        cur_pos: demo.mesh.positions.clone(),
-        rest_pos: demo.mesh.positions,
-        triangles: demo.mesh.triangles,
-        constraints: ConstraintSet {
-            static_vertices: demo.static_vertices,
-            handles: vec![Handle {
-                vertices: demo.handle_vertices,
-                transform: RigidTransform::IDENTITY,
-            }],
-        },
-        options: SolverOptions {
-            // Never converges within the test: every slice has progress to report.
-            tolerance: 0.0,
-            max_iterations: 1_000_000,
-            ..SolverOptions::default()
-        },
-        energy_floor: 0.0,
-    }
+    let mut setup = common::bar_setup(epoch);
+    setup.options.tolerance = 0.0;
+    setup.options.max_iterations = 1_000_000;
+    setup.energy_floor = 0.0;
+    setup
 }
 
 fn moved() -> RigidTransform {

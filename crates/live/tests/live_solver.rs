@@ -1,33 +1,11 @@
 //! The live solver as the editor drives it: setups, coalesced handle moves, epochs,
 //! failures; results must equal driving `ArapSolver` by hand.
 
-use cactus_arap::{
-    ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions, StopRule,
-};
-use cactus_live::{Command, Event, LiveSolver, Progress, Setup};
+use cactus_arap::{ArapSolver, ConstraintSet, Init, RigidTransform, StopRule};
+use cactus_live::{Command, Event, LiveSolver, Progress};
 
-fn bar_setup(epoch: u64) -> Setup {
-    let demo = cactus_mesh::demo::build("bar").expect("bar demo");
-    Setup {
-        epoch,
-        cur_pos: demo.mesh.positions.clone(),
-        rest_pos: demo.mesh.positions,
-        triangles: demo.mesh.triangles,
-        constraints: ConstraintSet {
-            static_vertices: demo.static_vertices,
-            handles: vec![Handle {
-                vertices: demo.handle_vertices,
-                transform: RigidTransform::IDENTITY,
-            }],
-        },
-        options: SolverOptions {
-            max_iterations: 500,
-            tolerance: 1e-9,
-            ..SolverOptions::default()
-        },
-        energy_floor: 1e-20,
-    }
-}
+mod common;
+use common::bar_setup;
 
 fn moved() -> RigidTransform {
     RigidTransform {
