@@ -105,16 +105,7 @@ impl SmoothRotations {
         edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
     ) -> LocalSums {
-        let edge_error_sum = local::spokes_covariances(
-            rest_pos,
-            cur_pos,
-            adj,
-            w,
-            rest,
-            edges,
-            &mut self.cov,
-            &mut self.sq,
-        );
+        let edge_error_sum = self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
         LocalSums {
             energy: self.sweep(adj, rot),
             edge_error_sum,
@@ -135,16 +126,7 @@ impl SmoothRotations {
         edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
     ) -> f64 {
-        local::spokes_covariances(
-            rest_pos,
-            cur_pos,
-            adj,
-            w,
-            rest,
-            edges,
-            &mut self.cov,
-            &mut self.sq,
-        );
+        self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         for (cov, out) in self.cov.chunks(LANES).zip(rot.chunks_mut(LANES)) {
@@ -169,6 +151,30 @@ impl SmoothRotations {
             }
         }
         energy
+    }
+
+    /// The spokes cells at `cur_pos` into `cov` and `sq`; returns the edge-length error
+    /// sum.
+    #[allow(clippy::too_many_arguments)]
+    fn covariances(
+        &mut self,
+        rest_pos: &[[f64; 3]],
+        cur_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        rest: &SpokesRest,
+        edges: &EdgeLengths,
+    ) -> f64 {
+        local::spokes_covariances(
+            rest_pos,
+            cur_pos,
+            adj,
+            w,
+            rest,
+            edges,
+            &mut self.cov,
+            &mut self.sq,
+        )
     }
 
     /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
