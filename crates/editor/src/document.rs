@@ -34,6 +34,9 @@ pub struct Document {
     colors: Arc<Vec<[u8; 4]>>,
     colors_version: u64,
     bvh: Option<(u64, cactus_pick::Bvh)>,
+    /// A shared copy of `cur_pos` for undo steps, tagged with the positions version it
+    /// was taken at.
+    pose_cache: Option<(u64, Arc<Vec<[f64; 3]>>)>,
 }
 
 impl Document {
@@ -53,6 +56,7 @@ impl Document {
             colors: Arc::new(vec![FREE_COLOR; n]),
             colors_version: 1,
             bvh: None,
+            pose_cache: None,
         }
     }
 
@@ -97,6 +101,31 @@ impl Document {
         f32s.clear();
         f32s.extend(self.cur_pos.iter().map(|p| p.map(|c| c as f32)));
         self.positions_version += 1;
+    }
+
+    /// `cur_pos` as a shared buffer (n × 3, model units), copied once per change of the
+    /// positions: undo steps recorded while the shape stands still share it.
+    pub fn cur_pos_shared(&mut self) -> Arc<Vec<[f64; 3]>> {
+        let version = self.positions_version;
+        match &self.pose_cache {
+            Some((v, shared)) if *v == version => Arc::clone(shared),
+            _ => {
+                let shared = Arc::new(self.cur_pos.clone());
+                self.pose_cache = Some((version, Arc::clone(&shared)));
+                shared
+            }
+        }
+    }
+
+    /// Sets the current shape to a stored one (an undo step), bit for bit, and keeps
+    /// sharing its buffer. Ignored on a length mismatch.
+    pub fn restore_cur_pos(&mut self, cur_pos: &Arc<Vec<[f64; 3]>>) {
+        if cur_pos.len() != self.vertex_count() {
+            return;
+        }
+        self.cur_pos.clone_from(cur_pos);
+        self.positions_changed();
+        self.pose_cache = Some((self.positions_version, Arc::clone(cur_pos)));
     }
 
     /// Replaces the vertex colours (n × RGBA8); ignored on a length mismatch.

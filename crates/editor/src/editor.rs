@@ -13,7 +13,7 @@ use crate::gizmo::{GizmoPoints, GizmoState};
 use crate::selection::Tool;
 use crate::session::{Session, now_ms};
 use crate::tools::PointerTool;
-use crate::undo::{EditState, UndoStack};
+use crate::undo::{EditState, Pose, UndoStack};
 use crate::viewport::ViewState;
 
 /// The demo loaded at start-up.
@@ -68,6 +68,8 @@ pub struct Editor {
     pub undo: UndoStack,
     /// Messages for the user, newest last.
     pub messages: Vec<(Level, String)>,
+    /// What the energy plot shows.
+    pub plot_settings: crate::energy_plot::PlotSettings,
     /// Frame counters.
     pub stats: FrameStats,
     pub(crate) pointer: PointerTool,
@@ -98,6 +100,7 @@ impl Editor {
             gizmo: GizmoState::default(),
             undo: UndoStack::default(),
             messages: Vec::new(),
+            plot_settings: Default::default(),
             stats: FrameStats::default(),
             pointer: PointerTool::default(),
             platform: None,
@@ -253,6 +256,9 @@ impl Editor {
             self.messages.push((Level::Info, line.clone()));
         }
         self.doc = Some(doc);
+        // Snapping moves in round model units near 2 % of the mesh's size.
+        self.gizmo.snapping.distance =
+            crate::transform_panel::nice_step(0.02 * self.mesh_diagonal());
         self.session.reset_for_new_mesh();
         self.undo.clear();
         self.pointer = PointerTool::default();
@@ -318,30 +324,73 @@ impl Editor {
         self.frame_all();
     }
 
-    /// The undoable part of the state.
-    pub fn edit_state(&self) -> EditState {
+    /// The undoable part of the state: constraints, active handle and the shape shown.
+    pub fn edit_state(&mut self) -> EditState {
+        let status = self.session.status.clone();
         EditState {
             constraints: self.session.constraints.clone(),
             active_handle: self.session.active_handle,
+            pose: self.doc.as_mut().map(|doc| Pose {
+                cur_pos: doc.cur_pos_shared(),
+                status,
+            }),
         }
     }
 
-    /// Restores an undo state.
+    /// Restores an undo state: the constraints, and the shape exactly as it was shown
+    /// (the solver holds it until the next change).
     fn restore(&mut self, state: EditState) {
         self.session.constraints = state.constraints;
         self.session.active_handle = state.active_handle;
+        if let (Some(pose), Some(doc)) = (state.pose, self.doc.as_mut()) {
+            self.session.restore_pose(doc, pose);
+        }
     }
 
     /// Records the current state as an undo step (call before an edit).
     pub fn record_undo(&mut self) {
         let state = self.edit_state();
         self.undo.push(state);
+        self.report_dropped_undo();
+    }
+
+    /// Forgets the step recorded before an edit if the edit changed nothing.
+    pub fn drop_undo_if_unchanged(&mut self) {
+        self.undo
+            .drop_if_unchanged(&self.session.constraints, self.session.active_handle);
+    }
+
+    /// Takes back the edit in progress (Esc during a drag): its recorded step is restored
+    /// and forgotten, and the redo history comes back.
+    pub fn revert_open_edit(&mut self) {
+        if let Some(state) = self.undo.take_open() {
+            self.restore(state);
+        }
+    }
+
+    /// Says in Messages when the history dropped old steps for its limits.
+    fn report_dropped_undo(&mut self) {
+        let dropped = self.undo.take_dropped();
+        if dropped > 0 {
+            self.messages.push((
+                Level::Info,
+                format!(
+                    "Undo history: dropped the {dropped} oldest step{} (limits: {} steps, {} MB \
+                 of shapes).",
+                    if dropped == 1 { "" } else { "s" },
+                    crate::undo::MAX_STEPS,
+                    self.undo.budget_bytes() >> 20,
+                ),
+            ));
+        }
     }
 
     /// Ctrl+Z.
     pub fn undo(&mut self) -> bool {
         let current = self.edit_state();
-        match self.undo.undo(current) {
+        let prev = self.undo.undo(current);
+        self.report_dropped_undo();
+        match prev {
             Some(prev) => {
                 self.restore(prev);
                 true
@@ -353,7 +402,9 @@ impl Editor {
     /// Ctrl+Shift+Z / Ctrl+Y.
     pub fn redo(&mut self) -> bool {
         let current = self.edit_state();
-        match self.undo.redo(current) {
+        let next = self.undo.redo(current);
+        self.report_dropped_undo();
+        match next {
             Some(next) => {
                 self.restore(next);
                 true
@@ -458,6 +509,7 @@ impl Editor {
         if ui.ctx().current_pass_index() == 0
             && let Some(doc) = self.doc.as_mut()
         {
+            self.session.set_dragging(self.gizmo.dragging());
             self.session.tick(doc);
         }
         for notice in self.session.take_notices() {

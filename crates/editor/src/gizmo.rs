@@ -38,8 +38,9 @@ pub struct Snapping {
     pub enabled: bool,
     /// Rotation step, degrees.
     pub angle_deg: f32,
-    /// Translation step as a fraction of the mesh's bounding-box diagonal.
-    pub distance_frac: f32,
+    /// Translation step, model units (set to a round value near 2 % of the mesh's size
+    /// when a mesh loads).
+    pub distance: f64,
 }
 
 /// Gizmo state across frames.
@@ -82,7 +83,7 @@ impl Default for GizmoState {
             snapping: Snapping {
                 enabled: false,
                 angle_deg: 15.0,
-                distance_frac: 0.02,
+                distance: 0.02,
             },
             drag_start: None,
             cancelled: false,
@@ -102,6 +103,8 @@ pub enum GizmoOutcome {
     DragStarted,
     /// The handle moved to this transform.
     Moved(RigidTransform),
+    /// The button was released after a drag.
+    DragEnded,
     /// Esc cancelled the drag: the handle goes back to this transform.
     Cancelled(RigidTransform),
 }
@@ -312,7 +315,7 @@ impl GizmoState {
         }
     }
 
-    fn configure(&mut self, view: &ViewState, mesh_diagonal: f64, centre: DVec3, rotation: DQuat) {
+    fn configure(&mut self, view: &ViewState, centre: DVec3, rotation: DQuat) {
         let aspect = view.aspect();
         let view_from_world = view.camera.view_from_world().as_dmat4();
         let clip_from_view = view.camera.clip_from_view(aspect).as_dmat4();
@@ -341,7 +344,7 @@ impl GizmoState {
             },
             snapping: self.snapping.enabled,
             snap_angle: self.snapping.angle_deg.to_radians(),
-            snap_distance: (self.snapping.distance_frac as f64 * mesh_diagonal) as f32,
+            snap_distance: self.snapping.distance as f32,
             pixels_per_point: view.pixels_per_point,
             ..*self.gizmo.config()
         };
@@ -370,12 +373,10 @@ impl GizmoState {
 
     /// Runs one frame of the gizmo on handle `handle` (with rest pivot `pivot_rest` and
     /// transform `current`) and draws it. `pointer_free`: no other tool owns the pointer.
-    #[allow(clippy::too_many_arguments)]
     pub fn frame(
         &mut self,
         ui: &egui::Ui,
         view: &ViewState,
-        mesh_diagonal: f64,
         handle: usize,
         pivot_rest: [f64; 3],
         current: &RigidTransform,
@@ -411,12 +412,7 @@ impl GizmoState {
         {
             self.active_mode = self.pick(cursor);
         }
-        self.configure(
-            view,
-            mesh_diagonal,
-            target.translation.into(),
-            target.rotation.into(),
-        );
+        self.configure(view, target.translation.into(), target.rotation.into());
         let mut outcome = GizmoOutcome::Idle;
         if escape {
             let start = self.drag_start.take();
@@ -461,8 +457,9 @@ impl GizmoState {
                     }
                 }
                 None => {
-                    self.drag_start = None;
-                    if in_view && self.hit(cursor) {
+                    if self.drag_start.take().is_some() {
+                        outcome = GizmoOutcome::DragEnded;
+                    } else if in_view && self.hit(cursor) {
                         outcome = GizmoOutcome::Hovered;
                     }
                 }

@@ -18,8 +18,11 @@
 //!   Worker.
 //! - [`selection`]: painting anchors and handles (pure edits of the constraint set).
 //! - [`gizmo`]: the translate/rotate gizmo on the active handle.
-//! - [`undo`]: undo/redo of selection and handle edits.
-//! - [`energy_plot`]: the energy-per-iteration plot.
+//! - [`undo`]: undo/redo of selection, handle and pose edits (exact shapes, bounded
+//!   in bytes).
+//! - [`transform_panel`]: the active handle's numeric transform (move and XYZ angles).
+//! - [`energy_history`]: the iterations of the last edits, bounded, for the plot.
+//! - [`energy_plot`]: the plot of energy, edge error or gradient per iteration.
 //! - [`files`]: open, save, export, drag and drop; the shell's [`files::Platform`].
 //! - `native_platform`: the native window's system file dialogs (rfd).
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
@@ -30,6 +33,7 @@ pub mod app;
 pub mod backend;
 pub mod document;
 pub mod editor;
+pub mod energy_history;
 pub mod energy_plot;
 pub mod engine;
 pub mod files;
@@ -43,6 +47,7 @@ pub mod session;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod thread_engine;
 mod tools;
+pub mod transform_panel;
 pub mod undo;
 pub mod viewport;
 

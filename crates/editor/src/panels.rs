@@ -155,7 +155,7 @@ impl Editor {
             .resizable(true)
             .default_size(170.0)
             .show(ui, |ui| {
-                crate::energy_plot::energy_panel(ui, &self.session);
+                crate::energy_plot::energy_panel(ui, &self.session, &mut self.plot_settings);
             });
     }
 
@@ -205,8 +205,7 @@ impl Editor {
                 self.record_undo();
                 let s = &mut self.session;
                 selection::clear(&mut s.constraints, &mut s.active_handle, self.tool);
-                let current = self.edit_state();
-                self.undo.drop_if_unchanged(&current);
+                self.drop_undo_if_unchanged();
             }
             if ui.button("Invert").clicked()
                 && let Some(doc) = &self.doc
@@ -222,8 +221,7 @@ impl Editor {
                 self.record_undo();
                 let s = &mut self.session;
                 selection::invert(&mut s.constraints, &mut s.active_handle, self.tool, &mask);
-                let current = self.edit_state();
-                self.undo.drop_if_unchanged(&current);
+                self.drop_undo_if_unchanged();
             }
         });
         ui.label("Click: select a vertex · drag: paint · Shift adds · Ctrl removes");
@@ -239,17 +237,22 @@ impl Editor {
         });
         if self.gizmo.snapping.enabled {
             ui.horizontal(|ui| {
+                ui.label("Steps:");
+                let speed = self.gizmo.snapping.distance * 0.05;
+                ui.add(
+                    egui::DragValue::new(&mut self.gizmo.snapping.distance)
+                        .range(1e-9..=1e9)
+                        .speed(speed)
+                        .max_decimals(6)
+                        .suffix(" units"),
+                )
+                .on_hover_text("Move step, model units");
                 ui.add(
                     egui::DragValue::new(&mut self.gizmo.snapping.angle_deg)
                         .range(1.0..=90.0)
                         .suffix("°"),
-                );
-                ui.add(
-                    egui::DragValue::new(&mut self.gizmo.snapping.distance_frac)
-                        .range(0.001..=0.5)
-                        .speed(0.001)
-                        .custom_formatter(|v, _| format!("{:.1}% step", v * 100.0)),
-                );
+                )
+                .on_hover_text("Rotation step, degrees");
             });
         }
         let handles = self.session.constraints.handles.len();
@@ -265,6 +268,8 @@ impl Editor {
             });
         }
         ui.label("Arrows / PageUp / PageDown move the active handle");
+        ui.add_space(4.0);
+        self.transform_section(ui);
     }
 
     fn solver_section(&mut self, ui: &mut egui::Ui) {

@@ -7,13 +7,14 @@ use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
 use cactus_live::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup};
 
 use crate::document::Document;
+pub use crate::energy_history::EnergyHistory;
+use crate::energy_history::Slice;
 use crate::engine::{InlineEngine, SolveEngine};
+use crate::undo::Pose;
 
 pub use cactus_live::now_ms;
 /// Default time budget of solver iterations per frame, ms.
 pub const DEFAULT_BUDGET_MS: f64 = 8.0;
-/// Energy history points kept for the plot.
-const HISTORY_CAP: usize = 20_000;
 
 /// The constrained vertex set and options a factorization belongs to.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,34 +28,15 @@ struct FactorKey {
     rest_version: u64,
 }
 
-/// Energy per iteration, with the indices where the constraints changed.
-#[derive(Clone, Debug, Default)]
-pub struct EnergyHistory {
-    /// Energy of each iterate, in solve order (model units², see `cactus_arap::EnergyKind`).
-    pub energy: Vec<f64>,
-    /// Indices into `energy` where a new problem started (constraints moved or changed).
-    pub marks: Vec<usize>,
-}
-
-impl EnergyHistory {
-    fn push(&mut self, e: f64) {
-        self.energy.push(e);
-        if self.energy.len() > HISTORY_CAP {
-            let drop = self.energy.len() - HISTORY_CAP;
-            self.energy.drain(..drop);
-            self.marks.retain_mut(|m| {
-                *m = m.saturating_sub(drop);
-                *m > 0
-            });
-        }
-    }
-
-    fn mark(&mut self) {
-        let at = self.energy.len();
-        if self.marks.last() != Some(&at) {
-            self.marks.push(at);
-        }
-    }
+/// A restored shape waiting to be sent, with the problem it belongs to.
+#[derive(Debug)]
+struct PendingPose {
+    pose: Pose,
+    /// The restored constraint set's key: if the user changed the set before the pose
+    /// was sent, the new setup starts from the shape on screen instead.
+    key: FactorKey,
+    /// The restored handles' transforms.
+    transforms: Vec<RigidTransform>,
 }
 
 /// What the solver panel and `window.cactus.solverState()` show.
@@ -84,6 +66,9 @@ pub struct SolveStatus {
     pub rms_edge_error: f64,
     /// A refactorization is pending: the UI shows "preparing" for one frame first.
     pub preparing: bool,
+    /// The shape is an undo or redo step's, held as it was shown: nothing runs until
+    /// the next change.
+    pub restored: bool,
     /// Why the solver is not running (no constraints, solver error), if so.
     pub message: Option<String>,
 }
@@ -92,12 +77,12 @@ impl SolveStatus {
     /// Whether the solver has stopped for the current constraints: converged, at the
     /// iteration cap, or failed.
     pub fn done(&self) -> bool {
-        self.converged || self.capped || self.failed || self.idle
+        self.converged || self.capped || self.failed || self.idle || self.restored
     }
 
     /// The status word for the panel and `window.cactus.solverState().status`:
-    /// `idle`, `preparing`, `solving`, `converged`, `stopped` (at the iteration cap) or
-    /// `failed`.
+    /// `idle`, `preparing`, `solving`, `converged`, `stopped` (at the iteration cap),
+    /// `failed`, or `restored` (an undo step recorded before the solver had settled).
     pub fn word(&self) -> &'static str {
         if self.idle {
             "idle"
@@ -109,6 +94,8 @@ impl SolveStatus {
             "converged"
         } else if self.capped {
             "stopped"
+        } else if self.restored {
+            "restored"
         } else {
             "solving"
         }
@@ -131,6 +118,10 @@ pub struct Session {
     pub status: SolveStatus,
     /// While true (a brush stroke is in progress) the solver is not refactorized.
     pub hold: bool,
+    /// A gizmo drag is in progress (its iterations are one edit in the plot).
+    dragging: bool,
+    /// The problem changed and its setup waits one frame (showing "preparing").
+    setup_deferred: bool,
     engine: Box<dyn SolveEngine>,
     /// The problem the engine holds (or is factorizing), if any.
     key: Option<FactorKey>,
@@ -142,6 +133,9 @@ pub struct Session {
     /// Smoothness of the smooth-rotations energy last sent (it changes without a new
     /// factorization).
     smoothness: f64,
+    /// An undo step's shape to hand to the engine as it is ([`Command::Pose`]), once the
+    /// problem for the restored constraints is set up.
+    pending_pose: Option<PendingPose>,
     /// Epoch of the shape the engine iterates; progress of older shapes is dropped.
     epoch: u64,
     /// Epoch of the last setup sent.
@@ -167,12 +161,15 @@ impl Default for Session {
                 ..Default::default()
             },
             hold: false,
+            dragging: false,
+            setup_deferred: false,
             engine: Box::new(InlineEngine::default()),
             key: None,
             problem_live: false,
             applied: Vec::new(),
             limits: (0, 0.0),
             smoothness: 0.0,
+            pending_pose: None,
             epoch: 0,
             setup_epoch: 0,
             rest_version: 0,
@@ -228,7 +225,17 @@ impl Session {
         self.engine = engine;
         self.key = None;
         self.problem_live = false;
+        self.setup_deferred = false;
         self.status.preparing = false;
+    }
+
+    /// Tells the session whether a gizmo drag is in progress (call every frame before
+    /// [`Session::tick`]): the plot draws a drag as one edit with one shaded span.
+    pub fn set_dragging(&mut self, dragging: bool) {
+        if dragging && !self.dragging {
+            self.history.drag_began();
+        }
+        self.dragging = dragging;
     }
 
     /// Energies at or below this count as zero (rounding noise of a rigid pose, model
@@ -334,11 +341,14 @@ impl Session {
         }
         if self.constraints.is_empty() {
             self.problem_live = false;
+            // Restored already on screen; with no constraints there is no solver to tell.
+            self.pending_pose = None;
             if self.key.take().is_some() {
                 self.new_epoch();
                 self.setup_epoch = self.epoch;
                 self.engine.send(Command::Clear);
             }
+            self.setup_deferred = false;
             self.status.preparing = false;
             self.status.message = Some(
                 "Paint static anchors (key 1) and a handle (key 2), then drag the gizmo."
@@ -355,13 +365,33 @@ impl Session {
         // handles move again.
         let retry = !self.problem_live && self.key.is_some() && self.handles_moved();
         if self.key.as_ref() != Some(&key) || retry {
-            if !self.status.preparing {
+            if !self.setup_deferred {
                 // Show "preparing" for one frame before a possibly long factorization.
+                self.setup_deferred = true;
                 self.status.preparing = true;
                 return false;
             }
+            self.setup_deferred = false;
             self.key = Some(key);
             self.send_setup(doc);
+        } else if std::mem::take(&mut self.setup_deferred) {
+            // The change was taken back (an undo) before its setup went out.
+            self.status.preparing = false;
+        }
+        if let Some(pending) = self.pending_pose.take()
+            && self.problem_live
+            && self.key.as_ref() == Some(&pending.key)
+        {
+            // Edits made since the restore (handle moves) are sent next, as usual.
+            self.applied = pending.transforms;
+            let epoch = self.new_epoch();
+            self.engine.send(Command::Pose {
+                epoch,
+                positions: pending.pose.cur_pos.to_vec(),
+                transforms: self.applied.clone(),
+            });
+            // A setup sent just before reset the status: show the restored one again.
+            self.show_restored(&pending.pose.status);
         }
         if self.handles_moved() {
             let transforms = self.transforms();
@@ -400,6 +430,7 @@ impl Session {
         self.status.preparing = true;
         self.status.converged = false;
         self.status.capped = false;
+        self.status.restored = false;
         self.status.failed = false;
         self.status.idle = false;
         self.problem_live = true;
@@ -440,6 +471,7 @@ impl Session {
                     self.status.preparing = false;
                     self.status.converged = false;
                     self.status.capped = false;
+                    self.status.restored = false;
                     self.status.failed = true;
                     self.status.message = Some(message);
                 }
@@ -469,21 +501,25 @@ impl Session {
     }
 
     fn on_progress(&mut self, doc: &mut Document, p: Progress) -> bool {
-        if p.episode_started {
-            self.history.mark();
-        }
+        self.history.push(Slice {
+            episode_started: p.episode_started,
+            energies: &p.energies,
+            rms_edge_error: p.last.rms_edge_error,
+            relative_gradient: p.relative_gradient,
+            converged: p.converged,
+            capped: p.capped,
+            dragging: self.dragging,
+        });
         // A damaged or merged progress may carry no energies although an episode started.
         let iterations = p
             .energies
             .len()
             .saturating_sub(usize::from(p.episode_started));
-        for &e in &p.energies {
-            self.history.push(e);
-        }
         self.status.total_iterations += iterations as u64;
         self.status.iterations = p.episode_iterations;
         self.status.converged = p.converged;
         self.status.capped = p.capped;
+        self.status.restored = false;
         self.status.relative_gradient = p.relative_gradient;
         self.status.last_iteration_ms = p.last.ms;
         self.status.rms_edge_error = p.last.rms_edge_error;
@@ -495,6 +531,42 @@ impl Session {
         true
     }
 
+    /// Shows an undo step's shape exactly as it was recorded, with the status shown then,
+    /// and has the solver hold it (the constraints were restored by the caller): the
+    /// next tick sets up the restored constraints if needed and sends the shape as
+    /// [`Command::Pose`]. Progress of the shape before is dropped.
+    pub fn restore_pose(&mut self, doc: &mut Document, pose: Pose) {
+        if pose.cur_pos.len() != doc.vertex_count() {
+            return;
+        }
+        doc.restore_cur_pos(&pose.cur_pos);
+        // Progress still in flight belongs to the shape being replaced.
+        self.new_epoch();
+        self.show_restored(&pose.status);
+        self.pending_pose = Some(PendingPose {
+            pose,
+            key: self.current_key(),
+            transforms: self.transforms(),
+        });
+    }
+
+    /// The status recorded with a restored shape (iterations, convergence, edge error),
+    /// marked `restored` if the shape had not settled when it was recorded.
+    fn show_restored(&mut self, recorded: &SolveStatus) {
+        let s = &mut self.status;
+        s.iterations = recorded.iterations;
+        s.converged = recorded.converged;
+        s.capped = recorded.capped;
+        s.relative_gradient = recorded.relative_gradient;
+        s.rms_edge_error = recorded.rms_edge_error;
+        s.restored = !(recorded.converged || recorded.capped);
+        s.idle = self.constraints.is_empty();
+        if s.failed {
+            s.failed = false;
+            s.message = None;
+        }
+    }
+
     /// Puts every handle back to the identity transform and the shape back to rest
     /// (the solver then iterates from there).
     pub fn reset_pose(&mut self, doc: &mut Document) {
@@ -502,6 +574,7 @@ impl Session {
             h.transform.rotation = RigidTransform::IDENTITY.rotation;
             h.transform.translation = [0.0; 3];
         }
+        self.pending_pose = None;
         doc.cur_pos.clone_from(&doc.rest_pos);
         doc.positions_changed();
         self.applied = self.transforms();
@@ -520,6 +593,7 @@ impl Session {
         if self.key.is_none() {
             return;
         }
+        self.pending_pose = None;
         let epoch = self.new_epoch();
         self.engine.send(Command::Initialise {
             epoch,
@@ -533,6 +607,7 @@ impl Session {
         if self.problem_live {
             self.status.converged = false;
             self.status.capped = false;
+            self.status.restored = false;
         }
     }
 

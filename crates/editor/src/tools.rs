@@ -44,6 +44,9 @@ pub(crate) struct PointerTool {
     pub(crate) box_armed: bool,
     adjacency: Option<(u64, VertexAdjacency)>,
     hover: Option<cactus_pick::Hit>,
+    /// A field of the handle transform panel is being dragged or typed in, and its
+    /// undo step is recorded.
+    pub(crate) numeric_edit_open: bool,
 }
 
 impl Editor {
@@ -232,8 +235,7 @@ impl Editor {
         }
         self.freeze_pivots();
         self.session.hold = false;
-        let current = self.edit_state();
-        self.undo.drop_if_unchanged(&current);
+        self.drop_undo_if_unchanged();
     }
 
     /// Gives every handle without a pivot the centroid of its vertices, so later
@@ -267,8 +269,7 @@ impl Editor {
         let mut target = None;
         self.select(drag.op, &verts, &mut target);
         self.freeze_pivots();
-        let current = self.edit_state();
-        self.undo.drop_if_unchanged(&current);
+        self.drop_undo_if_unchanged();
     }
 
     /// Visible vertices whose projection lies inside `rect` (screen points).
@@ -344,18 +345,20 @@ impl Editor {
             // A non-finite pose (the solver refuses it and says so) has no gizmo.
             return;
         }
-        let diag = self.mesh_diagonal();
         let pointer_free = self.pointer.stroke.is_none() && self.pointer.box_drag.is_none();
         let outcome = self
             .gizmo
-            .frame(ui, &self.view, diag, h, pivot, &current, pointer_free);
+            .frame(ui, &self.view, h, pivot, &current, pointer_free);
         match outcome {
             GizmoOutcome::DragStarted => self.record_undo(),
             GizmoOutcome::Moved(t) => self.session.constraints.handles[h].transform = t,
+            // A drag that did not move the handle leaves no step.
+            GizmoOutcome::DragEnded => self.drop_undo_if_unchanged(),
             GizmoOutcome::Cancelled(t) => {
+                // Back to the pose before the drag, exactly (not a re-solve from the
+                // dragged shape, which ARAP's path dependence would not bring back).
                 self.session.constraints.handles[h].transform = t;
-                let current = self.edit_state();
-                self.undo.drop_if_unchanged(&current);
+                self.revert_open_edit();
             }
             GizmoOutcome::Hovered | GizmoOutcome::Idle => {}
         }

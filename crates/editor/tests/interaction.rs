@@ -198,6 +198,10 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
         );
         e.view.screen_from_world(w).unwrap()
     });
+    let edits_before = h
+        .state()
+        .handle()
+        .with(|e| e.session.history.current().map_or(0, |ep| ep.number));
     let along = (tip - origin_screen).normalized();
     drag(&mut h, tip, tip + along * 60.0, 12);
     let t = handle_translation(&h);
@@ -208,7 +212,6 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     );
 
     // Let the solve finish, then check the result.
-    let marks_before = h.state().handle().with(|e| e.session.history.energy.len());
     for _ in 0..300 {
         h.step();
         if h.state().handle().with(|e| e.session.status.converged) {
@@ -227,11 +230,13 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
             .filter(|(a, b)| (a[0] - b[0]).abs() > 1e-6)
             .count();
         assert!(moved > handle.vertices.len(), "{moved} vertices moved");
-        // Energy after the last constraint change never increases.
-        let hist = &e.session.history;
-        let start = *hist.marks.last().unwrap();
-        assert!(hist.energy.len() > marks_before.min(start) + 1);
-        for w in hist.energy[start..].windows(2) {
+        // The whole drag is one edit of the plot, with its drag span; once the drag
+        // ended, the energy never increases.
+        let ep = e.session.history.current().expect("an edit");
+        assert_eq!(ep.number, edits_before + 1, "one edit for the drag");
+        let [_, drag_end] = ep.drag.expect("the drag's span");
+        assert!(ep.settled && !ep.capped, "the edit converged");
+        for w in ep.energy[(drag_end + 1).min(ep.energy.len())..].windows(2) {
             assert!(
                 w[1] <= w[0] * (1.0 + 1e-9) + 1e-12,
                 "energy rose: {} -> {}",
@@ -379,6 +384,10 @@ fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     let mut h = bar_with_handle();
     let before = handle_translation(&h);
     let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+    let shape_before = h
+        .state()
+        .handle()
+        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
     let tip = pos(h
         .state()
         .handle()
@@ -404,6 +413,14 @@ fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     h.run_steps(3);
     assert_eq!(handle_translation(&h), before);
     assert_eq!(h.state().handle().with(|e| e.undo.undo_len()), undo_before);
+    // The shape is the one from before the drag, bit for bit (not a re-solve from the
+    // dragged shape).
+    h.run_steps(10);
+    let shape = h
+        .state()
+        .handle()
+        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
+    assert_eq!(shape, shape_before);
 }
 
 #[test]
@@ -486,13 +503,9 @@ fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
         h.state().handle().with(|e| {
             let expected = if threaded { "worker thread" } else { "inline" };
             assert_eq!(e.session.engine_name(), expected);
-            let history = &e.session.history;
-            let start = *history.marks.last().unwrap();
-            assert!(history.energy.len() > start + 2, "iterations ran");
-            (
-                e.doc.as_ref().unwrap().cur_pos.clone(),
-                history.energy[start..].to_vec(),
-            )
+            let edit = e.session.history.current().expect("an edit");
+            assert!(edit.energy.len() > 2, "iterations ran");
+            (e.doc.as_ref().unwrap().cur_pos.clone(), edit.energy.clone())
         })
     };
     let (inline_pos, inline_energy) = run(false);
@@ -784,4 +797,77 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
         "middle drag orbited: {yaw} -> {orbited}"
     );
     assert_eq!(anchors_after, anchors, "and painted nothing");
+}
+
+#[test]
+fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_each() {
+    let mut h = bar_with_handle();
+    let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+    // The Move row's X field comes first, then the Rotate row's.
+    h.get_all_by_label("X")
+        .next()
+        .expect("Move X field")
+        .click();
+    h.run_steps(2);
+    h.get_all_by_label("X")
+        .next()
+        .expect("Move X field")
+        .type_text("0.25");
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0]);
+    assert_eq!(
+        h.state().handle().with(|e| e.undo.undo_len()),
+        undo_before + 1
+    );
+
+    h.get_all_by_label("Z")
+        .nth(1)
+        .expect("Rotate Z field")
+        .click();
+    h.run_steps(2);
+    h.get_all_by_label("Z")
+        .nth(1)
+        .expect("Rotate Z field")
+        .type_text("30");
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    let rotation = h
+        .state()
+        .handle()
+        .with(|e| e.session.constraints.handles[0].transform.rotation);
+    let expected =
+        cactus_arap::RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0).unwrap();
+    for (a, b) in rotation.iter().flatten().zip(expected.iter().flatten()) {
+        assert!((a - b).abs() < 1e-12, "{rotation:?}");
+    }
+    assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0], "the move stays");
+    assert_eq!(
+        h.state().handle().with(|e| e.undo.undo_len()),
+        undo_before + 2
+    );
+    // The solver follows the typed pose.
+    wait_idle(&mut h);
+    h.state()
+        .handle()
+        .with(|e| assert_handle_meets_its_targets(e));
+    // Undo takes the rotation back, then the move.
+    assert!(h.state().handle().with(|e| e.undo()));
+    assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0]);
+    assert!(h.state().handle().with(|e| e.undo()));
+    assert_eq!(handle_translation(&h), [0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn snapping_steps_are_round_model_units_near_two_percent_of_the_mesh() {
+    let h = bar_with_handle();
+    h.state().handle().with(|e| {
+        let step = e.gizmo.snapping.distance;
+        let frac = step / e.mesh_diagonal();
+        assert!(
+            (0.01..=0.05).contains(&frac),
+            "step {step} is {frac} of the size"
+        );
+        assert_eq!(step, cactus_editor::transform_panel::nice_step(step));
+    });
 }

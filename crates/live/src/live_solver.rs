@@ -89,6 +89,11 @@ impl LiveSolver {
                 p.start_episode(true);
                 None
             }
+            Command::Pose {
+                epoch,
+                positions,
+                transforms,
+            } => self.pose(epoch, positions, &transforms),
             Command::Initialise { epoch, init } => {
                 let p = self.problem.as_mut()?;
                 p.epoch = epoch;
@@ -125,6 +130,41 @@ impl LiveSolver {
             }
             Command::Ack => None,
         }
+    }
+
+    /// [`Command::Pose`]: the shape and transforms as given, and no iterations until the
+    /// next change. Failures leave the solver idle until the next setup.
+    fn pose(
+        &mut self,
+        epoch: u64,
+        positions: Vec<[f64; 3]>,
+        transforms: &[RigidTransform],
+    ) -> Option<Event> {
+        let p = self.problem.as_mut()?;
+        p.epoch = epoch;
+        let result = if positions.len() != p.cur_pos.len() {
+            Err(format!(
+                "restored shape has {} vertices, the problem {}",
+                positions.len(),
+                p.cur_pos.len()
+            ))
+        } else {
+            p.solver
+                .set_handle_transforms(transforms)
+                .and_then(|()| p.solver.set_positions(&positions))
+                .map_err(|err| format!("restored pose: {err}"))
+        };
+        if let Err(message) = result {
+            self.problem = None;
+            return Some(Event::Failed { epoch, message });
+        }
+        p.cur_pos = positions;
+        p.pending = None;
+        p.start_episode(true);
+        // Held, not iterated: the next transforms start a new edit from this shape.
+        p.stop = Some(Stop::Converged);
+        p.episode_unreported = false;
+        None
     }
 
     fn setup(&mut self, setup: Setup) -> Event {

@@ -44,6 +44,17 @@ pub enum Command {
         /// n × 3 positions, model units.
         positions: Vec<[f64; 3]>,
     },
+    /// Take this shape and these handle transforms as they are, without iterating: an
+    /// undo or redo restores a pose the user saw, bit for bit. The solver then waits
+    /// for the next change, which starts a new edit from this shape.
+    Pose {
+        /// The new shape epoch.
+        epoch: u64,
+        /// n × 3 positions, model units.
+        positions: Vec<[f64; 3]>,
+        /// One transform per handle, in order.
+        transforms: Vec<RigidTransform>,
+    },
     /// Restart from the configured initialisation (`rest` or `laplacian`).
     Initialise {
         /// The new shape epoch.

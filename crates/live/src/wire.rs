@@ -76,6 +76,22 @@ impl Wire {
                 put_points(&mut w.f64s, positions);
                 json!({"kind": "positions", "epoch": epoch})
             }
+            Command::Pose {
+                epoch,
+                positions,
+                transforms,
+            } => {
+                for t in transforms {
+                    put_transform(&mut w.f64s, t);
+                }
+                put_points(&mut w.f64s, positions);
+                json!({
+                    "kind": "pose",
+                    "epoch": epoch,
+                    "count": transforms.len(),
+                    "vertices": positions.len(),
+                })
+            }
             Command::Initialise { epoch, init } => {
                 json!({"kind": "initialise", "epoch": epoch, "init": init})
             }
@@ -170,6 +186,23 @@ impl Wire {
                 epoch: epoch(&meta)?,
                 positions: points(f.rest()),
             },
+            "pose" => {
+                let c = count(&meta, "count")?;
+                let mut transforms = Vec::with_capacity(c.min(self.f64s.len()));
+                for _ in 0..c {
+                    transforms.push(transform(f.take(TRANSFORM_LEN)?));
+                }
+                let n3 = triple(count(&meta, "vertices")?, "vertices")?;
+                let positions = points(f.take(n3)?);
+                if !f.rest().is_empty() {
+                    return Err("pose with floats left over".into());
+                }
+                Command::Pose {
+                    epoch: epoch(&meta)?,
+                    positions,
+                    transforms,
+                }
+            }
             "initialise" => Command::Initialise {
                 epoch: epoch(&meta)?,
                 init: enum_field::<Init>(&meta, "init")?,

@@ -372,3 +372,67 @@ fn a_new_smoothness_resumes_without_a_setup_and_matches_the_solver_set_by_hand()
         other => panic!("expected a failure, got {other:?}"),
     }
 }
+
+#[test]
+fn a_pose_is_held_as_given_and_the_next_move_starts_a_new_edit_from_it() {
+    let setup = bar_setup(1);
+    let mut live = LiveSolver::new();
+    live.handle(Command::Setup(Box::new(setup.clone())));
+    live.handle(Command::Transforms(vec![moved()]));
+    // Stop part way: a pose recorded while the solver was still moving.
+    let mut partway = None;
+    for _ in 0..3 {
+        if let Some(Event::Progress(p)) = live.pump(0.0) {
+            partway = Some(p.positions);
+        }
+    }
+    let partway = partway.expect("progress");
+    assert!(!live.is_idle());
+    // Run on, then restore the partway shape: nothing iterates, nothing is reported.
+    let settled = run_to_idle(&mut live);
+    assert_ne!(settled.last().expect("settled").positions, partway);
+    assert_eq!(
+        live.handle(Command::Pose {
+            epoch: 2,
+            positions: partway.clone(),
+            transforms: vec![moved()],
+        }),
+        None
+    );
+    assert!(live.is_idle(), "a restored pose is held");
+    assert!(live.pump(1.0).is_none());
+
+    // The next move iterates from the restored shape: its first iteration is the solver's
+    // first step from that shape, as driving the solver by hand gives.
+    let next = RigidTransform {
+        translation: [0.2, 0.3, -0.05],
+        ..moved()
+    };
+    live.handle(Command::Transforms(vec![next]));
+    let Some(Event::Progress(first)) = live.pump(0.0) else {
+        panic!("the next move iterates");
+    };
+    assert!(first.episode_started && first.epoch == 2);
+    let mut by_hand = ArapSolver::new(
+        &setup.rest_pos,
+        &setup.triangles,
+        &setup.constraints,
+        &setup.options,
+    )
+    .expect("solver");
+    by_hand.set_handle_transforms(&[next]).expect("transforms");
+    by_hand.set_positions(&partway).expect("positions");
+    by_hand.iterate().expect("iterate");
+    assert_eq!(first.positions, by_hand.positions());
+
+    // A pose of the wrong size fails and idles.
+    match live.handle(Command::Pose {
+        epoch: 3,
+        positions: partway[..5].to_vec(),
+        transforms: vec![next],
+    }) {
+        Some(Event::Failed { epoch: 3, message }) => assert!(message.contains("vertices")),
+        other => panic!("expected failure, got {other:?}"),
+    }
+    assert!(live.is_idle());
+}

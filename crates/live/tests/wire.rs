@@ -55,7 +55,12 @@ fn commands() -> Vec<Command> {
         Command::Transforms(vec![t, RigidTransform::IDENTITY]),
         Command::Positions {
             epoch: 12,
-            positions: pts,
+            positions: pts.clone(),
+        },
+        Command::Pose {
+            epoch: 14,
+            positions: pts.iter().map(|p| p.map(|c| -c)).collect(),
+            transforms: vec![RigidTransform::IDENTITY, t],
         },
         Command::Initialise {
             epoch: 13,

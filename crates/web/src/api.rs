@@ -131,10 +131,11 @@ impl CactusApi {
         }))
     }
 
-    /// Energy of every iteration so far.
+    /// Energy of every iteration the plot keeps (the last edits, bounded; see
+    /// `cactus_editor::energy_history`), edits concatenated in order.
     #[wasm_bindgen(js_name = energyHistory)]
     pub fn energy_history(&self) -> js_sys::Float64Array {
-        let e = self.handle.with(|e| e.session.history.energy.clone());
+        let e = self.handle.with(|e| e.session.history.all_energies());
         js_sys::Float64Array::from(&e[..])
     }
 
