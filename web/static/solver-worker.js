@@ -1,9 +1,16 @@
-// The solver's Web Worker. It loads the same wasm module as the page and hands every
-// message to `worker_main` (crates/web/src/worker.rs); messages that arrive while the
-// module loads are queued.
+// The solver's Web Worker. The page posts its compiled WebAssembly.Module first (see
+// crates/web/src/worker_engine.rs), so the worker neither downloads nor compiles the
+// module again; it then hands every message to `worker_main` (crates/web/src/worker.rs).
+// Messages that arrive while the module loads are queued.
 import init, { worker_main } from './cactus_web.js';
 
 const queued = [];
-self.onmessage = (e) => queued.push(e.data);
-await init();
+const module = await new Promise((resolve) => {
+  self.onmessage = (e) => {
+    self.onmessage = (later) => queued.push(later.data);
+    resolve(e.data);
+  };
+});
+// Anything but a module (an older page): fetch the module next to this script.
+await init(module instanceof WebAssembly.Module ? { module_or_path: module } : undefined);
 worker_main(queued);

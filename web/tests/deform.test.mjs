@@ -142,6 +142,32 @@ for (const backend of ['webgpu', 'webgl2']) {
       assert.equal(settled.capped, false);
       assert.equal(settled.method, 'anderson');
       assert.ok(settled.gradientNorm <= 1e-3, `relative gradient ${settled.gradientNorm}`);
+
+      // Undo brings back the shape from before the drag exactly, through the worker, and
+      // the solver holds it (ARAP is path dependent: a re-solve would not).
+      const samePositions = async (expected, what) => {
+        const now = await page.evaluate(() => Array.from(window.cactus.positions()));
+        let differ = 0;
+        for (let k = 0; k < now.length; k++) if (now[k] !== expected[k]) differ++;
+        assert.equal(differ, 0, `${what}: ${differ} of ${now.length} coordinates differ`);
+      };
+      await page.keyboard.down('Control');
+      await page.keyboard.press('z');
+      await page.keyboard.up('Control');
+      await waitFrames(page);
+      await samePositions(before.pos, 'after undo');
+      await page.waitForTimeout(800);
+      await samePositions(before.pos, 'held after undo');
+      assert.equal((await page.evaluate(() => window.cactus.scene())).handles[0].translation[0], 0);
+      assert.equal((await page.evaluate(() => window.cactus.solverState())).status, 'converged');
+      await page.keyboard.down('Control');
+      await page.keyboard.down('Shift');
+      await page.keyboard.press('z');
+      await page.keyboard.up('Shift');
+      await page.keyboard.up('Control');
+      await waitFrames(page);
+      await page.waitForTimeout(500);
+      await samePositions(after.pos, 'after redo');
       assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
     } finally {
       await close();

@@ -12,7 +12,8 @@ use wasm_bindgen::prelude::*;
 
 use crate::wire_js;
 
-/// The worker's script, next to `index.html` (it loads this same wasm module).
+/// The worker's script, next to `index.html` (it instantiates this same wasm module,
+/// which the page posts to it).
 pub const WORKER_SCRIPT: &str = "./solver-worker.js";
 
 /// A solver in a Web Worker; see the module docs.
@@ -31,6 +32,9 @@ impl WorkerEngine {
         options.set_type(web_sys::WorkerType::Module);
         options.set_name("cactus-solver");
         let worker = web_sys::Worker::new_with_options(WORKER_SCRIPT, &options)?;
+        // The first message is this page's compiled module: the worker instantiates it
+        // instead of downloading and compiling it a second time.
+        worker.post_message(&wasm_bindgen::module())?;
         let inbox: Rc<RefCell<Vec<Event>>> = Rc::default();
         let wake = Rc::new(wake);
 

@@ -46,7 +46,8 @@ impl BuildOptions {
         check_bindgen_version(&root.join("Cargo.lock"))?;
 
         let started = Instant::now();
-        let profile = if self.dev { "debug" } else { "release" };
+        // The `web` profile (root Cargo.toml): LTO for size, the solver at opt-level 3.
+        let profile = if self.dev { "debug" } else { "web" };
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.current_dir(&root).args([
@@ -58,7 +59,7 @@ impl BuildOptions {
             "wasm32-unknown-unknown",
         ]);
         if !self.dev {
-            cmd.arg("--release");
+            cmd.args(["--profile", "web"]);
         }
         eprintln!("xtask: compiling crates/web for wasm32-unknown-unknown ({profile})");
         let status = cmd
@@ -91,6 +92,10 @@ impl BuildOptions {
             .out_name(WASM_LIB)
             .typescript(false)
             .omit_default_module_path(false)
+            // Function names and the toolchain list only serve debuggers: about 10 % of
+            // the module.
+            .remove_name_section(!self.dev)
+            .remove_producers_section(!self.dev)
             .web(true)
             .map_err(|e| format!("wasm-bindgen: {e}"))?;
         bindgen
@@ -102,17 +107,27 @@ impl BuildOptions {
             run_wasm_opt(wasm_opt, &out_wasm)?;
         }
 
-        copy_file(&root.join("index.html"), &dist.join("index.html"))?;
+        let size = std::fs::metadata(&out_wasm).map(|m| m.len()).unwrap_or(0);
+        write_index(&root.join("index.html"), &dist.join("index.html"), size)?;
         let static_dir = root.join("web").join("static");
         if static_dir.is_dir() {
             copy_dir(&static_dir, &dist)?;
         }
+        let compressed = if self.dev {
+            None
+        } else {
+            Some(crate::precompress::dir(&dist)?)
+        };
 
-        let size = std::fs::metadata(&out_wasm).map(|m| m.len()).unwrap_or(0);
         eprintln!(
-            "xtask: wrote {} ({:.1} MB wasm) in {:.1} s",
+            "xtask: wrote {} ({:.1} MB wasm{}) in {:.1} s",
             dist.display(),
             size as f64 / 1e6,
+            compressed.map_or(String::new(), |c| format!(
+                "; {:.2} MB brotli, {:.2} MB gzip in all",
+                c.brotli as f64 / 1e6,
+                c.gzip as f64 / 1e6
+            )),
             started.elapsed().as_secs_f64()
         );
         Ok(())
@@ -168,6 +183,26 @@ fn run_wasm_opt(wasm_opt: &Path, wasm: &Path) -> Result<(), String> {
         return Err(format!("wasm-opt failed ({status})"));
     }
     Ok(())
+}
+
+/// Marker in index.html that the build replaces with the wasm module's size in bytes
+/// (the loading bar's total: with Content-Encoding, the response's length is the
+/// compressed one).
+const WASM_BYTES_MARKER: &str = "data-wasm-bytes=\"0\"";
+
+/// Copies index.html into dist/ with the module's size filled in.
+fn write_index(from: &Path, to: &Path, wasm_bytes: u64) -> Result<(), String> {
+    let html = std::fs::read_to_string(from)
+        .map_err(|e| format!("could not read {}: {e}", from.display()))?;
+    if !html.contains(WASM_BYTES_MARKER) {
+        return Err(format!("{} lacks {WASM_BYTES_MARKER}", from.display()));
+    }
+    let html = html.replacen(
+        WASM_BYTES_MARKER,
+        &format!("data-wasm-bytes=\"{wasm_bytes}\""),
+        1,
+    );
+    std::fs::write(to, html).map_err(|e| format!("could not write {}: {e}", to.display()))
 }
 
 fn copy_file(from: &Path, to: &Path) -> Result<(), String> {

@@ -10,6 +10,7 @@
 //! exact version of the `wasm-bindgen` crate in Cargo.lock (checked). Nothing is downloaded.
 
 mod build_web;
+mod precompress;
 mod serve;
 
 use std::path::PathBuf;
@@ -18,12 +19,16 @@ use std::process::ExitCode;
 const USAGE: &str = "\
 usage:
   cargo xtask build-web [--dev] [--wasm-opt PATH]
-      Compile crates/web for wasm32-unknown-unknown (release unless --dev), generate the
-      bindings with wasm-bindgen-cli-support and write a self-contained dist/.
+      Compile crates/web for wasm32-unknown-unknown (the `web` profile: LTO, the solver at
+      opt-level 3; or the dev profile with --dev), generate the bindings with
+      wasm-bindgen-cli-support and write a self-contained static dist/, with .br and .gz
+      copies of its text and wasm files beside them (not with --dev).
       --wasm-opt PATH runs a working wasm-opt (e.g. binaryen@132 from npm) for size;
       Debian's binaryen 108 breaks the output, so it is never picked up implicitly.
   cargo xtask serve [--port N] [--no-build] [--dev]
-      Build (unless --no-build), then serve dist/ on http://127.0.0.1:N (default 8080).";
+      Build (unless --no-build), then serve dist/ on http://127.0.0.1:N (default 8080),
+      sending the .br or .gz copy of a file with its Content-Encoding when the browser
+      accepts it.";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();

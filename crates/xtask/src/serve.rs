@@ -79,11 +79,17 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut request_line = String::new();
     reader.read_line(&mut request_line)?;
-    // Drain headers.
+    // Headers: only Accept-Encoding matters.
+    let mut accept_encoding = String::new();
     loop {
         let mut line = String::new();
         if reader.read_line(&mut line)? == 0 || line == "\r\n" || line == "\n" {
             break;
+        }
+        if let Some((name, value)) = line.split_once(':')
+            && name.trim().eq_ignore_ascii_case("accept-encoding")
+        {
+            accept_encoding = value.trim().to_ascii_lowercase();
         }
     }
     let mut parts = request_line.split_whitespace();
@@ -102,10 +108,44 @@ fn handle(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let Some(path) = resolve(root, target) else {
         return respond(&mut out, 404, "text/plain", b"not found", method == "HEAD");
     };
-    match std::fs::read(&path) {
-        Ok(body) => respond(&mut out, 200, mime_type(&path), &body, method == "HEAD"),
+    let (file, encoding) = encoded_variant(&path, &accept_encoding);
+    match std::fs::read(&file) {
+        Ok(body) => respond_with(
+            &mut out,
+            200,
+            mime_type(&path),
+            encoding,
+            &body,
+            method == "HEAD",
+        ),
         Err(_) => respond(&mut out, 404, "text/plain", b"not found", method == "HEAD"),
     }
+}
+
+/// The file to send for `path` and its Content-Encoding: the precompressed `.br` or `.gz`
+/// copy (written by `build-web`) when the client accepts that encoding, else the file.
+fn encoded_variant(path: &Path, accept_encoding: &str) -> (PathBuf, Option<&'static str>) {
+    let accepts = |enc: &str| {
+        accept_encoding.split(',').any(|part| {
+            let mut it = part.split(';');
+            let name = it.next().unwrap_or("").trim();
+            // `br;q=0` refuses it.
+            let refused = it.any(|p| p.trim().replace(' ', "") == "q=0");
+            name == enc && !refused
+        })
+    };
+    for (enc, suffix) in [("br", "br"), ("gzip", "gz")] {
+        if accepts(enc) {
+            let mut name = path.as_os_str().to_owned();
+            name.push(".");
+            name.push(suffix);
+            let candidate = PathBuf::from(name);
+            if candidate.is_file() {
+                return (candidate, Some(enc));
+            }
+        }
+    }
+    (path.to_path_buf(), None)
 }
 
 /// Maps a request target to a file under `root`, refusing `..` and absolute escapes.
@@ -148,15 +188,28 @@ fn respond(
     body: &[u8],
     head_only: bool,
 ) -> std::io::Result<()> {
+    respond_with(out, status, content_type, None, body, head_only)
+}
+
+fn respond_with(
+    out: &mut TcpStream,
+    status: u16,
+    content_type: &str,
+    encoding: Option<&str>,
+    body: &[u8],
+    head_only: bool,
+) -> std::io::Result<()> {
     let reason = match status {
         200 => "OK",
         404 => "Not Found",
         _ => "Method Not Allowed",
     };
+    let encoding = encoding.map_or(String::new(), |e| format!("Content-Encoding: {e}\r\n"));
     write!(
         out,
-        "HTTP/1.1 {status} {reason}\r\nContent-Type: {content_type}\r\nContent-Length: {}\r\n\
-         Cache-Control: no-cache\r\nConnection: close\r\n\r\n",
+        "HTTP/1.1 {status} {reason}\r\nContent-Type: {content_type}\r\n{encoding}\
+         Content-Length: {}\r\nVary: Accept-Encoding\r\nCache-Control: no-cache\r\n\
+         Connection: close\r\n\r\n",
         body.len()
     )?;
     if !head_only {
@@ -177,6 +230,34 @@ mod tests {
         );
         assert!(mime_type(Path::new("cactus_web.js")).starts_with("text/javascript"));
         assert!(mime_type(Path::new("index.html")).starts_with("text/html"));
+    }
+
+    #[test]
+    fn precompressed_copies_are_chosen_by_accept_encoding() {
+        let root = std::env::temp_dir().join(format!("xtask-encoding-{}", std::process::id()));
+        std::fs::create_dir_all(&root).unwrap();
+        let wasm = root.join("m.wasm");
+        std::fs::write(&wasm, "raw").unwrap();
+        std::fs::write(root.join("m.wasm.gz"), "gz").unwrap();
+        let br = root.join("m.wasm.br");
+        let gz = root.join("m.wasm.gz");
+        assert_eq!(encoded_variant(&wasm, ""), (wasm.clone(), None));
+        assert_eq!(
+            encoded_variant(&wasm, "gzip, deflate, br"),
+            (gz.clone(), Some("gzip")),
+            "no .br copy yet"
+        );
+        std::fs::write(&br, "br").unwrap();
+        assert_eq!(
+            encoded_variant(&wasm, "gzip, deflate, br, zstd"),
+            (br.clone(), Some("br"))
+        );
+        assert_eq!(
+            encoded_variant(&wasm, "br;q=0, gzip"),
+            (gz.clone(), Some("gzip"))
+        );
+        assert_eq!(encoded_variant(&wasm, "identity"), (wasm.clone(), None));
+        std::fs::remove_dir_all(&root).unwrap();
     }
 
     #[test]
