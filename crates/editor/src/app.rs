@@ -41,6 +41,7 @@ impl CactusApp {
             "the editor needs WebGPU or WebGL2 (wgpu), but no wgpu renderer could be created",
         )?;
         ViewportResources::install(render_state);
+        crate::fonts::install(&cc.egui_ctx);
         let backend = BackendInfo::from_adapter(&render_state.adapter);
         log::info!("graphics backend: {} ({})", backend.name, backend.adapter);
         let editor = Editor::new(cc.egui_ctx.clone(), backend);

@@ -23,6 +23,7 @@
 //! - [`transform_panel`]: the active handle's numeric transform (move and XYZ angles).
 //! - [`energy_history`]: the iterations of the last edits, bounded, for the plot.
 //! - [`energy_plot`]: the plot of energy, edge error or gradient per iteration.
+//! - [`fonts`]: egui's fonts less the colour emoji font (a smaller web download).
 //! - [`files`]: open, save, export, drag and drop; the shell's [`files::Platform`].
 //! - `native_platform`: the native window's system file dialogs (rfd).
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
@@ -37,6 +38,7 @@ pub mod energy_history;
 pub mod energy_plot;
 pub mod engine;
 pub mod files;
+pub mod fonts;
 pub mod gizmo;
 pub mod gpu;
 #[cfg(not(target_arch = "wasm32"))]
