@@ -6,6 +6,9 @@
 //   cargo build --release -p cactus-arap --example iterate --target wasm32-wasip1
 //   node web/bench/solver-bench.mjs MESH [ITERATIONS [ROUNDS]]
 //
+// WASM_PROFILE=web reads the build of the web app's profile instead (`--profile web`: LTO,
+// the solver at opt-level 3, the rest at "z"), to compare it with release.
+//
 // Prints the program's own line (setup, median and fastest ms per iteration, final
 // energy) once per round; the first round includes the browser's warm-up. Compare with
 // the native `target/release/examples/iterate MESH ITERATIONS`.
@@ -20,7 +23,8 @@ if (!mesh) {
   process.exit(2);
 }
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(ROOT, 'target');
-const program = readFileSync(join(targetDir, 'wasm32-wasip1', 'release', 'examples', 'iterate.wasm'));
+const profile = process.env.WASM_PROFILE ?? 'release';
+const program = readFileSync(join(targetDir, 'wasm32-wasip1', profile, 'examples', 'iterate.wasm'));
 // The loader picks the format from the extension, so keep it.
 const name = `mesh${mesh.endsWith('.gz') ? extname(mesh.slice(0, -3)) + '.gz' : extname(mesh)}`;
 const page = await openWasiPage(program, { [name]: readFileSync(mesh) });
