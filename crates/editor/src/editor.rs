@@ -66,8 +66,8 @@ pub struct Editor {
     pub gizmo: GizmoState,
     /// Undo and redo of selection and handle edits.
     pub undo: UndoStack,
-    /// Messages for the user, newest last.
-    pub messages: Vec<(Level, String)>,
+    /// Messages for the user, oldest first, grouped by mesh.
+    pub messages: crate::messages::Messages,
     /// What the energy plot shows.
     pub plot_settings: crate::energy_plot::PlotSettings,
     /// Frame counters.
@@ -99,7 +99,7 @@ impl Editor {
             brush_radius_frac: 0.04,
             gizmo: GizmoState::default(),
             undo: UndoStack::default(),
-            messages: Vec::new(),
+            messages: Default::default(),
             plot_settings: Default::default(),
             stats: FrameStats::default(),
             pointer: PointerTool::default(),
@@ -252,6 +252,7 @@ impl Editor {
     fn set_document(&mut self, doc: Document) {
         // A new mesh opens from the canonical three-quarter view, whatever the last one's.
         self.view.camera.set_canonical_view();
+        self.messages.set_mesh(&doc.name);
         for line in &doc.report_lines {
             self.messages.push((Level::Info, line.clone()));
         }
@@ -501,6 +502,7 @@ impl Editor {
         });
         self.path_dialog_ui(ui);
         self.confirm_apply_rest_ui(ui);
+        self.error_notification(ui);
         self.drop_zone_ui(ui);
         self.pending_open_ui(ui);
 

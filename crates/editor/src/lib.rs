@@ -24,6 +24,7 @@
 //! - [`energy_history`]: the iterations of the last edits, bounded, for the plot.
 //! - [`energy_plot`]: the plot of energy, edge error or gradient per iteration.
 //! - [`fonts`]: egui's fonts less the colour emoji font (a smaller web download).
+//! - [`messages`]: the Messages log (grouped by mesh, bounded) and its error notification.
 //! - [`files`]: open, save, export, drag and drop; the shell's [`files::Platform`].
 //! - `native_platform`: the native window's system file dialogs (rfd).
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
@@ -41,6 +42,7 @@ pub mod files;
 pub mod fonts;
 pub mod gizmo;
 pub mod gpu;
+pub mod messages;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native_platform;
 mod panels;

@@ -461,6 +461,36 @@ impl Editor {
         }
     }
 
+    /// The latest error as a notification at the top of the view, fading out (a click
+    /// dismisses it; the line stays in Messages).
+    pub(crate) fn error_notification(&mut self, ui: &egui::Ui) {
+        let now = crate::session::now_ms();
+        let Some((text, alpha)) = self.messages.notification(now) else {
+            return;
+        };
+        let text = text.to_owned();
+        let rect = self.view.rect;
+        let response = egui::Area::new(egui::Id::new("error_notification"))
+            .fixed_pos(egui::pos2(rect.center().x, rect.top() + 12.0))
+            .pivot(egui::Align2::CENTER_TOP)
+            .order(egui::Order::Foreground)
+            .show(ui.ctx(), |ui| {
+                ui.set_opacity(alpha);
+                egui::Frame::popup(ui.style())
+                    .fill(egui::Color32::from_rgb(90, 35, 35))
+                    .show(ui, |ui| {
+                        ui.set_max_width(rect.width().min(520.0));
+                        ui.colored_label(egui::Color32::from_rgb(255, 220, 220), text);
+                    })
+            })
+            .response;
+        if response.interact(egui::Sense::click()).clicked() {
+            self.messages.dismiss_notification();
+        }
+        ui.ctx()
+            .request_repaint_after(std::time::Duration::from_millis(50));
+    }
+
     /// The confirmation of "Apply as rest" when undo steps would be lost: Apply, or
     /// Cancel (also Esc or a click outside).
     pub(crate) fn confirm_apply_rest_ui(&mut self, ui: &egui::Ui) {
@@ -526,11 +556,24 @@ impl Editor {
                     self.messages.clear();
                 }
             });
-            for (level, msg) in self.messages.iter().rev().take(12) {
-                match level {
-                    Level::Info => ui.label(msg),
-                    Level::Error => ui.colored_label(ui.visuals().error_fg_color, msg),
-                };
+            if self.messages.dropped() > 0 {
+                ui.weak(format!(
+                    "({} older lines dropped; {} kept)",
+                    self.messages.dropped(),
+                    crate::messages::MAX_LINES
+                ));
+            }
+            let error = ui.visuals().error_fg_color;
+            for (mesh, lines) in self.messages.groups() {
+                if !mesh.is_empty() {
+                    ui.label(egui::RichText::new(mesh).strong().small());
+                }
+                for (level, msg) in lines {
+                    match level {
+                        Level::Info => ui.label(msg),
+                        Level::Error => ui.colored_label(error, egui::RichText::new(msg).strong()),
+                    };
+                }
             }
         }
     }

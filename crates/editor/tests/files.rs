@@ -109,6 +109,21 @@ fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
         assert!(errors.iter().any(|m| m.contains("statik")), "{errors:?}");
         assert_eq!(e.doc.as_ref().unwrap().cur_pos, before_mesh);
         assert_eq!(e.scene(), before_scene);
+        // The latest error also shows over the view, and fades.
+        let now = cactus_editor::session::now_ms();
+        let (text, alpha) = e.messages.notification(now).expect("a notification");
+        assert_eq!(Some(&text.to_string()), errors.last().copied());
+        assert_eq!(alpha, 1.0);
+        assert!(
+            e.messages
+                .notification(now + cactus_editor::messages::NOTIFICATION_MS)
+                .is_none()
+        );
+        // The lines are grouped under the mesh they concern, in order.
+        let groups = e.messages.groups();
+        let (mesh, lines) = groups.last().expect("a group");
+        assert_eq!(*mesh, e.doc.as_ref().unwrap().name);
+        assert_eq!(lines.last().map(|l| &l.1), errors.last().copied());
     });
 }
 
