@@ -66,8 +66,12 @@ pub struct Slice<'a> {
     pub converged: bool,
     /// The episode stopped at the iteration cap with this slice.
     pub capped: bool,
-    /// A gizmo drag is in progress.
+    /// A gizmo drag is in progress (the slice's iterations go into the drag's span).
     pub dragging: bool,
+    /// The poses this slice solves for were sent during a drag or at its release: a new
+    /// solver episode is still the drag's edit (a worker's progress arrives later than the
+    /// drag frames that caused it).
+    pub drag_edit: bool,
 }
 
 impl EnergyHistory {
@@ -116,7 +120,7 @@ impl EnergyHistory {
         // While the drag lasts its frames belong to its edit, even those where the
         // solver settled before the next frame came.
         let continues_drag =
-            slice.dragging && !self.drag_began && self.current().is_some_and(|e| e.drag.is_some());
+            slice.drag_edit && !self.drag_began && self.current().is_some_and(|e| e.drag.is_some());
         if (slice.episode_started && !continues_drag) || self.episodes.is_empty() {
             self.next_number += 1;
             self.episodes.push_back(Episode {
@@ -179,6 +183,7 @@ mod tests {
             converged,
             capped: false,
             dragging,
+            drag_edit: dragging,
         }
     }
 
@@ -201,6 +206,26 @@ mod tests {
         assert_eq!(eps.iter().map(|e| e.number).collect::<Vec<_>>(), [1, 2, 3]);
         assert_eq!(h.all_energies().len(), 12);
         assert_eq!(h.len(), 12);
+    }
+
+    #[test]
+    fn episodes_of_poses_sent_during_the_drag_stay_in_its_edit_after_the_release() {
+        let mut h = EnergyHistory::default();
+        h.drag_began();
+        h.push(slice(&[4.0, 3.0], true, true, true));
+        // Released; the worker reports the episodes of the last drag poses afterwards.
+        h.push(Slice {
+            drag_edit: true,
+            ..slice(&[3.0, 2.0], true, false, true)
+        });
+        assert_eq!(h.episodes().len(), 1);
+        assert_eq!(
+            h.current().and_then(|e| e.drag),
+            Some([0, 1]),
+            "span: the drag only"
+        );
+        h.push(slice(&[2.0, 1.0], true, false, true));
+        assert_eq!(h.episodes().len(), 2, "the next change is a new edit");
     }
 
     #[test]

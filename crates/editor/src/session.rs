@@ -122,6 +122,11 @@ pub struct Session {
     dragging: bool,
     /// The problem changed and its setup waits one frame (showing "preparing").
     setup_deferred: bool,
+    /// A drag ended since the last tick (its release may send the last pose).
+    released: bool,
+    /// The last command that starts a solver episode was a drag's pose: its progress
+    /// belongs to the drag's edit of the plot.
+    drag_edit: bool,
     engine: Box<dyn SolveEngine>,
     /// The problem the engine holds (or is factorizing), if any.
     key: Option<FactorKey>,
@@ -163,6 +168,8 @@ impl Default for Session {
             hold: false,
             dragging: false,
             setup_deferred: false,
+            released: false,
+            drag_edit: false,
             engine: Box::new(InlineEngine::default()),
             key: None,
             problem_live: false,
@@ -234,6 +241,9 @@ impl Session {
     pub fn set_dragging(&mut self, dragging: bool) {
         if dragging && !self.dragging {
             self.history.drag_began();
+        }
+        if !dragging && self.dragging {
+            self.released = true;
         }
         self.dragging = dragging;
     }
@@ -385,6 +395,7 @@ impl Session {
             // Edits made since the restore (handle moves) are sent next, as usual.
             self.applied = pending.transforms;
             let epoch = self.new_epoch();
+            self.drag_edit = false;
             self.engine.send(Command::Pose {
                 epoch,
                 positions: pending.pose.cur_pos.to_vec(),
@@ -393,14 +404,17 @@ impl Session {
             // A setup sent just before reset the status: show the restored one again.
             self.show_restored(&pending.pose.status);
         }
+        let released = std::mem::take(&mut self.released);
         if self.handles_moved() {
             let transforms = self.transforms();
             self.engine.send(Command::Transforms(transforms.clone()));
             self.applied = transforms;
+            self.drag_edit = self.dragging || released;
             self.expect_progress();
         }
         let limits = self.current_limits();
         if limits != self.limits {
+            self.drag_edit = false;
             self.engine.send(Command::Limits {
                 max_iterations: limits.0,
                 tolerance: limits.1,
@@ -410,6 +424,7 @@ impl Session {
         }
         let smoothness = self.effective_smoothness();
         if smoothness.to_bits() != self.smoothness.to_bits() {
+            self.drag_edit = false;
             self.engine.send(Command::Smoothness(smoothness));
             self.smoothness = smoothness;
             self.expect_progress();
@@ -434,6 +449,7 @@ impl Session {
         self.status.failed = false;
         self.status.idle = false;
         self.problem_live = true;
+        self.drag_edit = false;
         self.engine.send(Command::Setup(Box::new(Setup {
             epoch: self.epoch,
             rest_pos: doc.rest_pos.clone(),
@@ -509,6 +525,7 @@ impl Session {
             converged: p.converged,
             capped: p.capped,
             dragging: self.dragging,
+            drag_edit: self.drag_edit,
         });
         // A damaged or merged progress may carry no energies although an episode started.
         let iterations = p
@@ -580,6 +597,7 @@ impl Session {
         self.applied = self.transforms();
         self.engine.send(Command::Transforms(self.applied.clone()));
         let epoch = self.new_epoch();
+        self.drag_edit = false;
         self.engine.send(Command::Positions {
             epoch,
             positions: doc.rest_pos.clone(),
@@ -595,6 +613,7 @@ impl Session {
         }
         self.pending_pose = None;
         let epoch = self.new_epoch();
+        self.drag_edit = false;
         self.engine.send(Command::Initialise {
             epoch,
             init: self.options.init,

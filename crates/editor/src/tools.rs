@@ -410,9 +410,17 @@ impl Editor {
             self.undo();
         }
         let pressed = |k: Key| ui.input(|i| i.key_pressed(k) && !i.modifiers.command);
-        // Shift+digits are the views, below.
-        let plain =
-            |k: Key| ui.input(|i| i.key_pressed(k) && !i.modifiers.command && !i.modifiers.shift);
+        // Shift+digits are the views, below. The modifiers are read off each key event:
+        // a quick Shift+3 can release Shift within the same frame, and the frame's
+        // modifiers would then call it a plain 3.
+        let plain = |k: Key| {
+            ui.input(|i| {
+                i.events.iter().any(|e| {
+                    matches!(e, egui::Event::Key { key, pressed: true, modifiers, .. }
+                        if *key == k && !modifiers.command && !modifiers.shift)
+                })
+            })
+        };
         for (key, tool) in [
             (Key::Num1, Tool::Static),
             (Key::Num2, Tool::Handle),

@@ -217,6 +217,20 @@ fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
         .handle()
         .with(|e| (e.view.camera.yaw, e.view.camera.pitch));
     assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH));
+    // A quick Shift+3 whose Shift is already up when the frame reads the modifiers is
+    // still a view key, not the Erase tool.
+    for pressed in [true, false] {
+        h.event(egui::Event::Key {
+            key: Key::Num3,
+            physical_key: Some(Key::Num3),
+            pressed,
+            repeat: false,
+            modifiers: shift,
+        });
+    }
+    h.run_steps(2);
+    assert_eq!(h.state().handle().with(|e| e.tool), Tool::Navigate);
+    assert!((forward(&h) - StandardView::Right.forward_world()).length() < 1e-5);
     // The plain digits are still the tools.
     h.key_press(Key::Num1);
     h.run_steps(1);
