@@ -150,6 +150,7 @@ fn run(
         tolerance: 1e-12,
         max_iterations: iterations,
         energy_floor: 0.0,
+        rotations_guard: false,
     };
     let report = solver
         .solve(&mut cur, &rule)

@@ -3,6 +3,10 @@
 use crate::options::{SolverOptions, StopKind};
 use crate::solver::IterationStats;
 
+/// The smallest relative energy change the rotations' guard asks for: below it, the
+/// change is rounding.
+const ROUNDING: f64 = 1e-12;
+
 /// Why a run of iterations ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stop {
@@ -18,6 +22,14 @@ pub enum Stop {
 /// The gradient rule compares the gradient norm after an iteration with a reference, the
 /// norm at the start of the run ([`IterationStats::gradient_before`] of its first
 /// iteration), so it is free of the mesh's scale and units.
+///
+/// With the smooth-rotations energy ([`StopRule::rotations_guard`]) it also waits for the
+/// energy to fall by at most `tolerance²` (relative, and not below 1e-12) per iteration. The gradient is taken
+/// over the positions at the current rotations, and one Gauss–Seidel sweep moves the
+/// coupled rotations only a little per iteration: after a large jump of the handles, the
+/// position gradient falls below `tolerance` × its start value within an iteration or two
+/// while the rotations are still far from settled (the blob demo's suggested move stopped
+/// after 1 iteration at 6.7 % RMS edge error, against 3.4 % settled).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StopRule {
     /// Which test.
@@ -29,16 +41,22 @@ pub struct StopRule {
     /// Energies at or below this count as zero (model units², see
     /// [`crate::ArapSolver::energy_floor`]); 0 to disable.
     pub energy_floor: f64,
+    /// The gradient rule also needs the relative energy change of the iteration to be at
+    /// most `tolerance²` (at least 1e-12; see the type's docs): on for smooth rotations (smoothness > 0).
+    pub rotations_guard: bool,
 }
 
 impl StopRule {
-    /// The rule of `options` (kind, tolerance, cap), with no energy floor.
+    /// The rule of `options` (kind, tolerance, cap, and the rotations' guard for the
+    /// smooth-rotations energy at a smoothness above 0), with no energy floor.
     pub fn from_options(options: &SolverOptions) -> Self {
         Self {
             kind: options.stop,
             tolerance: options.tolerance,
             max_iterations: options.max_iterations,
             energy_floor: 0.0,
+            rotations_guard: options.energy == crate::options::EnergyKind::SmoothRotations
+                && options.smoothness > 0.0,
         }
     }
 
@@ -50,6 +68,7 @@ impl StopRule {
             tolerance,
             max_iterations,
             energy_floor: 0.0,
+            rotations_guard: false,
         }
     }
 
@@ -62,6 +81,7 @@ impl StopRule {
             tolerance,
             max_iterations,
             energy_floor: 0.0,
+            rotations_guard: false,
         }
     }
 
@@ -84,6 +104,9 @@ impl StopRule {
         let met = match self.kind {
             StopKind::Gradient => {
                 relative_gradient(stats.gradient_norm, gradient_ref) <= self.tolerance
+                    && (!self.rotations_guard
+                        || (stats.energy_before - stats.energy).abs()
+                            <= (self.tolerance * self.tolerance).max(ROUNDING) * stats.energy.abs())
             }
             StopKind::EnergyChange => {
                 (stats.energy_before - stats.energy).abs() <= self.tolerance * stats.energy.abs()

@@ -121,6 +121,7 @@ impl LiveSolver {
                         message: format!("smoothness: {err}"),
                     });
                 }
+                p.rule.rotations_guard = StopRule::from_options(p.solver.options()).rotations_guard;
                 p.start_episode(true);
                 None
             }

@@ -19,6 +19,7 @@
 
 pub mod demo;
 mod error;
+mod flips;
 mod format;
 mod gz;
 mod input;
@@ -32,6 +33,7 @@ mod working_set;
 mod write;
 
 pub use error::{Location, MeshError};
+pub use flips::flipped_triangles;
 pub use format::{Format, detect};
 pub use gz::gunzip;
 pub use limits::Limits;

@@ -41,5 +41,12 @@ pub(super) fn build() -> Demo {
         mesh,
         static_vertices,
         handle_vertices,
+        suggested_move: super::SuggestedMove {
+            description: "bend the bar sideways, its top tilting with it",
+            translation: [1.5, -0.2, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            degrees: -35.0,
+            max_rms_edge_error: 0.05,
+        },
     }
 }

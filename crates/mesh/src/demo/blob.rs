@@ -103,5 +103,12 @@ pub(super) fn build() -> Demo {
         mesh,
         static_vertices,
         handle_vertices,
+        suggested_move: super::SuggestedMove {
+            description: "lean the top sideways",
+            translation: [0.5, -0.1, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            degrees: -20.0,
+            max_rms_edge_error: 0.05,
+        },
     }
 }

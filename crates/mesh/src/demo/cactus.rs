@@ -53,5 +53,12 @@ pub(super) fn build() -> Demo {
         mesh,
         static_vertices,
         handle_vertices,
+        suggested_move: super::SuggestedMove {
+            description: "raise the right arm and bend it outwards",
+            translation: [0.15, 0.1, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            degrees: -20.0,
+            max_rms_edge_error: 0.05,
+        },
     }
 }

@@ -29,6 +29,25 @@ pub struct Demo {
     pub static_vertices: Vec<u32>,
     /// Vertices of the default handle (sorted, unique, disjoint from the static ones).
     pub handle_vertices: Vec<u32>,
+    /// A first move of the default handle that shows ARAP at its best (the editor offers
+    /// it; the tests solve it).
+    pub suggested_move: SuggestedMove,
+}
+
+/// A rigid move of a demo's default handle about its centroid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SuggestedMove {
+    /// What it does, for the UI (e.g. "bend the arm up").
+    pub description: &'static str,
+    /// Translation, model units.
+    pub translation: [f64; 3],
+    /// Rotation axis (any length but zero).
+    pub axis: [f64; 3],
+    /// Rotation angle about `axis`, degrees.
+    pub degrees: f64,
+    /// Once the solver has settled, the relative RMS edge-length error stays below this,
+    /// and no triangle is flipped ([`crate::flipped_triangles`]).
+    pub max_rms_edge_error: f64,
 }
 
 /// Names of all demo models, in menu order.

@@ -63,5 +63,12 @@ pub(super) fn build() -> Demo {
         mesh,
         static_vertices,
         handle_vertices,
+        suggested_move: super::SuggestedMove {
+            description: "pull the spike up",
+            translation: [0.0, 0.3, 0.0],
+            axis: [0.0, 1.0, 0.0],
+            degrees: 0.0,
+            max_rms_edge_error: 0.05,
+        },
     }
 }
