@@ -225,3 +225,35 @@ for (const backend of ['webgpu', 'webgl2']) {
     }
   });
 }
+
+for (const backend of ['webgpu', 'webgl2']) {
+  test(`every demo's suggested move under ${backend}: settles with no flipped triangle, edge error within its bound`, { timeout: 300_000 }, async () => {
+    const { page, consoleErrors, close } = await openEditor(server.url, backend);
+    try {
+      for (const name of ['cactus', 'bar', 'spiky-plane', 'blob']) {
+        await page.evaluate((n) => window.cactus.loadDemo(n), name);
+        // The demo's scene at rest first: its setup and first iteration.
+        await page.waitForFunction(() => {
+          const s = window.cactus.solverState();
+          return s.totalIterations > 0 && (s.converged || s.capped) && !s.preparing;
+        }, null, { timeout: 120_000 });
+        const before = (await page.evaluate(() => window.cactus.solverState())).totalIterations;
+        const move = await page.evaluate(() => window.cactus.trySuggestedMove());
+        assert.ok(move && move.description, `${name}: a suggested move`);
+        await page.waitForFunction((n) => {
+          const s = window.cactus.solverState();
+          return s.totalIterations > n && (s.converged || s.capped) && !s.preparing && s.flippedTriangles !== null;
+        }, before, { timeout: 120_000 });
+        const s = await page.evaluate(() => window.cactus.solverState());
+        assert.equal(s.status, 'converged', `${name}: ${JSON.stringify(s)}`);
+        assert.equal(s.flippedTriangles, 0, `${name}: flipped triangles`);
+        assert.ok(s.rmsEdgeError < move.maxRmsEdgeError, `${name}: RMS edge error ${s.rmsEdgeError} (bound ${move.maxRmsEdgeError})`);
+        assert.ok(s.rmsEdgeError > 1e-3, `${name}: the move deformed the mesh (${s.rmsEdgeError})`);
+      }
+      await screenshot(page, `${backend}-suggested-move-blob`);
+      assert.deepEqual(consoleErrors, [], `console errors: ${consoleErrors.join('\n')}`);
+    } finally {
+      await close();
+    }
+  });
+}

@@ -80,6 +80,10 @@ pub struct Editor {
     pub(crate) pending_open: Option<PendingOpen>,
     pub(crate) gizmo_points: Option<GizmoPoints>,
     colored: Option<(u64, ConstraintSet, Option<usize>)>,
+    /// The loaded demo's suggested first move (`None` for other meshes).
+    pub(crate) suggested: Option<cactus_mesh::demo::SuggestedMove>,
+    /// Flipped triangles of the settled shape, with the positions version counted.
+    pub(crate) flips: Option<(u64, usize)>,
 }
 
 /// Demos whose default scene uses the smooth-rotations energy: smooth shapes with small
@@ -109,6 +113,8 @@ impl Editor {
             pending_open: None,
             gizmo_points: None,
             colored: None,
+            suggested: None,
+            flips: None,
         };
         if let Err(err) = editor.load_demo(STARTUP_DEMO) {
             editor.messages.push((Level::Error, err));
@@ -166,8 +172,8 @@ impl Editor {
     }
 
     /// `{status, method, energy, smoothness, iterations, totalIterations, converged,
-    /// capped, gradientNorm, lastIterationMs, factorMs, rmsEdgeError, preparing, message,
-    /// engine}` for
+    /// capped, gradientNorm, lastIterationMs, factorMs, rmsEdgeError, flippedTriangles,
+    /// preparing, message, engine}` for
     /// `window.cactus`: `converged` only when the stopping rule held, `capped` when the
     /// iteration cap stopped the solver first, `gradientNorm` relative to the start of
     /// the edit.
@@ -186,6 +192,7 @@ impl Editor {
             "lastIterationMs": s.last_iteration_ms,
             "factorMs": s.factor_ms,
             "rmsEdgeError": s.rms_edge_error,
+            "flippedTriangles": self.flipped_triangles(),
             "preparing": s.preparing,
             "message": s.message,
             "engine": self.session.engine_name(),
@@ -235,6 +242,14 @@ impl Editor {
         };
         self.set_document(Document::new(demo.name, demo.mesh, lines));
         self.apply_scene(scene, false)?;
+        self.suggested = Some(demo.suggested_move);
+        self.messages.push((
+            Level::Info,
+            format!(
+                "Try: {} (side panel ▸ Try the suggested move, or drag the gizmo).",
+                demo.suggested_move.description
+            ),
+        ));
         // Again, now with the default handle's gizmo.
         self.frame_all();
         Ok(())
@@ -257,6 +272,8 @@ impl Editor {
             self.messages.push((Level::Info, line.clone()));
         }
         self.doc = Some(doc);
+        self.suggested = None;
+        self.flips = None;
         // Snapping moves in round model units near 2 % of the mesh's size.
         self.gizmo.snapping.distance =
             crate::transform_panel::nice_step(0.02 * self.mesh_diagonal());
@@ -518,6 +535,7 @@ impl Editor {
             self.messages.push((Level::Error, notice));
         }
         self.update_colors();
+        self.update_flips();
         if self.session.busy() {
             self.ctx.request_repaint();
         }

@@ -82,12 +82,28 @@ pub fn status_text(status: &SolveStatus) -> (String, Color32) {
 }
 
 /// Draws the status line, the plot controls and the plot.
-pub fn energy_panel(ui: &mut egui::Ui, session: &Session, settings: &mut PlotSettings) {
+pub fn energy_panel(
+    ui: &mut egui::Ui,
+    session: &Session,
+    settings: &mut PlotSettings,
+    flipped: Option<usize>,
+) {
     let status = &session.status;
     ui.horizontal_wrapped(|ui| {
         let (text, color) = status_text(status);
         ui.colored_label(color, egui::RichText::new(text).strong())
             .on_hover_text(format!("the solver runs on: {}", session.engine_name()));
+        if let Some(n) = flipped.filter(|&n| n > 0) {
+            ui.separator();
+            ui.colored_label(
+                Color32::from_rgb(230, 140, 60),
+                format!("{n} triangle{} flipped", if n == 1 { "" } else { "s" }),
+            )
+            .on_hover_text(
+                "Triangles the edit turned over (a fold): try a smaller move, more \
+                 anchors, or the smooth-rotations energy",
+            );
+        }
         ui.separator();
         ui.label(format!("iterations: {}", status.iterations));
         ui.separator();

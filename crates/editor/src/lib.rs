@@ -7,6 +7,7 @@
 //!
 //! - [`app`]: the `eframe::App` and the shared [`EditorHandle`].
 //! - [`editor`]: editor state and the per-frame UI.
+//! - [`demo_move`]: a demo's suggested first move, and the flipped-triangle count.
 //! - [`document`]: the loaded mesh: rest and current positions, colours, versions.
 //! - [`viewport`]: the 3D view widget: camera input and the paint callback.
 //! - [`gpu`]: the wgpu paint callback and its GPU resources.
@@ -33,6 +34,7 @@
 
 pub mod app;
 pub mod backend;
+pub mod demo_move;
 pub mod document;
 pub mod editor;
 pub mod energy_history;

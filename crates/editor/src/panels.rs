@@ -155,7 +155,13 @@ impl Editor {
             .resizable(true)
             .default_size(170.0)
             .show(ui, |ui| {
-                crate::energy_plot::energy_panel(ui, &self.session, &mut self.plot_settings);
+                let flipped = self.flipped_triangles();
+                crate::energy_plot::energy_panel(
+                    ui,
+                    &self.session,
+                    &mut self.plot_settings,
+                    flipped,
+                );
             });
     }
 
@@ -268,6 +274,14 @@ impl Editor {
             });
         }
         ui.label("Arrows / PageUp / PageDown move the active handle");
+        if let Some(m) = self.suggested
+            && ui
+                .button("Try the suggested move")
+                .on_hover_text(m.description)
+                .clicked()
+        {
+            self.try_suggested_move();
+        }
         ui.add_space(4.0);
         self.transform_section(ui);
     }

@@ -871,3 +871,39 @@ fn snapping_steps_are_round_model_units_near_two_percent_of_the_mesh() {
         assert_eq!(step, cactus_editor::transform_panel::nice_step(step));
     });
 }
+
+#[test]
+fn every_demo_offers_a_suggested_move_that_settles_without_flips() {
+    let mut h = harness();
+    for name in cactus_mesh::demo::names() {
+        h.state()
+            .handle()
+            .with(|e| e.load_demo(name).expect("demo"));
+        wait_idle(&mut h);
+        let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+        h.get_by_label("Try the suggested move").click();
+        h.run_steps(2);
+        wait_idle(&mut h);
+        h.state().handle().with(|e| {
+            let m = e.suggested_move().expect("a demo's move");
+            assert_eq!(e.undo.undo_len(), undo_before + 1, "{name}: one undo step");
+            let t = e.session.constraints.handles[0].transform;
+            assert_eq!(t.translation, m.translation, "{name}");
+            assert_eq!(e.session.status.word(), "converged", "{name}");
+            assert_eq!(e.flipped_triangles(), Some(0), "{name}: flipped triangles");
+            let rms = e.session.status.rms_edge_error;
+            assert!(rms < m.max_rms_edge_error, "{name}: RMS edge error {rms}");
+            assert!(rms > 1e-3, "{name}: the move deformed the mesh ({rms})");
+            assert!(
+                e.messages.iter().any(|(_, l)| l.starts_with("Try: ")),
+                "{name}: the move is announced"
+            );
+        });
+    }
+    // A loaded file is no demo: no move offered.
+    h.state().handle().with(|e| {
+        e.open_bytes("t.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        assert!(e.suggested_move().is_none());
+        assert!(e.try_suggested_move().is_none());
+    });
+}

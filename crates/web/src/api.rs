@@ -139,6 +139,20 @@ impl CactusApi {
         js_sys::Float64Array::from(&e[..])
     }
 
+    /// Applies the loaded demo's suggested first move (one undo step). Returns
+    /// `{description, maxRmsEdgeError}` (the RMS edge error it stays below once settled,
+    /// with no flipped triangle), or `null` when no demo is loaded.
+    #[wasm_bindgen(js_name = trySuggestedMove)]
+    pub fn try_suggested_move(&self) -> Result<JsValue, JsValue> {
+        let m = self.handle.with(|e| e.try_suggested_move());
+        json(&m.map_or(serde_json::Value::Null, |m| {
+            serde_json::json!({
+                "description": m.description,
+                "maxRmsEdgeError": m.max_rms_edge_error,
+            })
+        }))
+    }
+
     /// The solver's state: see `Editor::solver_state_json` (`status`, `method`,
     /// `converged` only when the stopping rule held, `capped`, `gradientNorm`, …).
     #[wasm_bindgen(js_name = solverState)]
