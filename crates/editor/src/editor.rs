@@ -330,6 +330,28 @@ impl Editor {
         self.view.frame_handle(centre.as_vec3(), radius, &points);
     }
 
+    /// Makes `axis` the world's up axis (View ▸ Up axis): the camera orbits about it, the
+    /// ground grid lies across it, and the view turns to the canonical three-quarter view
+    /// of the new frame, framed.
+    pub fn set_up_axis(&mut self, axis: cactus_render::UpAxis) {
+        if self.view.camera.up != axis {
+            self.view.camera.up = axis;
+            self.reset_view();
+        }
+    }
+
+    /// Switches between perspective and orthographic projection (View ▸ Orthographic,
+    /// key 5), keeping the pivot, direction and the view's size at the pivot.
+    pub fn toggle_projection(&mut self) {
+        use cactus_render::Projection;
+        let camera = &mut self.view.camera;
+        camera.projection = match camera.projection {
+            Projection::Perspective => Projection::Orthographic,
+            Projection::Orthographic => Projection::Perspective,
+        };
+        self.ctx.request_repaint();
+    }
+
     /// The canonical three-quarter view, framed (View ▸ Reset view).
     pub fn reset_view(&mut self) {
         self.view.camera.set_canonical_view();

@@ -326,7 +326,7 @@ impl GizmoState {
         self.last = Some(PickFrame {
             centre,
             rotation,
-            eye: view.camera.eye_world().as_dvec3(),
+            eye: view.camera.eye_for(centre.as_vec3()).as_dvec3(),
             clip_from_world,
             rect: view.rect,
             per_point,
@@ -532,7 +532,7 @@ impl GizmoState {
         rotation: &[[f64; 3]; 3],
     ) -> Option<GizmoPoints> {
         let centre = glam::Vec3::from_array(pivot_world.map(|c| c as f32));
-        let eye = view.camera.eye_world();
+        let eye = view.camera.eye_for(centre);
         let aspect = view.aspect();
         // World units per screen point at the gizmo's depth (the gizmo's scale factor).
         let clip = view.camera.clip_from_world(aspect) * centre.extend(1.0);

@@ -116,6 +116,28 @@ impl Editor {
                             ui.close();
                         }
                     }
+                    ui.separator();
+                    use cactus_render::{Projection, UpAxis};
+                    ui.horizontal(|ui| {
+                        ui.label("Axis:");
+                        for (axis, name) in [(UpAxis::Y, "Y up"), (UpAxis::Z, "Z up")] {
+                            if ui
+                                .selectable_label(self.view.camera.up == axis, name)
+                                .on_hover_text("The axis that points up (Z for most scans and CAD)")
+                                .clicked()
+                            {
+                                self.set_up_axis(axis);
+                            }
+                        }
+                    });
+                    let ortho = self.view.camera.projection == Projection::Orthographic;
+                    if ui
+                        .selectable_label(ortho, "Orthographic (5)")
+                        .on_hover_text("Parallel projection; 5 switches back and forth")
+                        .clicked()
+                    {
+                        self.toggle_projection();
+                    }
                 });
             });
         });

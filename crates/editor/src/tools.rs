@@ -282,7 +282,7 @@ impl Editor {
             .camera
             .clip_from_world(self.view.aspect())
             .to_cols_array_2d();
-        let eye = self.view.camera.eye_world().to_array();
+        let camera = self.view.camera.clone();
         let Some(doc) = self.doc.as_mut() else {
             return Vec::new();
         };
@@ -291,6 +291,10 @@ impl Editor {
             return Vec::new();
         };
         cactus_pick::select_in_rect(&positions, clip_from_world, ndc, |v| {
+            let Some(&p) = positions.get(v as usize) else {
+                return false;
+            };
+            let eye = camera.eye_for(Vec3::from_array(p)).to_array();
             cactus_pick::is_vertex_visible(bvh, &positions, eye, v).unwrap_or(false)
         })
     }
@@ -433,6 +437,10 @@ impl Editor {
         if pressed(Key::Q) {
             self.tool = Tool::Navigate;
         }
+        // Blender's numpad 5: perspective / orthographic.
+        if plain(Key::Num5) {
+            self.toggle_projection();
+        }
         // The view: F / Home frame the mesh and gizmo, Shift+F (or Shift+Home) resets to
         // the canonical view, `.` frames the active handle (Blender's numpad `.`). The
         // standard views are Blender's numpad 1 / 3 / 7 (front, right, top; Ctrl: the
@@ -524,9 +532,9 @@ impl Editor {
     /// Screen position (egui points) of vertex `i` of the current shape, or `None` when
     /// it is outside the view or hidden behind the surface.
     pub fn project_vertex(&mut self, i: u32) -> Option<[f32; 2]> {
-        let eye = self.view.camera.eye_world().to_array();
         let doc = self.doc.as_mut()?;
         let p = *doc.cur_pos_f32().get(i as usize)?;
+        let eye = self.view.camera.eye_for(Vec3::from_array(p)).to_array();
         let screen = self.view.screen_from_world(Vec3::from_array(p))?;
         if !self.view.rect.contains(screen) {
             return None;

@@ -113,7 +113,7 @@ impl ViewState {
                 Vec2::new(self.rect.width(), self.rect.height()),
                 FRAME_MARGIN,
             );
-            self.settings.ground_height = lo.y;
+            self.settings.ground_height = lo.dot(self.camera.up.up_world());
             self.settings.grid_spacing = grid_spacing_for(hi - lo);
         }
         self.frame_pending = !self.shown;

@@ -272,3 +272,129 @@ fn a_new_mesh_opens_at_the_canonical_view_whatever_the_last_view_was() {
     assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH), "tet.obj");
     assert_mesh_in_view(&h, "tet.obj");
 }
+
+#[test]
+fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
+    let mut h = harness();
+    h.state()
+        .handle()
+        .with(|e| e.load_demo("bar").expect("bar"));
+    h.run_steps(3);
+    // View ▸ Up axis: Z.
+    h.get_by_label("View").click();
+    h.run_steps(2);
+    h.get_by_label("Z up").click();
+    h.run_steps(3);
+    h.state().handle().with(|e| {
+        let cam = &e.view.camera;
+        assert_eq!(cam.up, cactus_render::UpAxis::Z);
+        assert_eq!((cam.yaw, cam.pitch), (CANONICAL_YAW, CANONICAL_PITCH));
+        // The grid lies across z, under the mesh.
+        let lo = e
+            .doc
+            .as_ref()
+            .expect("mesh")
+            .cur_bounds()
+            .expect("bounds")
+            .0;
+        assert_eq!(e.view.settings.ground_height, lo.z);
+    });
+    assert_gizmo_in_view(&h, "z up", 8.0);
+    // The front view looks along +y now.
+    h.key_press_modifiers(Modifiers::SHIFT, Key::Num1);
+    h.run_steps(2);
+    assert!((forward(&h) - Vec3::Y).length() < 1e-5, "{}", forward(&h));
+    // Back to the three-quarter view (the front view looks down the bar's length).
+    h.key_press_modifiers(Modifiers::SHIFT, Key::F);
+    h.run_steps(2);
+
+    // 5: orthographic; the view keeps its size, the gizmo stays in view, and a click still
+    // picks the vertex under the cursor.
+    let size_before = h.state().handle().with(|e| {
+        let cam = &e.view.camera;
+        let up = cam.world_from_view().y_axis.truncate();
+        e.view.screen_from_world(cam.pivot_world + up * 0.5)
+    });
+    h.key_press(Key::Num5);
+    h.run_steps(2);
+    h.state().handle().with(|e| {
+        assert_eq!(
+            e.view.camera.projection,
+            cactus_render::Projection::Orthographic
+        );
+        assert_eq!(e.tool, Tool::Navigate, "5 is no tool key");
+    });
+    let size_after = h.state().handle().with(|e| {
+        let cam = &e.view.camera;
+        let up = cam.world_from_view().y_axis.truncate();
+        e.view.screen_from_world(cam.pivot_world + up * 0.5)
+    });
+    let (a, b) = (size_before.expect("in view"), size_after.expect("in view"));
+    assert!(
+        (a - b).length() < 0.5,
+        "the pivot plane keeps its size: {a:?} vs {b:?}"
+    );
+    assert_gizmo_in_view(&h, "orthographic", 8.0);
+    h.state().handle().with(|e| {
+        e.tool = Tool::Static;
+        let mut scene = e.scene();
+        scene.static_vertices.clear();
+        e.apply_scene(scene, false).expect("scene");
+    });
+    h.run_steps(2);
+    // The visible vertex nearest the middle of what is visible, away from the gizmo.
+    let (v, at) = h.state().handle().with(|e| {
+        let gizmo = e.gizmo_points().expect("gizmo").center;
+        let gizmo = egui::pos2(gizmo[0], gizmo[1]);
+        let seen: Vec<(u32, egui::Pos2)> = (0..e.vertex_count() as u32)
+            .filter_map(|v| e.project_vertex(v).map(|p| (v, egui::pos2(p[0], p[1]))))
+            .filter(|(_, p)| p.distance(gizmo) > 120.0)
+            .collect();
+        let n = seen.len().max(1) as f32;
+        let mid = seen
+            .iter()
+            .fold(egui::Vec2::ZERO, |s, (_, p)| s + p.to_vec2() / n)
+            .to_pos2();
+        seen.into_iter()
+            .min_by(|a, b| a.1.distance(mid).total_cmp(&b.1.distance(mid)))
+            .expect("a visible vertex")
+    });
+    h.hover_at(at);
+    h.step();
+    h.drag_at(at);
+    h.step();
+    h.drop_at(at);
+    h.run_steps(3);
+    let picked = h.state().handle().with(|e| {
+        let doc = e.doc.as_ref().expect("mesh");
+        let s = &e.session.constraints.static_vertices;
+        // The clicked vertex, or one at the same screen point (the bar's far side lines up
+        // with its near side in a parallel view).
+        s.len() == 1 && {
+            let p = e.view.screen_from_world(Vec3::from_array(
+                doc.cur_pos[s[0] as usize].map(|c| c as f32),
+            ));
+            p.is_some_and(|p| p.distance(at) < 3.0)
+        }
+    });
+    let state = h.state().handle().with(|e| {
+        (
+            e.session.constraints.static_vertices.clone(),
+            e.tool,
+            e.view.ray_at(at),
+        )
+    });
+    assert!(
+        picked,
+        "the click on vertex {v} at {at:?} selected the vertex under the cursor: {state:?}"
+    );
+    // 5 again: back to perspective.
+    h.key_press(Key::Num5);
+    h.run_steps(2);
+    h.state().handle().with(|e| {
+        assert_eq!(
+            e.view.camera.projection,
+            cactus_render::Projection::Perspective
+        )
+    });
+}

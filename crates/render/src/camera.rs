@@ -7,7 +7,7 @@
 //!   (y up) and depth z ∈ [0, 1].
 //! - *viewport pixels*: x right, y down, origin at the viewport's top-left corner.
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 /// A ray in world space. `dir` is unit length.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,10 +25,51 @@ impl Ray {
     }
 }
 
-/// A camera orbiting a pivot point, with yaw about world +y and pitch above the horizon.
+/// Which world axis points up: the axis the camera orbits about, and the ground grid's
+/// normal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum UpAxis {
+    /// +y up (OBJ, most graphics tools).
+    #[default]
+    Y,
+    /// +z up (scanners, CAD, Blender): the *front* view looks along +y.
+    Z,
+}
+
+impl UpAxis {
+    /// Maps the camera's y-up frame (in which yaw and pitch are defined) to world space:
+    /// the identity for [`UpAxis::Y`], a quarter turn about +x for [`UpAxis::Z`]
+    /// (frame +y → world +z, frame +z → world −y).
+    pub fn world_from_frame(self) -> Mat3 {
+        match self {
+            UpAxis::Y => Mat3::IDENTITY,
+            UpAxis::Z => Mat3::from_cols(Vec3::X, Vec3::Z, -Vec3::Y),
+        }
+    }
+
+    /// The up direction, world space.
+    pub fn up_world(self) -> Vec3 {
+        self.world_from_frame() * Vec3::Y
+    }
+}
+
+/// How the view projects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Projection {
+    /// Perspective with the vertical field of view `fov_y`.
+    #[default]
+    Perspective,
+    /// Orthographic: parallel rays, the view's height at the pivot kept from the
+    /// perspective view at the same distance (`2 · distance · tan(fov_y / 2)`).
+    Orthographic,
+}
+
+/// A camera orbiting a pivot point, with yaw about the up axis and pitch above the horizon.
 ///
-/// Yaw 0 and pitch 0 look along −z (the *front* view, eye on +z); pitch +90° looks
-/// straight down (*top*, screen up = −z), −90° straight up (*bottom*, screen up = +z).
+/// With y up, yaw 0 and pitch 0 look along −z (the *front* view, eye on +z); pitch +90°
+/// looks straight down (*top*, screen up = −z), −90° straight up (*bottom*, screen up =
+/// +z). With z up ([`UpAxis::Z`]) the same angles act in a frame turned a quarter about
+/// +x: the front view looks along +y, the top view down along −z.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OrbitCamera {
     /// The point the camera orbits and looks at, world space.
@@ -43,6 +84,10 @@ pub struct OrbitCamera {
     pub fov_y: f32,
     /// Radius of the scene's bounding sphere, world units: sets near and far planes.
     pub scene_radius: f32,
+    /// The world's up axis.
+    pub up: UpAxis,
+    /// Perspective or orthographic.
+    pub projection: Projection,
 }
 
 const MAX_PITCH: f32 = std::f32::consts::FRAC_PI_2;
@@ -128,6 +173,8 @@ impl Default for OrbitCamera {
             pitch: CANONICAL_PITCH,
             fov_y: 45f32.to_radians(),
             scene_radius: 1.0,
+            up: UpAxis::Y,
+            projection: Projection::Perspective,
         }
     }
 }
@@ -137,7 +184,25 @@ impl OrbitCamera {
     pub fn back_world(&self) -> Vec3 {
         let (sy, cy) = self.yaw.sin_cos();
         let (sp, cp) = self.pitch.sin_cos();
-        Vec3::new(cp * sy, sp, cp * cy)
+        self.up.world_from_frame() * Vec3::new(cp * sy, sp, cp * cy)
+    }
+
+    /// Where the view sees `point_world` from, world space: the eye (perspective), or the
+    /// point of the eye's plane straight back from it (orthographic, parallel rays). For
+    /// occlusion tests along the line of sight.
+    pub fn eye_for(&self, point_world: Vec3) -> Vec3 {
+        match self.projection {
+            Projection::Perspective => self.eye_world(),
+            Projection::Orthographic => {
+                let back = self.back_world();
+                point_world + back * (self.eye_world() - point_world).dot(back)
+            }
+        }
+    }
+
+    /// The direction a standard view looks along, world space, for this camera's up axis.
+    pub fn view_forward_world(&self, view: StandardView) -> Vec3 {
+        self.up.world_from_frame() * view.forward_world()
     }
 
     /// The eye position, world space.
@@ -153,7 +218,7 @@ impl OrbitCamera {
     pub fn world_from_view(&self) -> Mat4 {
         let back = self.back_world();
         let (sy, cy) = self.yaw.sin_cos();
-        let right = Vec3::new(cy, 0.0, -sy);
+        let right = self.up.world_from_frame() * Vec3::new(cy, 0.0, -sy);
         let up = back.cross(right);
         Mat4::from_cols(
             right.extend(0.0),
@@ -178,7 +243,8 @@ impl OrbitCamera {
         (near, far)
     }
 
-    /// Right-handed perspective projection with depth in [0, 1], for `aspect` = width/height.
+    /// Right-handed projection (perspective or orthographic, [`Self::projection`]) with
+    /// depth in [0, 1], for `aspect` = width/height.
     pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
         let (near, far) = self.near_far();
         let f = 1.0 / (0.5 * self.fov_y).tan();
@@ -187,6 +253,16 @@ impl OrbitCamera {
         } else {
             1.0
         };
+        if self.projection == Projection::Orthographic {
+            // Half the view's height at the pivot, as the perspective view shows it.
+            let half_h = self.distance / f;
+            return Mat4::from_cols(
+                Vec4::new(1.0 / (half_h * aspect), 0.0, 0.0, 0.0),
+                Vec4::new(0.0, 1.0 / half_h, 0.0, 0.0),
+                Vec4::new(0.0, 0.0, 1.0 / (near - far), 0.0),
+                Vec4::new(0.0, 0.0, near / (near - far), 1.0),
+            );
+        }
         Mat4::from_cols(
             Vec4::new(f / aspect, 0.0, 0.0, 0.0),
             Vec4::new(0.0, f, 0.0, 0.0),
@@ -207,7 +283,8 @@ impl OrbitCamera {
         (clip.w > 1e-12).then(|| clip.truncate() / clip.w)
     }
 
-    /// The ray from the eye through NDC point `ndc` (x, y in [−1, 1], y up), world space.
+    /// The ray through NDC point `ndc` (x, y in [−1, 1], y up), world space: from the
+    /// eye (perspective), or from the eye plane along the view direction (orthographic).
     pub fn ray_from_ndc(&self, ndc: Vec2, aspect: f32) -> Ray {
         let half_h = (0.5 * self.fov_y).tan();
         let aspect = if aspect.is_finite() && aspect > 0.0 {
@@ -215,8 +292,16 @@ impl OrbitCamera {
         } else {
             1.0
         };
-        let dir_view = Vec3::new(ndc.x * half_h * aspect, ndc.y * half_h, -1.0).normalize();
         let world_from_view = self.world_from_view();
+        if self.projection == Projection::Orthographic {
+            let s = self.distance * half_h;
+            let offset_view = Vec3::new(ndc.x * s * aspect, ndc.y * s, 0.0);
+            return Ray {
+                origin: self.eye_world() + world_from_view.transform_vector3(offset_view),
+                dir: -self.back_world(),
+            };
+        }
+        let dir_view = Vec3::new(ndc.x * half_h * aspect, ndc.y * half_h, -1.0).normalize();
         Ray {
             origin: self.eye_world(),
             dir: world_from_view.transform_vector3(dir_view).normalize(),
@@ -271,7 +356,8 @@ impl OrbitCamera {
         if !(dist.is_finite() && dist > 1e-9) {
             return;
         }
-        let b = back / dist;
+        // In the camera's y-up frame.
+        let b = self.up.world_from_frame().transpose() * (back / dist);
         self.pivot_world = pivot_world;
         self.distance = dist;
         self.pitch = b.y.clamp(-1.0, 1.0).asin().clamp(-MAX_PITCH, MAX_PITCH);
@@ -333,6 +419,12 @@ impl OrbitCamera {
                 if depth <= 0.0 {
                     return false;
                 }
+                // Orthographic: the same scale at every depth, the pivot's.
+                let depth = if self.projection == Projection::Orthographic {
+                    dist
+                } else {
+                    depth
+                };
                 let px = xy * (0.5 * h * f / depth);
                 px.x.abs() + r <= half.x && px.y.abs() + r <= half.y
             })
@@ -647,5 +739,130 @@ mod tests {
         let back = viewport_px_from_ndc(ndc_from_viewport_px(px, size), size);
         assert!((back - px).length() < 1e-4);
         assert_eq!(ndc_from_viewport_px(Vec2::ZERO, size), Vec2::new(-1.0, 1.0));
+    }
+
+    fn every_camera() -> Vec<OrbitCamera> {
+        let mut out = Vec::new();
+        for up in [UpAxis::Y, UpAxis::Z] {
+            for projection in [Projection::Perspective, Projection::Orthographic] {
+                out.push(OrbitCamera {
+                    pivot_world: Vec3::new(0.3, -0.4, 0.2),
+                    distance: 3.5,
+                    yaw: 2.0,
+                    pitch: 0.5,
+                    up,
+                    projection,
+                    ..Default::default()
+                });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn rays_pass_through_projected_points_in_every_up_axis_and_projection() {
+        for cam in every_camera() {
+            for p in [
+                Vec3::new(0.4, -0.2, 0.1),
+                Vec3::new(-0.9, 0.5, 0.6),
+                cam.pivot_world,
+            ] {
+                let ndc = cam.ndc_from_world(p, 0.7).expect("in front");
+                assert!(ndc.z > 0.0 && ndc.z < 1.0, "{cam:?}: depth {ndc}");
+                let ray = cam.ray_from_ndc(ndc.truncate(), 0.7);
+                let t = (p - ray.origin).dot(ray.dir);
+                assert!(
+                    approx(ray.at(t), p, 1e-4),
+                    "{:?} {:?}: {p}",
+                    cam.up,
+                    cam.projection
+                );
+                if cam.projection == Projection::Orthographic {
+                    assert!(approx(ray.dir, -cam.back_world(), 1e-6), "parallel rays");
+                }
+            }
+            // The camera frame is a rotation: orthonormal and right-handed.
+            let m = cam.world_from_view();
+            let (r, u, b) = (
+                m.x_axis.truncate(),
+                m.y_axis.truncate(),
+                m.z_axis.truncate(),
+            );
+            assert!((r.cross(u) - b).length() < 1e-5 && (r.length() - 1.0).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn z_up_turns_the_standard_views_and_the_horizon() {
+        let mut cam = OrbitCamera {
+            up: UpAxis::Z,
+            ..Default::default()
+        };
+        assert_eq!(cam.up.up_world(), Vec3::Z);
+        for view in StandardView::ALL {
+            cam.set_standard_view(view);
+            let forward = -cam.back_world();
+            assert!(
+                approx(forward, cam.view_forward_world(view), 1e-6),
+                "{view:?}"
+            );
+        }
+        cam.set_standard_view(StandardView::Front);
+        assert!(
+            approx(-cam.back_world(), Vec3::Y, 1e-6),
+            "front looks along +y"
+        );
+        assert!(
+            approx(cam.world_from_view().y_axis.truncate(), Vec3::Z, 1e-6),
+            "screen up = +z"
+        );
+        cam.set_standard_view(StandardView::Top);
+        assert!(
+            approx(-cam.back_world(), -Vec3::Z, 1e-6),
+            "top looks down −z"
+        );
+        // Orbiting in yaw keeps the eye's height above the ground plane (z).
+        cam.set_canonical_view();
+        let height = cam.eye_world().z;
+        cam.orbit(1.0, 0.0);
+        assert!((cam.eye_world().z - height).abs() < 1e-5);
+        // A new pivot keeps the eye in the z-up frame too.
+        let eye = cam.eye_world();
+        cam.set_pivot_keep_eye(Vec3::new(0.5, 0.2, -0.3));
+        assert!(approx(cam.eye_world(), eye, 1e-4));
+    }
+
+    #[test]
+    fn orthographic_shows_the_pivot_plane_at_the_perspective_size() {
+        let persp = OrbitCamera::default();
+        let ortho = OrbitCamera {
+            projection: Projection::Orthographic,
+            ..persp.clone()
+        };
+        let up = persp.world_from_view().y_axis.truncate();
+        let p = persp.pivot_world + up * 0.7;
+        let a = persp.ndc_from_world(p, 1.2).expect("in view");
+        let b = ortho.ndc_from_world(p, 1.2).expect("in view");
+        assert!((a.y - b.y).abs() < 1e-5, "{a} vs {b}");
+        // And it does not shrink with depth: a point behind the pivot projects the same.
+        let behind = p - persp.back_world() * 0.5;
+        let c = ortho.ndc_from_world(behind, 1.2).expect("in view");
+        assert!((c.y - b.y).abs() < 1e-5);
+        // Framing fits the same box in both.
+        let size = Vec2::new(800.0, 500.0);
+        let mut cam = ortho.clone();
+        cam.frame_bounds_in_view(Vec3::splat(-1.0), Vec3::splat(1.0), &[], size, 10.0);
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            let q = px(&cam, c, size);
+            assert!(
+                q.x >= 9.5 && q.y >= 9.5 && q.x <= 790.5 && q.y <= 490.5,
+                "{c}: {q}"
+            );
+        }
     }
 }

@@ -21,6 +21,6 @@ pub mod readback;
 pub mod shaders;
 pub mod viewport;
 
-pub use camera::{OrbitCamera, Ray};
+pub use camera::{OrbitCamera, Projection, Ray, UpAxis};
 pub use gpu_mesh::GpuMesh;
 pub use viewport::{FrameSettings, ViewportRenderer};

@@ -26,7 +26,7 @@ pub struct FrameSettings {
     pub wireframe: bool,
     /// Draw the ground grid.
     pub grid: bool,
-    /// Height of the ground plane (world y), usually the mesh's lowest point.
+    /// Height of the ground plane along the camera's up axis, usually the mesh's lowest point.
     pub ground_height: f32,
     /// Distance between minor grid lines, world units.
     pub grid_spacing: f32,
@@ -51,6 +51,7 @@ struct FrameUniform {
     eye_world: [f32; 4],
     light_dir_world: [f32; 4],
     ground: [f32; 4],
+    up_world: [f32; 4],
     wire_color: [f32; 4],
 }
 
@@ -411,8 +412,9 @@ impl ViewportRenderer {
         let eye = camera.eye_world();
         // Key light from above, slightly to the camera's right.
         let world_from_view = camera.world_from_view();
+        let up = camera.up.up_world();
         let light = (world_from_view.x_axis.truncate() * 0.4
-            + glam::Vec3::Y * 0.8
+            + up * 0.8
             + world_from_view.z_axis.truncate() * 0.5)
             .normalize();
         let (_, far) = camera.near_far();
@@ -427,6 +429,7 @@ impl ViewportRenderer {
                 if settings.grid { 1.0 } else { 0.0 },
                 far,
             ],
+            up_world: up.extend(0.0).to_array(),
             wire_color: [0.05, 0.06, 0.08, 0.55],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));

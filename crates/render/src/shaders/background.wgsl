@@ -1,4 +1,5 @@
-// Background: a vertical gradient, and a ground grid on the plane y = ground height.
+// Background: a vertical gradient, and a ground grid on the plane up · p = ground height
+// (up: +y or +z), for perspective and orthographic views alike.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
@@ -34,15 +35,23 @@ fn fs_background(f: BgOut) -> @location(0) vec4<f32> {
     let near_p = near_h.xyz / near_h.w;
     let far_p = far_h.xyz / far_h.w;
     let dir = normalize(far_p - near_p);
-    let eye = frame.eye_world.xyz;
+    // The ray starts on the near plane: the eye for a perspective view, a point of the
+    // eye plane's parallel for an orthographic one.
+    let origin = near_p;
+    let up = frame.up_world.xyz;
     let spacing = max(frame.ground.y, 1e-6);
     // Always evaluate derivatives in uniform control flow.
     var t = -1.0;
-    if (abs(dir.y) > 1e-6) {
-        t = (frame.ground.x - eye.y) / dir.y;
+    let along = dot(dir, up);
+    if (abs(along) > 1e-6) {
+        t = (frame.ground.x - dot(origin, up)) / along;
     }
-    let hit = eye + dir * max(t, 0.0);
-    let coord = hit.xz / spacing;
+    let hit = origin + dir * max(t, 0.0);
+    // The plane's own coordinates: x and the horizontal axis that is not up.
+    var coord = hit.xz / spacing;
+    if (up.z > 0.5) {
+        coord = hit.xy / spacing;
+    }
     let minor = grid_line(coord);
     let major = grid_line(coord / 10.0);
     if (frame.ground.z > 0.5 && t > 0.0) {

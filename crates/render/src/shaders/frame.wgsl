@@ -6,8 +6,11 @@ struct Frame {
     eye_world: vec4<f32>,
     // xyz: unit direction towards the key light, world space.
     light_dir_world: vec4<f32>,
-    // x: ground height (world y), y: grid spacing, z: grid on (1) / off (0), w: far distance.
+    // x: ground height (along `up`), y: grid spacing, z: grid on (1) / off (0), w: far
+    // distance.
     ground: vec4<f32>,
+    // xyz: the world's up axis (+y or +z), unit.
+    up_world: vec4<f32>,
     // rgb: wireframe colour (gamma), a: opacity.
     wire_color: vec4<f32>,
 };
