@@ -496,14 +496,20 @@ impl Editor {
     /// Recomputes vertex colours when the constraints or the active handle changed.
     fn update_colors(&mut self) {
         let Some(doc) = self.doc.as_mut() else { return };
+        // Compared in place every frame; cloned only when the colours change.
+        let unchanged = self.colored.as_ref().is_some_and(|(id, c, a)| {
+            *id == doc.mesh_id()
+                && *a == self.session.active_handle
+                && *c == self.session.constraints
+        });
+        if unchanged {
+            return;
+        }
         let key = (
             doc.mesh_id(),
             self.session.constraints.clone(),
             self.session.active_handle,
         );
-        if self.colored.as_ref() == Some(&key) {
-            return;
-        }
         let n = doc.vertex_count();
         let mut colors = vec![FREE_COLOR; n];
         let roles = roles_lenient(&self.session.constraints, n);
