@@ -129,7 +129,10 @@ impl Editor {
                 .map_err(|_| format!("{name}: not UTF-8 text"))
                 .and_then(|text| {
                     self.load_scene_json(text)
-                        .map_err(|e| format!("{name}: {e}"))
+                        .map_err(|e| format!("{name}: {e}"))?;
+                    // The scene's handles may sit anywhere: show the mesh and the gizmo.
+                    self.frame_all();
+                    Ok(())
                 })
         } else {
             self.load_mesh_bytes(name, bytes)

@@ -69,6 +69,16 @@ fn scene_json_round_trips_through_save_and_load() {
             e.session.constraints.handles[0].transform.translation,
             [0.0; 3]
         );
+        // A scene whose handle sits far off is framed: its gizmo is in view.
+        scene.handles[0].translation = [6.0, 4.0, 0.0];
+        e.open_bytes("far.json", scene.to_json_pretty().as_bytes());
+        let centre = e.active_gizmo_centre().expect("gizmo").as_vec3();
+        let on_screen = e.view.screen_from_world(centre).expect("in front");
+        assert!(
+            e.view.rect.contains(on_screen),
+            "{on_screen:?} in {:?}",
+            e.view.rect
+        );
     });
 }
 
