@@ -84,6 +84,15 @@ pub struct Editor {
     pub(crate) suggested: Option<cactus_mesh::demo::SuggestedMove>,
     /// Flipped triangles of the settled shape, with the positions version counted.
     pub(crate) flips: Option<(u64, usize)>,
+    /// Where the session is saved (installed by the shell).
+    pub(crate) store: Option<Box<dyn crate::session_restore::SessionStore>>,
+    /// A saved session found at start-up, waiting for Restore or Start clean.
+    pub(crate) restore_offer: Option<crate::session_store::SavedSession>,
+    /// The work last saved.
+    pub(crate) saved_key: Option<crate::session_restore::SavedKey>,
+    /// The work changed to this and waits for quiet before it is saved.
+    pub(crate) pending_save_key: Option<crate::session_restore::SavedKey>,
+    pub(crate) pending_save_since: f64,
 }
 
 /// Demos whose default scene uses the smooth-rotations energy: smooth shapes with small
@@ -115,6 +124,11 @@ impl Editor {
             colored: None,
             suggested: None,
             flips: None,
+            store: None,
+            restore_offer: None,
+            saved_key: None,
+            pending_save_key: None,
+            pending_save_since: 0.0,
         };
         if let Err(err) = editor.load_demo(STARTUP_DEMO) {
             editor.messages.push((Level::Error, err));
@@ -264,7 +278,7 @@ impl Editor {
         Ok(())
     }
 
-    fn set_document(&mut self, doc: Document) {
+    pub(crate) fn set_document(&mut self, doc: Document) {
         // A new mesh opens from the canonical three-quarter view, whatever the last one's.
         self.view.camera.set_canonical_view();
         self.messages.set_mesh(&doc.name);
@@ -547,6 +561,7 @@ impl Editor {
         });
         self.path_dialog_ui(ui);
         self.confirm_apply_rest_ui(ui);
+        self.restore_offer_ui(ui);
         self.error_notification(ui);
         self.drop_zone_ui(ui);
         self.pending_open_ui(ui);
@@ -564,6 +579,7 @@ impl Editor {
         }
         self.update_colors();
         self.update_flips();
+        self.autosave();
         if self.session.busy() {
             self.ctx.request_repaint();
         }

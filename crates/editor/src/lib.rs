@@ -17,6 +17,8 @@
 //! - [`engine`]: where the solver runs: [`engine::InlineEngine`] (UI thread) or
 //!   [`thread_engine::ThreadEngine`] (native worker thread); the web shell adds a Web
 //!   Worker.
+//! - [`session_store`] and [`session_restore`]: the saved session (versioned,
+//!   checksummed) and the start-up offer to restore it.
 //! - [`selection`]: painting anchors and handles (pure edits of the constraint set).
 //! - [`gizmo`]: the translate/rotate gizmo on the active handle.
 //! - [`undo`]: undo/redo of selection, handle and pose edits (exact shapes, bounded
@@ -28,6 +30,7 @@
 //! - [`messages`]: the Messages log (grouped by mesh, bounded) and its error notification.
 //! - [`files`]: open, save, export, drag and drop; the shell's [`files::Platform`].
 //! - `native_platform`: the native window's system file dialogs (rfd).
+//! - `native_store`: the native window's saved session, a file in the data directory.
 //! - `panels` and `tools`: the side panels and the pointer/keyboard tools.
 
 #![warn(missing_docs)]
@@ -47,9 +50,13 @@ pub mod gpu;
 pub mod messages;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native_platform;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod native_store;
 mod panels;
 pub mod selection;
 pub mod session;
+pub mod session_restore;
+pub mod session_store;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod thread_engine;
 mod tools;
@@ -80,6 +87,10 @@ pub fn run_native() -> Result<(), String> {
             let ctx = cc.egui_ctx.clone();
             let platform = native_platform::NativePlatform::new(move || ctx.request_repaint());
             app.handle().with(|e| e.set_platform(Box::new(platform)));
+            // The session survives a closed window (offered back at the next start).
+            if let Some(store) = native_store::FileStore::in_data_dir() {
+                app.handle().with(|e| e.set_session_store(Box::new(store)));
+            }
             // Solve on a worker thread so the window never waits for the solver.
             let ctx = cc.egui_ctx.clone();
             match thread_engine::ThreadEngine::spawn(move || ctx.request_repaint()) {

@@ -1,0 +1,211 @@
+//! Keeping the session across a closed window: the editor saves the mesh, the scene and
+//! the exact shape ([`crate::session_store`]) to the shell's [`SessionStore`] whenever the
+//! work changed and the solver is idle, and at start-up offers to restore what it finds
+//! (bit for bit), or says why a damaged store was discarded.
+
+use std::sync::Arc;
+
+use cactus_arap::Scene;
+use cactus_mesh::TriMesh;
+
+use crate::document::Document;
+use crate::editor::{Editor, Level};
+use crate::session_store::{self, SavedSession};
+use crate::undo::Pose;
+
+/// Where the shell keeps the saved session (a file in the platform's data directory
+/// natively).
+pub trait SessionStore {
+    /// The stored bytes: `None` when nothing is stored, an error when it cannot be read.
+    fn load(&self) -> Option<Result<Vec<u8>, String>>;
+    /// Replaces the stored session (may finish later, off the UI thread).
+    fn save(&self, bytes: Vec<u8>);
+    /// Forgets the stored session.
+    fn clear(&self);
+}
+
+/// The work last saved: the mesh, the shape's version, the constraints and the options.
+pub(crate) type SavedKey = (
+    u64,
+    u64,
+    cactus_arap::ConstraintSet,
+    cactus_arap::SolverOptions,
+);
+
+/// Seconds of quiet (no edit, solver idle) before the session is saved.
+pub const SAVE_AFTER_MS: f64 = 1000.0;
+
+impl Editor {
+    /// Installs the shell's store and looks at what it holds: a readable session waits for
+    /// the user to restore it or start clean; a damaged one is reported and discarded.
+    pub fn set_session_store(&mut self, store: Box<dyn SessionStore>) {
+        match store.load() {
+            None => {}
+            Some(Ok(bytes)) => match session_store::decode(&bytes) {
+                Ok(saved) => self.restore_offer = Some(saved),
+                Err(err) => {
+                    store.clear();
+                    self.messages.push((
+                        Level::Error,
+                        format!("The saved session was discarded: {err}. Starting clean."),
+                    ));
+                }
+            },
+            Some(Err(err)) => {
+                store.clear();
+                self.messages.push((
+                    Level::Error,
+                    format!("The saved session could not be read ({err}); starting clean."),
+                ));
+            }
+        }
+        self.store = Some(store);
+    }
+
+    /// The session the editor would save now, if a mesh is loaded.
+    pub fn saved_session(&self) -> Option<SavedSession> {
+        let doc = self.doc.as_ref()?;
+        Some(SavedSession {
+            mesh_name: doc.name.clone(),
+            rest_pos: doc.rest_pos.clone(),
+            cur_pos: doc.cur_pos.clone(),
+            triangles: doc.triangles.to_vec(),
+            scene_json: self.scene().to_json_pretty(),
+        })
+    }
+
+    /// Replaces the mesh, scene and shape with `saved`, the shape exactly as saved (the
+    /// solver holds it). On error nothing changes.
+    pub fn restore_session(&mut self, saved: SavedSession) -> Result<(), String> {
+        let scene = Scene::from_json(&saved.scene_json).map_err(|e| format!("scene: {e}"))?;
+        let n = saved.rest_pos.len();
+        if saved.cur_pos.len() != n {
+            return Err("the saved shapes differ in length".into());
+        }
+        let constraints = scene.constraints().map_err(|e| format!("scene: {e}"))?;
+        if !constraints.is_empty() {
+            constraints.roles(n).map_err(|e| format!("scene: {e}"))?;
+        }
+        let mesh = TriMesh {
+            positions: saved.rest_pos,
+            triangles: saved.triangles,
+        };
+        let lines = vec![format!(
+            "{}: {} vertices, {} triangles (restored session)",
+            saved.mesh_name,
+            mesh.positions.len(),
+            mesh.triangles.len()
+        )];
+        self.set_document(Document::new(saved.mesh_name, mesh, lines));
+        self.apply_scene(scene, false)?;
+        if let Some(doc) = self.doc.as_mut() {
+            let status = crate::session::SolveStatus {
+                converged: true,
+                ..Default::default()
+            };
+            let pose = Pose {
+                cur_pos: Arc::new(saved.cur_pos),
+                status,
+            };
+            self.session.restore_pose(doc, pose);
+        }
+        self.frame_all();
+        Ok(())
+    }
+
+    /// The start-up question, while a saved session waits: Restore, or Start clean.
+    pub(crate) fn restore_offer_ui(&mut self, ui: &egui::Ui) {
+        let Some(saved) = &self.restore_offer else {
+            return;
+        };
+        let text = format!(
+            "{}: {} vertices, {} triangles, with its anchors, handles and pose.",
+            saved.mesh_name,
+            saved.rest_pos.len(),
+            saved.triangles.len()
+        );
+        let mut choice = None;
+        egui::Modal::new(egui::Id::new("restore_session")).show(ui.ctx(), |ui| {
+            ui.heading("Restore the last session?");
+            ui.label(text);
+            ui.horizontal(|ui| {
+                if ui.button("Restore").clicked() {
+                    choice = Some(true);
+                }
+                if ui.button("Start clean").clicked() {
+                    choice = Some(false);
+                }
+            });
+        });
+        match choice {
+            Some(true) => {
+                if let Some(saved) = self.restore_offer.take() {
+                    let result = self.restore_session(saved);
+                    self.report(result.map_err(|e| format!("restore: {e}")));
+                }
+            }
+            Some(false) => {
+                self.restore_offer = None;
+                if let Some(store) = &self.store {
+                    store.clear();
+                }
+            }
+            None => {}
+        }
+    }
+
+    /// Saves the session when the work changed, the solver is idle, nothing is being
+    /// dragged or painted and the last change is [`SAVE_AFTER_MS`] old. A bundled demo
+    /// that was not edited is no work (it would replace the last session with nothing).
+    pub(crate) fn autosave(&mut self) {
+        if self.store.is_none() || self.restore_offer.is_some() {
+            return;
+        }
+        let edited = self.undo.undo_len() + self.undo.redo_len() > 0;
+        if self.suggested.is_some() && !edited {
+            return;
+        }
+        let Some(doc) = self.doc.as_ref() else {
+            return;
+        };
+        let now = crate::session::now_ms();
+        // Compared in place every frame; cloned only when the work changed.
+        let matches = |key: &Option<SavedKey>| {
+            key.as_ref().is_some_and(|(id, v, c, o)| {
+                *id == doc.mesh_id()
+                    && *v == doc.positions_version()
+                    && *c == self.session.constraints
+                    && *o == self.session.options
+            })
+        };
+        if matches(&self.saved_key) {
+            return;
+        }
+        // Changed: wait for quiet.
+        if !matches(&self.pending_save_key) {
+            self.pending_save_key = Some((
+                doc.mesh_id(),
+                doc.positions_version(),
+                self.session.constraints.clone(),
+                self.session.options,
+            ));
+            self.pending_save_since = now;
+            self.ctx
+                .request_repaint_after(std::time::Duration::from_millis(SAVE_AFTER_MS as u64 + 50));
+            return;
+        }
+        let status = &self.session.status;
+        let busy = !status.done() || status.preparing || self.gizmo.dragging() || self.session.hold;
+        if busy || now - self.pending_save_since < SAVE_AFTER_MS {
+            if !busy {
+                self.ctx
+                    .request_repaint_after(std::time::Duration::from_millis(100));
+            }
+            return;
+        }
+        if let (Some(saved), Some(store)) = (self.saved_session(), &self.store) {
+            store.save(session_store::encode(&saved));
+            self.saved_key = self.pending_save_key.take();
+        }
+    }
+}
