@@ -93,6 +93,10 @@ pub struct Editor {
     /// The work changed to this and waits for quiet before it is saved.
     pub(crate) pending_save_key: Option<crate::session_restore::SavedKey>,
     pub(crate) pending_save_since: f64,
+    /// Undoable edits since the mesh loaded, and their count at the last export or scene
+    /// save (the page warns before closing when they differ).
+    pub(crate) edits: u64,
+    pub(crate) exported_edits: u64,
 }
 
 /// Demos whose default scene uses the smooth-rotations energy: smooth shapes with small
@@ -129,6 +133,8 @@ impl Editor {
             saved_key: None,
             pending_save_key: None,
             pending_save_since: 0.0,
+            edits: 0,
+            exported_edits: 0,
         };
         if let Err(err) = editor.load_demo(STARTUP_DEMO) {
             editor.messages.push((Level::Error, err));
@@ -286,6 +292,8 @@ impl Editor {
             self.messages.push((Level::Info, line.clone()));
         }
         self.doc = Some(doc);
+        self.edits = 0;
+        self.exported_edits = 0;
         self.suggested = None;
         self.flips = None;
         // Snapping moves in round model units near 2 % of the mesh's size.
@@ -401,8 +409,15 @@ impl Editor {
         }
     }
 
+    /// Whether the user edited since the mesh loaded or was last exported (File ▸ Export
+    /// or Save scene): the browser asks before the page closes.
+    pub fn has_unexported_work(&self) -> bool {
+        self.edits != self.exported_edits
+    }
+
     /// Records the current state as an undo step (call before an edit).
     pub fn record_undo(&mut self) {
+        self.edits += 1;
         let state = self.edit_state();
         self.undo.push(state);
         self.report_dropped_undo();

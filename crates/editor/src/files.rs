@@ -199,7 +199,9 @@ impl Editor {
     /// File → Export: offers the deformed mesh as a file of `format` (download or dialog).
     pub fn export_mesh(&mut self, format: cactus_mesh::Format) -> Result<(), String> {
         let (name, bytes) = self.export_bytes(format)?;
-        self.offer_save(name, bytes)
+        self.offer_save(name, bytes)?;
+        self.exported_edits = self.edits;
+        Ok(())
     }
 
     /// File → Save scene: offers the SCENE.json of the current edits, named after the
@@ -210,7 +212,9 @@ impl Editor {
             Some(doc) => format!("{}.scene.json", file_stem(&doc.name)),
             None => "scene.json".to_string(),
         };
-        self.offer_save(name, json.into_bytes())
+        self.offer_save(name, json.into_bytes())?;
+        self.exported_edits = self.edits;
+        Ok(())
     }
 
     /// Files dropped on the window: read natively here, handed to the shell on the web

@@ -98,6 +98,8 @@ impl Editor {
         )];
         self.set_document(Document::new(saved.mesh_name, mesh, lines));
         self.apply_scene(scene, false)?;
+        // Restored work is still work that was not exported.
+        self.edits = 1;
         if let Some(doc) = self.doc.as_mut() {
             let status = crate::session::SolveStatus {
                 converged: true,
@@ -111,6 +113,27 @@ impl Editor {
         }
         self.frame_all();
         Ok(())
+    }
+
+    /// The saved session waiting for Restore or Start clean, if any.
+    pub fn restore_offer(&self) -> Option<&SavedSession> {
+        self.restore_offer.as_ref()
+    }
+
+    /// Answers the start-up offer: restore the saved session, or start clean and forget
+    /// it. Does nothing without an offer.
+    pub fn answer_restore_offer(&mut self, restore: bool) -> Result<(), String> {
+        let Some(saved) = self.restore_offer.take() else {
+            return Ok(());
+        };
+        if restore {
+            self.restore_session(saved)
+        } else {
+            if let Some(store) = &self.store {
+                store.clear();
+            }
+            Ok(())
+        }
     }
 
     /// The start-up question, while a saved session waits: Restore, or Start clean.
@@ -137,20 +160,9 @@ impl Editor {
                 }
             });
         });
-        match choice {
-            Some(true) => {
-                if let Some(saved) = self.restore_offer.take() {
-                    let result = self.restore_session(saved);
-                    self.report(result.map_err(|e| format!("restore: {e}")));
-                }
-            }
-            Some(false) => {
-                self.restore_offer = None;
-                if let Some(store) = &self.store {
-                    store.clear();
-                }
-            }
-            None => {}
+        if let Some(restore) = choice {
+            let result = self.answer_restore_offer(restore);
+            self.report(result.map_err(|e| format!("restore: {e}")));
         }
     }
 

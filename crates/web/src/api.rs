@@ -88,6 +88,43 @@ impl CactusApi {
         js_sys::Float32Array::from(&flat[..])
     }
 
+    /// Current positions at full precision, xyz per vertex (model units): the solver's
+    /// f64 values, for exact comparisons.
+    #[wasm_bindgen(js_name = positions64)]
+    pub fn positions64(&self) -> js_sys::Float64Array {
+        let flat: Vec<f64> = self.handle.with(|e| {
+            e.doc
+                .as_ref()
+                .map(|d| d.cur_pos.iter().flatten().copied().collect())
+                .unwrap_or_default()
+        });
+        js_sys::Float64Array::from(&flat[..])
+    }
+
+    /// The saved session offered at start-up, `{mesh, vertices, triangles}`, or `null`.
+    #[wasm_bindgen(js_name = restoreOffer)]
+    pub fn restore_offer(&self) -> Result<JsValue, JsValue> {
+        json(&self.handle.with(|e| {
+            e.restore_offer().map_or(serde_json::Value::Null, |s| {
+                serde_json::json!({
+                    "mesh": s.mesh_name,
+                    "vertices": s.rest_pos.len(),
+                    "triangles": s.triangles.len(),
+                })
+            })
+        }))
+    }
+
+    /// Answers the start-up offer: `true` restores the saved session (as the dialog's
+    /// Restore), `false` starts clean and forgets it. Throws with the reason when a restore
+    /// fails.
+    #[wasm_bindgen(js_name = answerRestoreOffer)]
+    pub fn answer_restore_offer(&self, restore: bool) -> Result<(), JsValue> {
+        self.handle
+            .with(|e| e.answer_restore_offer(restore))
+            .map_err(|e| JsValue::from_str(&e))
+    }
+
     /// The current SCENE.json object.
     pub fn scene(&self) -> Result<JsValue, JsValue> {
         let text = self.handle.with(|e| e.scene().to_json_pretty());
@@ -137,6 +174,13 @@ impl CactusApi {
     pub fn energy_history(&self) -> js_sys::Float64Array {
         let e = self.handle.with(|e| e.session.history.all_energies());
         js_sys::Float64Array::from(&e[..])
+    }
+
+    /// Whether there are edits that were not exported or saved as a scene (the page's
+    /// `beforeunload` asks before closing then; the session itself is kept in IndexedDB).
+    #[wasm_bindgen(js_name = hasUnexportedWork)]
+    pub fn has_unexported_work(&self) -> bool {
+        self.handle.with(|e| e.has_unexported_work())
     }
 
     /// Applies the loaded demo's suggested first move (one undo step). Returns

@@ -5,6 +5,7 @@
 //! tests and embedding pages (see [`api`]). The solver runs in a Web Worker
 //! (`solver-worker.js`, which loads this same module and calls `worker_main`), so the
 //! main thread only draws; `?solver=inline` in the page URL keeps it on the main thread.
+//! The session is kept in IndexedDB (`web_store.rs`) and offered back after a reload.
 //! Native builds compile this crate empty.
 
 #![warn(missing_docs)]
@@ -17,6 +18,9 @@ mod platform;
 
 #[cfg(target_arch = "wasm32")]
 mod start;
+
+#[cfg(target_arch = "wasm32")]
+mod web_store;
 
 #[cfg(target_arch = "wasm32")]
 mod wire_js;

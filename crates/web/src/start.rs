@@ -29,6 +29,8 @@ pub async fn start(canvas_id: String) -> Result<(), JsValue> {
         .dyn_into::<web_sys::HtmlCanvasElement>()
         .map_err(|_| format!("`{canvas_id}` is not a canvas"))?;
 
+    // The saved session, read before the editor starts (IndexedDB answers later).
+    let saved = crate::web_store::preload().await;
     let slot: Rc<RefCell<Option<EditorHandle>>> = Rc::new(RefCell::new(None));
     let slot_in = Rc::clone(&slot);
     let runner = eframe::WebRunner::new();
@@ -43,6 +45,9 @@ pub async fn start(canvas_id: String) -> Result<(), JsValue> {
                     handle: Rc::clone(&slot_in),
                 };
                 handle.with(|e| e.set_platform(Box::new(platform)));
+                if let Some(store) = crate::web_store::WebStore::new(saved) {
+                    handle.with(|e| e.set_session_store(Box::new(store)));
+                }
                 install_worker(&handle, &cc.egui_ctx);
                 *slot_in.borrow_mut() = Some(handle);
                 Ok(Box::new(app) as Box<dyn eframe::App>)
