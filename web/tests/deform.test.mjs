@@ -133,7 +133,10 @@ for (const backend of ['webgpu', 'webgl2']) {
       const idleFrom = await page.evaluate(() => window.cactus.stats().gpuFrames);
       await page.waitForTimeout(1500);
       const idleTo = await page.evaluate(() => window.cactus.stats().gpuFrames);
-      assert.ok(idleTo - idleFrom <= 2, `${idleTo - idleFrom} frames drawn while idle`);
+      const idleWhy = await page.evaluate(() => JSON.stringify({
+        state: window.cactus.solverState(), messages: window.cactus.messages().slice(-3),
+      }));
+      assert.ok(idleTo - idleFrom <= 2, `${idleTo - idleFrom} frames drawn while idle: ${idleWhy}`);
       // Converged means the stopping rule held (not the safety limit), with the default
       // accelerated method and its relative gradient within the default tolerance.
       const settled = await page.evaluate(() => window.cactus.solverState());

@@ -90,9 +90,6 @@ pub struct Editor {
     pub(crate) restore_offer: Option<crate::session_store::SavedSession>,
     /// The work last saved.
     pub(crate) saved_key: Option<crate::session_restore::SavedKey>,
-    /// The work changed to this and waits for quiet before it is saved.
-    pub(crate) pending_save_key: Option<crate::session_restore::SavedKey>,
-    pub(crate) pending_save_since: f64,
     /// Undoable edits since the mesh loaded, and their count at the last export or scene
     /// save (the page warns before closing when they differ).
     pub(crate) edits: u64,
@@ -131,8 +128,6 @@ impl Editor {
             store: None,
             restore_offer: None,
             saved_key: None,
-            pending_save_key: None,
-            pending_save_since: 0.0,
             edits: 0,
             exported_edits: 0,
         };

@@ -1,6 +1,6 @@
 //! Keeping the session across a closed window: the editor saves the mesh, the scene and
 //! the exact shape ([`crate::session_store`]) to the shell's [`SessionStore`] whenever the
-//! work changed and the solver is idle, and at start-up offers to restore what it finds
+//! work changed and settled, and at start-up offers to restore what it finds
 //! (bit for bit), or says why a damaged store was discarded.
 
 use std::sync::Arc;
@@ -31,9 +31,6 @@ pub(crate) type SavedKey = (
     cactus_arap::ConstraintSet,
     cactus_arap::SolverOptions,
 );
-
-/// Seconds of quiet (no edit, solver idle) before the session is saved.
-pub const SAVE_AFTER_MS: f64 = 1000.0;
 
 impl Editor {
     /// Installs the shell's store and looks at what it holds: a readable session waits for
@@ -166,9 +163,10 @@ impl Editor {
         }
     }
 
-    /// Saves the session when the work changed, the solver is idle, nothing is being
-    /// dragged or painted and the last change is [`SAVE_AFTER_MS`] old. A bundled demo
-    /// that was not edited is no work (it would replace the last session with nothing).
+    /// Saves the session when the work changed and has settled: in the frame where the
+    /// solver stopped, with nothing being dragged or painted (so never during a drag).
+    /// A bundled demo that was not edited is no work (it would replace the last session
+    /// with nothing). It asks for no frame of its own: an idle editor stays idle.
     pub(crate) fn autosave(&mut self) {
         if self.store.is_none() || self.restore_offer.is_some() {
             return;
@@ -180,44 +178,30 @@ impl Editor {
         let Some(doc) = self.doc.as_ref() else {
             return;
         };
-        let now = crate::session::now_ms();
-        // Compared in place every frame; cloned only when the work changed.
-        let matches = |key: &Option<SavedKey>| {
-            key.as_ref().is_some_and(|(id, v, c, o)| {
-                *id == doc.mesh_id()
-                    && *v == doc.positions_version()
-                    && *c == self.session.constraints
-                    && *o == self.session.options
-            })
-        };
-        if matches(&self.saved_key) {
-            return;
-        }
-        // Changed: wait for quiet.
-        if !matches(&self.pending_save_key) {
-            self.pending_save_key = Some((
-                doc.mesh_id(),
-                doc.positions_version(),
-                self.session.constraints.clone(),
-                self.session.options,
-            ));
-            self.pending_save_since = now;
-            self.ctx
-                .request_repaint_after(std::time::Duration::from_millis(SAVE_AFTER_MS as u64 + 50));
+        // Compared in place every frame; cloned only when it is saved.
+        let unchanged = self.saved_key.as_ref().is_some_and(|(id, v, c, o)| {
+            *id == doc.mesh_id()
+                && *v == doc.positions_version()
+                && *c == self.session.constraints
+                && *o == self.session.options
+        });
+        if unchanged {
             return;
         }
         let status = &self.session.status;
-        let busy = !status.done() || status.preparing || self.gizmo.dragging() || self.session.hold;
-        if busy || now - self.pending_save_since < SAVE_AFTER_MS {
-            if !busy {
-                self.ctx
-                    .request_repaint_after(std::time::Duration::from_millis(100));
-            }
+        // The frame that ends the solve or the drag comes anyway.
+        if !status.done() || status.preparing || self.gizmo.dragging() || self.session.hold {
             return;
         }
+        let key = (
+            doc.mesh_id(),
+            doc.positions_version(),
+            self.session.constraints.clone(),
+            self.session.options,
+        );
         if let (Some(saved), Some(store)) = (self.saved_session(), &self.store) {
             store.save(session_store::encode(&saved));
-            self.saved_key = self.pending_save_key.take();
+            self.saved_key = Some(key);
         }
     }
 }

@@ -287,7 +287,10 @@ mod tests {
         for _ in 0..20_000 {
             let mut b = good.clone();
             for _ in 0..1 + next() % 4 {
-                let at = (next() as usize) % b.len().max(1);
+                if b.is_empty() {
+                    break;
+                }
+                let at = (next() as usize) % b.len();
                 match next() % 5 {
                     0 => b[at] ^= 1 << (next() % 8),
                     1 => b.truncate(at),
