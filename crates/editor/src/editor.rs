@@ -214,7 +214,8 @@ impl Editor {
         })
     }
 
-    /// The bounding-box diagonal of the rest shape (1 when empty).
+    /// The bounding-box diagonal of the current (deformed) shape, model units (1 when
+    /// there is no mesh).
     pub fn mesh_diagonal(&self) -> f64 {
         self.doc
             .as_ref()

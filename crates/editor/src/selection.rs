@@ -1,6 +1,6 @@
 //! Selection edits on the constraint set: painting static anchors and handle groups,
-//! erasing, clearing and inverting. Pure functions of the constraints, so the tools, the
-//! tests and `window.cactus` share them.
+//! erasing, clearing and inverting. Pure functions of the constraints, so the pointer
+//! tools, the side panel's buttons and the tests share them.
 
 use cactus_arap::{ConstraintSet, Handle, RigidTransform};
 

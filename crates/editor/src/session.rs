@@ -21,8 +21,9 @@ pub const DEFAULT_BUDGET_MS: f64 = 8.0;
 struct FactorKey {
     static_vertices: Vec<u32>,
     handle_vertices: Vec<Vec<u32>>,
-    // Only what the matrix depends on: tolerance, iteration cap and initialisation are
-    // read by the session's own loop and need no refactorization.
+    // Only what the matrix depends on: the tolerance and iteration cap go to the solver
+    // as `Command::Limits`, the smoothness as `Command::Smoothness` and the
+    // initialisation as `Command::Initialise`, none of which refactorizes.
     energy: cactus_arap::EnergyKind,
     weights: cactus_arap::WeightKind,
     rest_version: u64,
