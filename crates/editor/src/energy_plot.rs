@@ -148,18 +148,18 @@ fn series(ep: &Episode, quantity: PlotQuantity, floor: f64) -> Vec<[f64; 2]> {
             .filter(|(_, e)| e.is_finite())
             .map(|(i, &e)| [(ep.dropped + i) as f64, log(e)])
             .collect(),
-        PlotQuantity::EdgeError => ep
-            .rms_edge_error
-            .iter()
-            .filter(|p| p[1].is_finite())
-            .map(|p| [p[0], log(p[1])])
-            .collect(),
-        PlotQuantity::Gradient => ep
-            .gradient
-            .iter()
-            .filter(|p| p[1].is_finite())
-            .map(|p| [p[0], log(p[1])])
-            .collect(),
+        PlotQuantity::EdgeError | PlotQuantity::Gradient => {
+            let samples = if quantity == PlotQuantity::EdgeError {
+                &ep.rms_edge_error
+            } else {
+                &ep.gradient
+            };
+            samples
+                .iter()
+                .filter(|p| p[1].is_finite())
+                .map(|p| [p[0], log(p[1])])
+                .collect()
+        }
     }
 }
 

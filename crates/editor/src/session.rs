@@ -396,8 +396,7 @@ impl Session {
             // Edits made since the restore (handle moves) are sent next, as usual.
             self.applied = pending.transforms;
             let epoch = self.new_epoch();
-            self.drag_edit = false;
-            self.engine.send(Command::Pose {
+            self.send_edit(Command::Pose {
                 epoch,
                 positions: pending.pose.cur_pos.to_vec(),
                 transforms: self.applied.clone(),
@@ -408,15 +407,15 @@ impl Session {
         let released = std::mem::take(&mut self.released);
         if self.handles_moved() {
             let transforms = self.transforms();
-            self.engine.send(Command::Transforms(transforms.clone()));
-            self.applied = transforms;
+            self.send_edit(Command::Transforms(transforms.clone()));
+            // A drag's pose (or its release's): its progress is the drag's edit.
             self.drag_edit = self.dragging || released;
+            self.applied = transforms;
             self.expect_progress();
         }
         let limits = self.current_limits();
         if limits != self.limits {
-            self.drag_edit = false;
-            self.engine.send(Command::Limits {
+            self.send_edit(Command::Limits {
                 max_iterations: limits.0,
                 tolerance: limits.1,
             });
@@ -425,8 +424,7 @@ impl Session {
         }
         let smoothness = self.effective_smoothness();
         if smoothness.to_bits() != self.smoothness.to_bits() {
-            self.drag_edit = false;
-            self.engine.send(Command::Smoothness(smoothness));
+            self.send_edit(Command::Smoothness(smoothness));
             self.smoothness = smoothness;
             self.expect_progress();
         }
@@ -450,8 +448,7 @@ impl Session {
         self.status.failed = false;
         self.status.idle = false;
         self.problem_live = true;
-        self.drag_edit = false;
-        self.engine.send(Command::Setup(Box::new(Setup {
+        self.send_edit(Command::Setup(Box::new(Setup {
             epoch: self.epoch,
             rest_pos: doc.rest_pos.clone(),
             triangles: doc.triangles.to_vec(),
@@ -460,6 +457,13 @@ impl Session {
             cur_pos: doc.cur_pos.clone(),
             energy_floor: self.energy_floor,
         })));
+    }
+
+    /// Sends a command that starts a solver episode; its progress is a new edit of the
+    /// plot unless the caller then marks it as a drag's (`drag_edit`).
+    fn send_edit(&mut self, command: Command) {
+        self.drag_edit = false;
+        self.engine.send(command);
     }
 
     fn new_epoch(&mut self) -> u64 {
@@ -598,8 +602,7 @@ impl Session {
         self.applied = self.transforms();
         self.engine.send(Command::Transforms(self.applied.clone()));
         let epoch = self.new_epoch();
-        self.drag_edit = false;
-        self.engine.send(Command::Positions {
+        self.send_edit(Command::Positions {
             epoch,
             positions: doc.rest_pos.clone(),
         });
@@ -614,8 +617,7 @@ impl Session {
         }
         self.pending_pose = None;
         let epoch = self.new_epoch();
-        self.drag_edit = false;
-        self.engine.send(Command::Initialise {
+        self.send_edit(Command::Initialise {
             epoch,
             init: self.options.init,
         });

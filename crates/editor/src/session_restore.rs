@@ -59,18 +59,6 @@ impl Editor {
         self.store = Some(store);
     }
 
-    /// The session the editor would save now, if a mesh is loaded.
-    pub fn saved_session(&self) -> Option<SavedSession> {
-        let doc = self.doc.as_ref()?;
-        Some(SavedSession {
-            mesh_name: doc.name.clone(),
-            rest_pos: doc.rest_pos.clone(),
-            cur_pos: doc.cur_pos.clone(),
-            triangles: doc.triangles.to_vec(),
-            scene_json: self.scene().to_json_pretty(),
-        })
-    }
-
     /// Replaces the mesh, scene and shape with `saved`, the shape exactly as saved (the
     /// solver holds it). On error nothing changes.
     pub fn restore_session(&mut self, saved: SavedSession) -> Result<(), String> {
@@ -199,8 +187,17 @@ impl Editor {
             self.session.constraints.clone(),
             self.session.options,
         );
-        if let (Some(saved), Some(store)) = (self.saved_session(), &self.store) {
-            store.save(session_store::encode(&saved));
+        if let Some(store) = &self.store {
+            let scene_json = self.scene().to_json_pretty();
+            // Encoded straight from the document: the shapes are copied once.
+            let bytes = session_store::encode(&session_store::SessionView {
+                mesh_name: &doc.name,
+                rest_pos: &doc.rest_pos,
+                cur_pos: &doc.cur_pos,
+                triangles: &doc.triangles,
+                scene_json: &scene_json,
+            });
+            store.save(bytes);
             self.saved_key = Some(key);
         }
     }

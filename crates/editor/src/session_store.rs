@@ -40,6 +40,35 @@ pub struct SavedSession {
     pub scene_json: String,
 }
 
+/// A session to encode, borrowed from wherever it lives (the document, or a
+/// [`SavedSession`]): saving copies the shapes once, into the encoded bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct SessionView<'a> {
+    /// The mesh's display name.
+    pub mesh_name: &'a str,
+    /// Rest positions, n × 3, model units.
+    pub rest_pos: &'a [[f64; 3]],
+    /// The shape on screen, n × 3, model units.
+    pub cur_pos: &'a [[f64; 3]],
+    /// Triangles, m × 3.
+    pub triangles: &'a [[u32; 3]],
+    /// SCENE.json text.
+    pub scene_json: &'a str,
+}
+
+impl SavedSession {
+    /// This session as a [`SessionView`] for [`encode`].
+    pub fn view(&self) -> SessionView<'_> {
+        SessionView {
+            mesh_name: &self.mesh_name,
+            rest_pos: &self.rest_pos,
+            cur_pos: &self.cur_pos,
+            triangles: &self.triangles,
+            scene_json: &self.scene_json,
+        }
+    }
+}
+
 /// FNV-1a, 64 bits: detects truncation and bit rot (not tampering).
 fn checksum(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -51,7 +80,7 @@ fn checksum(bytes: &[u8]) -> u64 {
 }
 
 /// Encodes `s` (see the module docs for the layout).
-pub fn encode(s: &SavedSession) -> Vec<u8> {
+pub fn encode(s: &SessionView<'_>) -> Vec<u8> {
     let header = json!({
         "mesh": s.mesh_name,
         "vertices": s.rest_pos.len(),
@@ -63,12 +92,12 @@ pub fn encode(s: &SavedSession) -> Vec<u8> {
     let mut payload = Vec::with_capacity(4 + header.len() + 48 * n + 12 * s.triangles.len());
     payload.extend_from_slice(&(header.len() as u32).to_le_bytes());
     payload.extend_from_slice(header.as_bytes());
-    for p in s.rest_pos.iter().chain(&s.cur_pos) {
+    for p in s.rest_pos.iter().chain(s.cur_pos) {
         for c in p {
             payload.extend_from_slice(&c.to_le_bytes());
         }
     }
-    for t in &s.triangles {
+    for t in s.triangles {
         for i in t {
             payload.extend_from_slice(&i.to_le_bytes());
         }
@@ -224,7 +253,7 @@ mod tests {
     #[test]
     fn a_session_round_trips_bit_for_bit() {
         let s = sample();
-        let back = decode(&encode(&s)).expect("decodes");
+        let back = decode(&encode(&s.view())).expect("decodes");
         assert_eq!(back, s);
         let bits = |p: &[[f64; 3]]| p.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
         assert_eq!(
@@ -236,7 +265,7 @@ mod tests {
 
     #[test]
     fn damaged_truncated_and_outdated_stores_are_refused_with_a_reason() {
-        let good = encode(&sample());
+        let good = encode(&sample().view());
         let mut flipped = good.clone();
         let k = flipped.len() - 5;
         flipped[k] ^= 0x10;
@@ -258,16 +287,23 @@ mod tests {
         let mut s = sample();
         s.triangles.push([0, 1, 9]);
         assert!(
-            decode(&encode(&s))
+            decode(&encode(&s.view()))
                 .unwrap_err()
                 .contains("past the 4 vertices")
         );
         let mut s = sample();
         s.cur_pos[2][1] = f64::NAN;
-        assert!(decode(&encode(&s)).unwrap_err().contains("not finite"));
+        assert!(
+            decode(&encode(&s.view()))
+                .unwrap_err()
+                .contains("not finite")
+        );
         let mut s = sample();
         s.cur_pos.pop();
-        assert!(decode(&encode(&s)).is_err(), "shapes of different lengths");
+        assert!(
+            decode(&encode(&s.view())).is_err(),
+            "shapes of different lengths"
+        );
     }
 
     /// Deterministic mutations (bit flips, truncations, insertions, overwritten lengths,
@@ -275,7 +311,7 @@ mod tests {
     /// panics.
     #[test]
     fn fuzzed_stores_never_panic() {
-        let good = encode(&sample());
+        let good = encode(&sample().view());
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
         let mut next = || {
             state ^= state << 13;
