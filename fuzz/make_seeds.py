@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Writes fuzz/seeds/<target>/: small valid meshes of each format plus the broken corpus
-of tests/broken/. Run from anywhere: python3 fuzz/make_seeds.py"""
-import gzip, os, shutil, struct
+of tests/broken/ (mesh targets and gz), then the seeds of scene, wire and session, which
+their own targets write with the real encoders (CACTUS_FUZZ_WRITE_SEEDS; this builds
+them). Run from anywhere: python3 fuzz/make_seeds.py [--no-rust]"""
+import gzip, os, shutil, struct, subprocess, sys
 
 here = os.path.dirname(os.path.abspath(__file__))
 broken = os.path.join(here, "..", "tests", "broken")
@@ -49,7 +51,15 @@ for i, (fmt, files) in enumerate([("obj", seeds["obj"]), ("off", seeds["off"]), 
         detect[name] = bytes([i]) + data
         detect[name + ".gz"] = bytes([4]) + gzip.compress(data, mtime=0)
 seeds["detect"] = detect
-prefix = {"obj": "obj_", "off": "off_", "ply": "ply_", "stl": "stl_", "detect": "gz_"}
+# gz: a control byte (see fuzz_targets/gz.rs: bits 0-2 the name, bit 3 tiny limits, bits
+# 4-5 the gzip members, bit 6 the level), then the plain mesh, compressed by the target.
+gz = {}
+for i, fmt in enumerate(["obj", "off", "ply", "stl"]):
+    for name, data in seeds[fmt].items():
+        gz[name] = bytes([i]) + data
+        gz[name + ".tiny_two_members"] = bytes([4 | 8 | 16]) + data
+seeds["gz"] = gz
+prefix = {"obj": "obj_", "off": "off_", "ply": "ply_", "stl": "stl_", "detect": "gz_", "gz": "-"}
 for target, files in seeds.items():
     d = os.path.join(here, "seeds", target)
     os.makedirs(d, exist_ok=True)
@@ -59,4 +69,21 @@ for target, files in seeds.items():
     for name in sorted(os.listdir(broken)):
         if name.startswith(prefix[target]) or (target == "detect" and name in ("garbage.bin", "empty.obj")):
             shutil.copy(os.path.join(broken, name), os.path.join(d, "broken_" + name))
+print("mesh seeds written")
+for name in sorted(os.listdir(broken)):
+    # The broken corpus through gz too, with the name hint its extension gives.
+    if name.endswith((".obj", ".off", ".ply", ".stl")):
+        ext = {"obj": 0, "off": 1, "ply": 2, "stl": 3}[name[-3:]]
+        with open(os.path.join(broken, name), "rb") as f:
+            data = f.read()
+        with open(os.path.join(here, "seeds", "gz", "broken_" + name), "wb") as f:
+            f.write(bytes([ext]) + data)
+if "--no-rust" not in sys.argv:
+    env = dict(os.environ, RUSTC_BOOTSTRAP="1")
+    for target in ["scene", "wire", "session"]:
+        d = os.path.join(here, "seeds", target)
+        shutil.rmtree(d, ignore_errors=True)
+        env["CACTUS_FUZZ_WRITE_SEEDS"] = d
+        subprocess.run(["cargo", "+1.100.0", "fuzz", "run", "-O", "-a", target, "--", "-runs=0"],
+                       cwd=here, env=env, check=True)
 print("seeds written")

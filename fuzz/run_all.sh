@@ -9,7 +9,7 @@ cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(obj off ply stl detect)
+[ ${#targets[@]} -eq 0 ] && targets=(obj off ply stl detect gz scene wire session)
 mkdir -p logs
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t"
@@ -17,4 +17,5 @@ for t in "${targets[@]}"; do
     -max_total_time="$secs" -dict="dicts/$t.dict" -max_len=4096 > "logs/$t.log" 2>&1
   echo "exit $?" >> "logs/$t.log"
   grep -E "^Done|^#[0-9]+.*DONE|SUMMARY|panicked|exit " "logs/$t.log" | tail -3
+  echo "$t: corpus $(ls "corpus/$t" | wc -l) files"
 done

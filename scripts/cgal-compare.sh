@@ -14,25 +14,13 @@
 # solve). See tools/cgal-sre/README.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/apt.sh
+source "$ROOT/scripts/apt.sh"
 cd "$ROOT"
 ALGORITHM="${1:-sre}"
 [ $# -gt 0 ] && shift
 
-missing=()
-for pkg in libcgal-dev libeigen3-dev g++; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "cgal-compare: installing ${missing[*]}"
-    apt-get update -q
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
-  else
-    echo "cgal-compare: missing system packages. Run:" >&2
-    echo "  sudo apt-get install -y ${missing[*]}" >&2
-    exit 1
-  fi
-fi
+apt_install "cgal-compare" libcgal-dev libeigen3-dev g++ || exit 1
 
 TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
 BIN="$TARGET/cgal-sre/sre_arap"

@@ -7,6 +7,8 @@
 #          (web/package-lock.json). Nothing downloads a browser.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=scripts/apt.sh
+source "$ROOT/scripts/apt.sh"
 MODE="${1:-build}"
 
 if ! command -v rustup >/dev/null 2>&1; then
@@ -28,21 +30,7 @@ if [ "$MODE" = test ] \
 fi
 
 if [ "$MODE" = test ]; then
-  missing=()
-  for pkg in chromium mesa-vulkan-drivers; do
-    dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
-  done
-  if [ ${#missing[@]} -gt 0 ]; then
-    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-      echo "cactus setup: installing ${missing[*]}"
-      apt-get update -q
-      DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
-    else
-      echo "cactus setup: missing system packages. Run:" >&2
-      echo "  sudo apt-get install -y ${missing[*]}" >&2
-      exit 1
-    fi
-  fi
+  apt_install "cactus setup" chromium mesa-vulkan-drivers || exit 1
   if ! command -v npm >/dev/null 2>&1; then
     echo "cactus setup: Node.js and npm are missing. Run: sudo apt-get install -y nodejs npm" >&2
     exit 1

@@ -11,8 +11,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions, WeightKind};
+use cactus_arap::protocol::{benchmark_constraints, time_iterations};
+use cactus_arap::{ArapSolver, EnergyKind, Method, SolverOptions, WeightKind};
 
 use super::{Args, CliError};
 
@@ -75,16 +75,6 @@ const PEERS: [(&str, f64, f64, f64); 6] = [
     ("arm_1m", 34.7, 1445.0, 2438.0),
 ];
 
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    match s.len() {
-        0 => 0.0,
-        n if n % 2 == 1 => s[n / 2],
-        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
-    }
-}
-
 /// Runs the benchmark.
 pub fn run(args: Args) -> Result<(), CliError> {
     args.check_known(&[
@@ -136,22 +126,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
     let total_setup_ms = t_setup.elapsed().as_secs_f64() * 1e3;
     // The editor's loop: iterations on the solver's own shape, read out when drawn.
-    solver.init_positions(Init::Rest);
     let cpu0 = cpu_time_ms();
-    let mut ms = Vec::with_capacity(iterations);
-    let mut energies = Vec::with_capacity(iterations + 1);
-    for it in 0..iterations {
-        let t = Instant::now();
-        let st = solver
-            .iterate()
-            .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
-        ms.push(t.elapsed().as_secs_f64() * 1e3);
-        if it == 0 {
-            energies.push(st.energy_before);
-        }
-        energies.push(st.energy);
-    }
-    let med = median(&ms);
+    let times = time_iterations(&mut solver, iterations)
+        .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
+    let med = times.median_ms();
     let cpu_per_iter = match (cpu0, cpu_time_ms()) {
         (Some(a), Some(b)) if iterations > 0 => Some((b - a) / iterations as f64),
         _ => None,
@@ -189,7 +167,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(c) = cpu_per_iter {
         println!("cpu ms/iter      {c:.2}  (mean process CPU time, 10 ms ticks)");
     }
-    if let (Some(first), Some(last)) = (energies.first(), energies.last()) {
+    if let (Some(first), Some(last)) = (times.energies.first(), times.energies.last()) {
         println!("energy           {first:.6e} -> {last:.6e}");
     }
     match peak {
@@ -221,10 +199,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "setup_and_factor_ms": total_setup_ms,
             "factor_nnz": solver.factor_nnz(),
             "iterations": iterations,
-            "iteration_ms": ms,
+            "iteration_ms": times.ms,
             "median_iteration_ms": med,
             "cpu_ms_per_iteration": cpu_per_iter,
-            "energy": energies,
+            "energy": times.energies,
             "peak_memory_bytes": peak,
             "libigl_ms_per_iter": peer.map(|p| p.2),
             "cgal_ms_per_iter": peer.map(|p| p.3),

@@ -12,5 +12,7 @@ const module = await new Promise((resolve) => {
   };
 });
 // Anything but a module (an older page): fetch the module next to this script.
-await init(module instanceof WebAssembly.Module ? { module_or_path: module } : undefined);
+const wasm = await init(module instanceof WebAssembly.Module ? { module_or_path: module } : undefined);
+// The size of the worker's wasm memory (bytes; it only grows), for the soak test.
+self.cactusWasmBytes = () => wasm.memory.buffer.byteLength;
 worker_main(queued);

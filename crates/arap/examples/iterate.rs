@@ -14,8 +14,8 @@
 use std::io::Write;
 use std::time::Instant;
 
-use cactus_arap::protocol::benchmark_constraints;
-use cactus_arap::{ArapSolver, EnergyKind, Init, Method, SolverOptions};
+use cactus_arap::protocol::{benchmark_constraints, time_iterations};
+use cactus_arap::{ArapSolver, EnergyKind, Method, SolverOptions};
 
 fn main() {
     let usage = || -> ! {
@@ -93,28 +93,15 @@ fn main() {
         }
     };
     let setup_total = t.elapsed().as_secs_f64() * 1e3;
-    solver.init_positions(Init::Rest);
-    let mut ms = Vec::new();
-    let mut energies = Vec::new();
-    for it in 0..iterations {
-        let t = Instant::now();
-        let stats = match solver.iterate() {
-            Ok(stats) => stats,
-            Err(e) => {
-                eprintln!("{path}: {e}");
-                std::process::exit(1);
-            }
-        };
-        ms.push(t.elapsed().as_secs_f64() * 1e3);
-        if it == 0 {
-            energies.push(stats.energy_before);
+    let times = match time_iterations(&mut solver, iterations) {
+        Ok(times) => times,
+        Err(e) => {
+            eprintln!("{path}: {e}");
+            std::process::exit(1);
         }
-        energies.push(stats.energy);
-    }
-    ms.sort_by(f64::total_cmp);
-    let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
-    // The fastest iteration: the least disturbed by other load on the machine.
-    let min = ms.first().copied().unwrap_or(0.0);
+    };
+    let (median, min) = (times.median_ms(), times.min_ms());
+    let energies = &times.energies;
     let energy = energies.last().copied().unwrap_or(0.0);
     println!(
         "vertices {} setup+factor_ms {setup_total:.1} median_ms_per_iter {median:.2} min_ms_per_iter {min:.2} final_energy {energy:.17e} bits {:016x}",

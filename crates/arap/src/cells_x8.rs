@@ -7,7 +7,7 @@
 
 use std::arch::x86_64::*;
 
-use crate::local::EdgeLengths;
+use crate::edge_lengths::EdgeLengths;
 use crate::svd3::{Block, LANES};
 use crate::topology::Csr;
 
@@ -35,11 +35,29 @@ pub struct CellsIn<'a> {
     pub folded: Option<&'a [[f64; 3]]>,
 }
 
+impl CellsIn<'_> {
+    /// Whether the array lengths agree with `adj` (n + 1 offsets, every per-vertex array
+    /// n long, every per-slot array one per slot) and [`fits`] holds: with the vertex
+    /// indices of the rows below n (an invariant of every `Csr` this crate builds),
+    /// that is what [`cells_block`] needs to stay in bounds.
+    pub fn in_bounds(&self) -> bool {
+        let n = self.cur_pos.len();
+        let slots = self.adj.items.len();
+        self.adj.offsets.len() == n + 1
+            && self.adj.offsets.last() == Some(&slots)
+            && (self.folded.is_some() || self.rest_pos.len() == n)
+            && self.w.len() == slots
+            && self.folded.is_none_or(|f| f.len() == slots)
+            && self.edges.start.len() == n + 1
+            && fits(self.adj, n)
+    }
+}
+
 /// What [`cells_block`] adds up besides the covariances.
 pub struct BlockOut<'a> {
     /// `Σ w ‖d‖²` over each lane's terms.
     pub cur_sq: &'a mut [f64; LANES],
-    /// `Σ_{j > i} ((l − l′)/l)²` per lane (`local::EdgeLengths::vertex_sum`).
+    /// `Σ_{j > i} ((l − l′)/l)²` per lane (`EdgeLengths::vertex_sum`).
     pub edge_sum: &'a mut [f64; LANES],
 }
 
@@ -142,9 +160,8 @@ fn add_folded(
 /// likewise. Lanes from `count` on get zeros.
 ///
 /// # Safety
-/// The CPU must support AVX-512F, and [`fits`] must hold for `input.adj` and n; the rows
-/// of `adj` must hold vertex indices below n (as every `Csr` of the solver does), and
-/// `folded`, if given, must have one entry per slot of `adj`.
+/// The CPU must support AVX-512F, [`CellsIn::in_bounds`] must hold, and the rows of
+/// `adj` must hold vertex indices below n (as every `Csr` of the solver does).
 #[target_feature(enable = "avx512f")]
 pub unsafe fn cells_block(
     input: &CellsIn<'_>,

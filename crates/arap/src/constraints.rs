@@ -104,6 +104,27 @@ impl ConstraintSet {
         self.static_vertices.is_empty() && self.handles.iter().all(|h| h.vertices.is_empty())
     }
 
+    /// Per-vertex roles (`vertex_count` entries) that never fail, for display while a
+    /// set is being edited: indices out of range are ignored, and a later role wins (a
+    /// handle over static anchors, a later handle over an earlier one).
+    /// [`ConstraintSet::roles`] refuses such sets instead.
+    pub fn roles_lenient(&self, vertex_count: usize) -> Vec<VertexRole> {
+        let mut roles = vec![VertexRole::Free; vertex_count];
+        for &v in &self.static_vertices {
+            if let Some(r) = roles.get_mut(v as usize) {
+                *r = VertexRole::Static;
+            }
+        }
+        for (h, handle) in self.handles.iter().enumerate() {
+            for &v in &handle.vertices {
+                if let Some(r) = roles.get_mut(v as usize) {
+                    *r = VertexRole::Handle(h as u32);
+                }
+            }
+        }
+        roles
+    }
+
     /// Validates indices, empty handles and conflicts for a mesh of `vertex_count`
     /// vertices, and returns the role of every vertex (length `vertex_count`):
     /// `Static`, `Handle(h)` or `Free`.
@@ -147,5 +168,49 @@ impl ConstraintSet {
             }
         }
         Ok(roles)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transform::RigidTransform;
+
+    #[test]
+    fn lenient_roles_ignore_what_roles_refuses_and_let_later_roles_win() {
+        let set = ConstraintSet {
+            static_vertices: vec![0, 1, 9],
+            handles: vec![
+                Handle {
+                    vertices: vec![1, 2],
+                    transform: RigidTransform::IDENTITY,
+                },
+                Handle {
+                    vertices: vec![2, 3, 40],
+                    transform: RigidTransform::IDENTITY,
+                },
+            ],
+        };
+        // Out of range (9, 40) and overlapping (1, 2): refused by the checked roles.
+        assert!(set.roles(5).is_err());
+        assert_eq!(
+            set.roles_lenient(5),
+            vec![
+                VertexRole::Static,
+                VertexRole::Handle(0),
+                VertexRole::Handle(1),
+                VertexRole::Handle(1),
+                VertexRole::Free,
+            ]
+        );
+        // A valid set gives the checked roles.
+        let valid = ConstraintSet {
+            static_vertices: vec![0],
+            handles: vec![Handle {
+                vertices: vec![3],
+                transform: RigidTransform::IDENTITY,
+            }],
+        };
+        assert_eq!(valid.roles_lenient(5), valid.roles(5).expect("valid"));
     }
 }

@@ -298,7 +298,7 @@ struct Tile {
     b0: usize,
 }
 
-/// [`tile`] for `nt` (1 to 8) target columns.
+/// [`tile`] for `nt` (0 to 8; 0 touches nothing) target columns.
 ///
 /// # Safety
 /// As [`tile`].
@@ -307,6 +307,7 @@ unsafe fn tiles<L: Lanes, const NV: usize>(at: Tile, nt: usize) {
     // SAFETY: forwarded.
     unsafe {
         match nt {
+            0 => {}
             1 => tile::<L, NV, 1>(at),
             2 => tile::<L, NV, 2>(at),
             3 => tile::<L, NV, 3>(at),
@@ -314,6 +315,7 @@ unsafe fn tiles<L: Lanes, const NV: usize>(at: Tile, nt: usize) {
             5 => tile::<L, NV, 5>(at),
             6 => tile::<L, NV, 6>(at),
             7 => tile::<L, NV, 7>(at),
+            // `sub_products` asserts nt ≤ 8.
             _ => tile::<L, NV, 8>(at),
         }
     }
@@ -370,6 +372,22 @@ unsafe fn tile<L: Lanes, const NV: usize, const T: usize>(at: Tile) {
 mod tests {
     use super::*;
     use crate::test_rng::uniform;
+
+    #[test]
+    fn a_tile_pass_of_no_target_columns_touches_nothing() {
+        // Before, `tiles` took nt = 0 for 8 columns: an out-of-bounds write here (`out`
+        // holds one column), which the bounds assertion let through for nt = 0.
+        let mut out = [7.0; 16];
+        let data: Vec<f64> = (0..64).map(|x| x as f64).collect();
+        let src = Src {
+            data: &data,
+            ld: 16,
+            cols: 4,
+        };
+        // SAFETY: plain f64 arithmetic.
+        unsafe { sub_products::<lanes::Scalar, 4>(&mut out[..], 16, 0..16, &src, 0, 0, 0) };
+        assert!(out.iter().all(|&x| x == 7.0));
+    }
 
     /// A random symmetric positive definite front: `ls` (m × k) holds columns 0..k of
     /// the lower triangle of `B Bᵀ + m I`, `upd` (p × p) random.

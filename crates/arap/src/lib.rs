@@ -97,10 +97,13 @@
 mod anderson;
 #[cfg(target_arch = "x86_64")]
 mod cells_x8;
+mod chunks;
 mod clustering;
 mod constraints;
+mod edge_lengths;
 mod error;
 mod factor;
+mod fixed_blocks;
 mod front;
 mod lanes;
 mod local;
@@ -109,6 +112,7 @@ mod multilevel;
 mod options;
 mod ordering;
 pub mod protocol;
+mod renumbering;
 mod rhs;
 mod rims;
 mod scene;
@@ -129,6 +133,6 @@ pub use options::{
     DEFAULT_TOLERANCE, EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind,
 };
 pub use scene::{Rotation, Scene, SceneHandle, SceneSolver};
-pub use solver::{ArapSolver, IterationStats, SolveReport, UnconstrainedComponent};
+pub use solver::{ArapSolver, IterationStats, SolveReport, UnconstrainedComponent, energy_floor};
 pub use stop_rule::{Stop, StopRule, relative_gradient};
 pub use transform::RigidTransform;

@@ -1,64 +1,19 @@
 //! The local step: per-vertex covariances, best-fit rotations (batched SVD) and the
 //! energy of the current shape with those rotations.
 //!
-//! Work is split into fixed chunks of [`CHUNK`] vertices (or triangles). With the
-//! `parallel` feature the chunks run on rayon's pool; every chunk writes its own slice
-//! and its own partial energy, and partials are summed in chunk order, so the results are
-//! bitwise the same for any thread count.
+//! Work is split into fixed chunks of [`CHUNK`] vertices (or triangles), see
+//! [`crate::chunks`]. Blocks whose cells are all constrained are skipped while the
+//! targets stay ([`FixedBlocks`]), and the edge-length error is summed on the way
+//! ([`EdgeLengths`]).
 
+use crate::chunks::CHUNK;
+#[cfg(feature = "parallel")]
+use crate::chunks::for_chunks_with;
+use crate::edge_lengths::EdgeLengths;
+use crate::fixed_blocks::FixedBlocks;
 use crate::rims::{self, Folded};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
-
-/// Vertices (or triangles) per work chunk.
-pub const CHUNK: usize = 2048;
-
-/// Number of chunks for `len` items.
-pub fn chunk_count(len: usize) -> usize {
-    len.div_ceil(CHUNK)
-}
-
-/// Runs `f(chunk_index, out_chunk, side_chunk) -> partial` over fixed chunks of `out`
-/// and, alongside, chunks of `per` entries of `side`, on rayon's pool, storing the
-/// partials in `partials` (length `chunk_count(out.len())`).
-#[cfg(feature = "parallel")]
-pub fn for_chunks_with<T: Send, U: Send, P: Send, F>(
-    out: &mut [T],
-    side: &mut [U],
-    per: usize,
-    partials: &mut [P],
-    f: F,
-) where
-    F: Fn(usize, &mut [T], &mut [U]) -> P + Sync + Send,
-{
-    use rayon::prelude::*;
-    out.par_chunks_mut(CHUNK)
-        .zip(side.par_chunks_mut(per))
-        .zip(partials.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, ((chunk, s), p))| *p = f(c, chunk, s));
-}
-
-/// Runs `f(chunk_index, out_chunk)` over fixed chunks of `out` (parallel with the
-/// `parallel` feature).
-pub fn for_chunks_each<T: Send, F>(out: &mut [T], f: F)
-where
-    F: Fn(usize, &mut [T]) + Sync + Send,
-{
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        out.par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, chunk)| f(c, chunk));
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        for (c, chunk) in out.chunks_mut(CHUNK).enumerate() {
-            f(c, chunk);
-        }
-    }
-}
 
 /// Rest-shape data of the spokes local step.
 #[derive(Clone, Debug, Default)]
@@ -153,8 +108,9 @@ pub fn spokes(
 /// local step, [`crate::smooth_rotations`]): for every vertex i, `cov[i] = M_i =
 /// Σ_j w_ij e'_ij e_ijᵀ` (row-major) and `sq[i] = Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)`, so that
 /// the cell's energy with rotation R is `sq[i] − 2⟨R, M_i⟩`. Returns the edge-length
-/// error sum. `cov` and `sq` have length n. The same arithmetic, block by block, as
-/// [`spokes`] (its scalar path; the AVX-512 path gives the same bits).
+/// error sum. `cov` and `sq` have length n; vertex i's go to entry `slot[i]` (`slot`: a
+/// permutation of `0..n`). The same arithmetic, block by block, as [`spokes`] (its
+/// scalar path; the AVX-512 path gives the same bits).
 #[allow(clippy::too_many_arguments)]
 pub fn spokes_covariances(
     rest_pos: &[[f64; 3]],
@@ -163,9 +119,12 @@ pub fn spokes_covariances(
     w: &[f64],
     rest: &SpokesRest,
     edges: &EdgeLengths,
+    slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
 ) -> f64 {
+    let n = cov.len();
+    assert!(sq.len() == n && slot.len() == n && slot.iter().all(|&s| (s as usize) < n));
     let cells = SpokesCells {
         rest_pos,
         cur_pos,
@@ -176,9 +135,9 @@ pub fn spokes_covariances(
     #[cfg(target_arch = "x86_64")]
     if crate::lanes::use_avx2() {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { covariances_avx2(&cells, rest, cov, sq) };
+        return unsafe { covariances_avx2(&cells, rest, slot, cov, sq) };
     }
-    covariances(&cells, rest, cov, sq)
+    covariances(&cells, rest, slot, cov, sq)
 }
 
 /// [`covariances`] compiled for AVX2 (the same IEEE operations without FMA, so the same
@@ -191,10 +150,11 @@ pub fn spokes_covariances(
 unsafe fn covariances_avx2(
     cells: &SpokesCells<'_>,
     rest: &SpokesRest,
+    slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
 ) -> f64 {
-    covariances(cells, rest, cov, sq)
+    covariances(cells, rest, slot, cov, sq)
 }
 
 /// The body of [`spokes_covariances`].
@@ -202,19 +162,21 @@ unsafe fn covariances_avx2(
 fn covariances(
     cells: &SpokesCells<'_>,
     rest: &SpokesRest,
+    slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
 ) -> f64 {
     let mut m: Block = [[0.0; LANES]; 9];
     let mut q = [0.0; LANES];
     let mut edge_error_sum = 0.0;
-    for (b, (cov_block, sq_block)) in cov.chunks_mut(LANES).zip(sq.chunks_mut(LANES)).enumerate() {
+    for (b, slot_block) in slot.chunks(LANES).enumerate() {
         let start = b * LANES;
-        let count = cov_block.len();
+        let count = slot_block.len();
         edge_error_sum += cells.block::<false>(start, count, &mut m, &mut q);
-        for lane in 0..count {
-            cov_block[lane] = std::array::from_fn(|k| m[k][lane]);
-            sq_block[lane] = q[lane] + rest.rest_sq[start + lane];
+        for (lane, &s) in slot_block.iter().enumerate() {
+            let s = s as usize;
+            cov[s] = std::array::from_fn(|k| m[k][lane]);
+            sq[s] = q[lane] + rest.rest_sq[start + lane];
         }
     }
     edge_error_sum
@@ -291,7 +253,7 @@ fn wide_block<const WIDE: bool>(
     m: &mut Block,
     cur_sq: &mut [f64; LANES],
 ) -> Option<f64> {
-    if !WIDE || !crate::cells_x8::fits(input.adj, input.cur_pos.len()) {
+    if !WIDE || !input.in_bounds() {
         return None;
     }
     let mut edge_sum = [0.0; LANES];
@@ -299,9 +261,9 @@ fn wide_block<const WIDE: bool>(
         cur_sq,
         edge_sum: &mut edge_sum,
     };
-    // SAFETY: `WIDE` says the CPU has AVX-512F; `fits` was checked just above, the
-    // solver's adjacency only holds vertex indices below n, and its folded edges (if
-    // any) are one per slot of it.
+    // SAFETY: `WIDE` says the CPU has AVX-512F; the lengths were checked just above
+    // (`in_bounds`), and the crate's adjacency (a private type, built from validated
+    // triangles) only holds vertex indices below n.
     unsafe { crate::cells_x8::cells_block(input, start, count, m, out) };
     Some(edge_sum[..count].iter().fold(0.0, |s, &e| s + e))
 }
@@ -377,18 +339,6 @@ impl BlockSink for NoSink {
     fn block(&mut self, _start: usize, _r: &Block, _count: usize) {}
 }
 
-/// Blocks of [`LANES`] vertices (internal numbering) whose cells hold only constrained
-/// vertices: the vertices and all their neighbours are constrained. While the constraints
-/// stay at their targets such a block's rotations and energy do not change, so the local
-/// step can keep them from the last time it computed them (the same bits).
-#[derive(Clone, Debug, Default)]
-pub struct FixedBlocks {
-    /// Per block: whether it is fixed.
-    pub fixed: Vec<bool>,
-    /// Per block: its [`LocalSums`] when last computed (fixed blocks only).
-    pub sums: Vec<LocalSums>,
-}
-
 /// What one local pass adds up besides the rotations.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LocalSums {
@@ -405,91 +355,6 @@ impl std::ops::Add for LocalSums {
         LocalSums {
             energy: self.energy + o.energy,
             edge_error_sum: self.edge_error_sum + o.edge_error_sum,
-        }
-    }
-}
-
-/// Rest lengths for the relative RMS edge-length error `√(mean(((l − l′)/l)²))`, laid
-/// out along the adjacency so that the local pass, which already reads every
-/// neighbour's position, adds it up on the way: each undirected edge `i < j` belongs to
-/// the row of `i`, where it is one of the entries `j > i`, the end of the sorted row.
-#[derive(Clone, Debug, Default)]
-pub struct EdgeLengths {
-    /// Per vertex i, the start of its edges `i < j` in `inv_len`; length n + 1.
-    pub start: Vec<usize>,
-    /// `1 / l` per undirected edge (0 for a zero-length edge), in row order.
-    pub inv_len: Vec<f64>,
-    /// Number of edges with non-zero rest length.
-    pub nonzero: usize,
-}
-
-impl EdgeLengths {
-    /// The rest lengths of the edges of `adj` (rows sorted, n rows) at `rest_pos`.
-    pub fn new(rest_pos: &[[f64; 3]], adj: &Csr) -> Self {
-        let n = adj.offsets.len().saturating_sub(1);
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0);
-        let mut inv_len = Vec::with_capacity(adj.items.len() / 2);
-        for i in 0..n {
-            let pi = rest_pos[i];
-            for &j in adj.row(i).iter().filter(|&&j| j as usize > i) {
-                let pj = rest_pos[j as usize];
-                let e = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
-                let l = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-                inv_len.push(if l > 0.0 { 1.0 / l } else { 0.0 });
-            }
-            start.push(inv_len.len());
-        }
-        let nonzero = inv_len.iter().filter(|&&x| x > 0.0).count();
-        Self {
-            start,
-            inv_len,
-            nonzero,
-        }
-    }
-
-    /// `Σ ((l − l′)/l)²` over vertex i's edges `i < j` at `cur_pos`.
-    #[inline(always)]
-    pub fn vertex_sum(&self, cur_pos: &[[f64; 3]], adj: &Csr, i: usize) -> f64 {
-        let inv = &self.inv_len[self.start[i]..self.start[i + 1]];
-        let row = adj.row(i);
-        let upper = &row[row.len() - inv.len()..];
-        let ci = cur_pos[i];
-        let mut sum = 0.0;
-        for (&j, &inv) in upper.iter().zip(inv) {
-            let cj = cur_pos[j as usize];
-            let d = [ci[0] - cj[0], ci[1] - cj[1], ci[2] - cj[2]];
-            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let r = 1.0 - l * inv;
-            sum += if inv > 0.0 { r * r } else { 0.0 };
-        }
-        sum
-    }
-
-    /// The relative RMS edge-length error from a total of [`EdgeLengths::vertex_sum`]
-    /// (0 for a mesh without edges of non-zero length).
-    pub fn rms(&self, edge_error_sum: f64) -> f64 {
-        if self.nonzero == 0 {
-            0.0
-        } else {
-            (edge_error_sum / self.nonzero as f64).sqrt()
-        }
-    }
-}
-
-impl FixedBlocks {
-    /// The fixed blocks of `adj` (n rows) given which vertices are free.
-    pub fn new(adj: &Csr, is_free: impl Fn(usize) -> bool) -> Self {
-        let n = adj.offsets.len().saturating_sub(1);
-        let fixed: Vec<bool> = (0..n.div_ceil(LANES))
-            .map(|b| {
-                (b * LANES..((b + 1) * LANES).min(n))
-                    .all(|i| crate::ordering::cell_is_fixed(adj, &is_free, i))
-            })
-            .collect();
-        Self {
-            sums: vec![LocalSums::default(); fixed.len()],
-            fixed,
         }
     }
 }
@@ -885,6 +750,22 @@ mod tests {
             edges: &edges,
         };
         let rim_blocks = compare_paths(&cells, n);
+        #[cfg(target_arch = "x86_64")]
+        {
+            // The wide path runs only on inputs whose lengths agree; the solver's do.
+            assert!(spokes.wide_input().in_bounds());
+            assert!(cells.wide_input().in_bounds());
+            let short = SpokesCells {
+                w: &w[..w.len() - 1],
+                ..spokes
+            };
+            assert!(!short.wide_input().in_bounds(), "a short weight array");
+            let fewer = SpokesCells {
+                rest_pos: &rest[..n - 1],
+                ..spokes
+            };
+            assert!(!fewer.wide_input().in_bounds(), "a short rest shape");
+        }
         blocks.min(rim_blocks)
     }
 

@@ -42,7 +42,7 @@ pub fn breadth_first(adj: &Csr) -> (Vec<u32>, Vec<usize>) {
 /// `order` (`order[new] = old`) with the constrained vertices whose neighbours are all
 /// constrained moved to the end, each part keeping its relative order. The local step
 /// keeps the rotations and energy of blocks whose cells are all constrained (see
-/// `local::FixedBlocks`); in breadth-first order such vertices are mixed into blocks with
+/// `fixed_blocks::FixedBlocks`); in breadth-first order such vertices are mixed into blocks with
 /// free ones (at armadillo_43k under the benchmark protocol, only 3872 of its 7403 are in
 /// such blocks), at the end they fill whole blocks. The free vertices keep their order,
 /// so the factorization does not change.

@@ -122,3 +122,99 @@ pub fn twist_constraints(
         ],
     }
 }
+
+/// What [`time_iterations`] measured: the wall time of every iteration and the energies
+/// (the start's, then one per iteration).
+#[derive(Clone, Debug, Default)]
+pub struct IterationTimes {
+    /// Milliseconds per iteration, in order.
+    pub ms: Vec<f64>,
+    /// The energy before the first iteration, then after each (model units²).
+    pub energies: Vec<f64>,
+}
+
+impl IterationTimes {
+    /// The median milliseconds per iteration (the mean of the middle two for an even
+    /// count; 0 for none): the figure `cactus bench` and the `iterate` example report.
+    pub fn median_ms(&self) -> f64 {
+        let mut s = self.ms.clone();
+        s.sort_by(f64::total_cmp);
+        match s.len() {
+            0 => 0.0,
+            n if n % 2 == 1 => s[n / 2],
+            n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+        }
+    }
+
+    /// The fastest iteration (milliseconds; 0 for none): the least disturbed by other
+    /// load on the machine.
+    pub fn min_ms(&self) -> f64 {
+        self.ms.iter().copied().reduce(f64::min).unwrap_or(0.0)
+    }
+}
+
+/// The per-iteration timing of the benchmark protocol: `iterations` plain
+/// [`crate::ArapSolver::iterate`] calls on the solver's own shape from rest (the
+/// editor's loop), each timed with [`std::time::Instant`]. Not for
+/// wasm32-unknown-unknown, which has no clock.
+#[cfg(not(all(target_arch = "wasm32", target_os = "unknown")))]
+pub fn time_iterations(
+    solver: &mut crate::ArapSolver,
+    iterations: usize,
+) -> Result<IterationTimes, crate::ArapError> {
+    solver.init_positions(crate::Init::Rest);
+    let mut times = IterationTimes {
+        ms: Vec::with_capacity(iterations),
+        energies: Vec::with_capacity(iterations + 1),
+    };
+    for it in 0..iterations {
+        let t = std::time::Instant::now();
+        let stats = solver.iterate()?;
+        times.ms.push(t.elapsed().as_secs_f64() * 1e3);
+        if it == 0 {
+            times.energies.push(stats.energy_before);
+        }
+        times.energies.push(stats.energy);
+    }
+    Ok(times)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_median_of_an_even_count_is_the_mean_of_the_middle_two() {
+        let t = |ms: &[f64]| IterationTimes {
+            ms: ms.to_vec(),
+            energies: Vec::new(),
+        };
+        assert_eq!(t(&[5.0, 1.0, 3.0]).median_ms(), 3.0);
+        assert_eq!(t(&[4.0, 1.0, 3.0, 2.0]).median_ms(), 2.5);
+        assert_eq!(t(&[4.0, 1.0, 3.0, 2.0]).min_ms(), 1.0);
+        assert_eq!(t(&[]).median_ms(), 0.0);
+        assert_eq!(t(&[]).min_ms(), 0.0);
+    }
+
+    #[test]
+    fn timed_iterations_are_the_solver_s_own_loop() {
+        let mesh = cactus_mesh::demo::build("bar").expect("bar demo").mesh;
+        let cons = benchmark_constraints(&mesh.positions, None);
+        let options = crate::SolverOptions {
+            method: crate::Method::LocalGlobal,
+            ..crate::SolverOptions::default()
+        };
+        let mut a = crate::ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &options)
+            .expect("setup");
+        let times = time_iterations(&mut a, 4).expect("iterations");
+        assert_eq!(times.ms.len(), 4);
+        assert_eq!(times.energies.len(), 5);
+        // The same energies as iterating by hand from rest.
+        let mut b = crate::ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &options)
+            .expect("setup");
+        b.init_positions(crate::Init::Rest);
+        for e in &times.energies[1..] {
+            assert_eq!(b.iterate().expect("iterate").energy.to_bits(), e.to_bits());
+        }
+    }
+}

@@ -7,7 +7,7 @@
 //! the same sum: vertex j's rotation sends `R_j g_ji` to every neighbour's row i (a rest
 //! vector per adjacency slot, [`Sent`]) and `R_j own_j` to its own row.
 
-use crate::local::{CHUNK, for_chunks_each};
+use crate::chunks::{CHUNK, for_chunks_each};
 use crate::rims;
 use crate::svd3::{Block, LANES};
 use crate::topology::Csr;

@@ -81,13 +81,7 @@ impl Folded {
                 ];
             }
         }
-        let slot = |v: u32, u: u32| {
-            let r = adj.range(v as usize);
-            adj.items[r.clone()]
-                .binary_search(&u)
-                .ok()
-                .map(|s| r.start + s)
-        };
+        let slot = |v: u32, u: u32| adj.slot(v, u);
         for (tri, ht) in triangles.iter().zip(h) {
             if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
                 continue;

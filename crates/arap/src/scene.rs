@@ -124,14 +124,14 @@ impl Rotation {
                 if !(axis.iter().all(|x| x.is_finite()) && deg.is_finite()) {
                     return Err(ArapError::NonFiniteTarget { handle });
                 }
-                RigidTransform::rotation_from_axis_degrees(axis, deg)
+                RigidTransform::rotation_from_axis_degrees(rescaled(axis), deg)
                     .ok_or_else(|| bad("the axis has zero length"))
             }
             (None, None, Some(q)) => {
                 if !q.iter().all(|x| x.is_finite()) {
                     return Err(ArapError::NonFiniteTarget { handle });
                 }
-                RigidTransform::rotation_from_quaternion(q)
+                RigidTransform::rotation_from_quaternion(rescaled(q))
                     .ok_or_else(|| bad("the quaternion is zero"))
             }
             _ => Err(bad(
@@ -151,6 +151,18 @@ impl Rotation {
     }
 }
 
+/// `v` divided by its largest magnitude (when that is finite and not zero), so that the
+/// squares of a normalisation neither overflow (an axis of 1e200) nor lose precision
+/// to underflow (1e-160 gave a matrix 2e-5 off orthonormal). The direction is the same.
+fn rescaled<const N: usize>(v: [f64; N]) -> [f64; N] {
+    let largest = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if largest > 0.0 && largest.is_finite() {
+        v.map(|x| x / largest)
+    } else {
+        v
+    }
+}
+
 impl Scene {
     /// Parses SCENE.json. Syntax and type errors carry serde_json's 1-based line and column.
     pub fn from_json(text: &str) -> Result<Self, ArapError> {
@@ -158,9 +170,18 @@ impl Scene {
             let full = e.to_string();
             // serde_json appends " at line L column C"; the position is kept separately.
             let message = match full.rfind(" at line ") {
-                Some(i) if e.line() > 0 => full[..i].to_string(),
-                _ => full,
+                Some(i) if e.line() > 0 => &full[..i],
+                _ => &full,
             };
+            // One line: control characters the document put in a key or a value (a
+            // newline, a terminal escape) are shown escaped.
+            let message = message
+                .chars()
+                .map(|c| match c.is_control() {
+                    true => c.escape_default().to_string(),
+                    false => c.to_string(),
+                })
+                .collect();
             ArapError::Scene {
                 line: e.line(),
                 column: e.column(),
@@ -251,5 +272,112 @@ impl Scene {
                 tolerance: Some(options.tolerance),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Found while writing the `scene` fuzz target: an axis of 1e-160 (or a quaternion
+    /// of 1e-170) lost precision to underflow when normalised and gave a matrix that is
+    /// not a rotation, which the scene accepted and the solver refused; an axis of
+    /// 1e200 overflowed and was called "zero length". Any finite non-zero size works.
+    #[test]
+    fn axes_and_quaternions_of_any_size_give_proper_rotations() {
+        let unit = Rotation {
+            axis: Some([1.0, 0.0, 0.0]),
+            degrees: Some(90.0),
+            quaternion: None,
+        }
+        .matrix(0)
+        .expect("a rotation");
+        for scale in [1e-300, 1e-160, 1e-3, 1e200, f64::MAX] {
+            let axis = Rotation {
+                axis: Some([scale, 0.0, 0.0]),
+                degrees: Some(90.0),
+                quaternion: None,
+            };
+            let q = std::f64::consts::FRAC_1_SQRT_2 * scale;
+            let quaternion = Rotation {
+                axis: None,
+                degrees: None,
+                quaternion: Some([q, q, 0.0, 0.0]),
+            };
+            for r in [axis, quaternion] {
+                let m = r.matrix(0).unwrap_or_else(|e| panic!("{r:?}: {e}"));
+                let t = RigidTransform {
+                    rotation: m,
+                    ..RigidTransform::IDENTITY
+                };
+                assert_eq!(t.check(), Ok(()), "{r:?}");
+                for (a, b) in m.iter().flatten().zip(unit.iter().flatten()) {
+                    assert!((a - b).abs() < 1e-15, "{r:?}: {m:?}");
+                }
+            }
+        }
+        let zero = Rotation {
+            axis: Some([0.0; 3]),
+            degrees: Some(90.0),
+            quaternion: None,
+        };
+        assert!(matches!(
+            zero.matrix(0),
+            Err(ArapError::NotARotation { .. })
+        ));
+    }
+
+    /// Found by the `scene` fuzz target: serde_json quotes an unknown key as it is, so
+    /// a key holding a newline (or a terminal escape) broke the one-line message.
+    #[test]
+    fn an_error_is_one_line_whatever_the_keys_hold() {
+        let e = Scene::from_json(r#"{"st\natic\u001b[2J": []}"#).expect_err("unknown field");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("unknown field") && msg.contains(r"st\natic\u{1b}[2J"),
+            "{msg}"
+        );
+        assert!(!msg.chars().any(char::is_control), "{msg:?}");
+    }
+
+    /// Found by the `scene` fuzz target: a scene written by the editor read back 1 ulp
+    /// off (serde_json's default float parser; 0.9486832980505139 came back as
+    /// 0.948683298050514), so a saved or restored scene was not the one saved.
+    #[test]
+    fn written_numbers_read_back_bit_for_bit() {
+        let axis = [0.0, 0.316227766016838, 0.9486832980505139];
+        let mut scene = Scene::from_json(r#"{"handles": [{"vertices": [3]}]}"#).expect("scene");
+        let mut x = 0.1f64;
+        for _ in 0..2000 {
+            // Numbers of every magnitude, with 15 to 17 significant digits.
+            x = (x * 1.357_913_579_135_791 + 0.377).fract()
+                * 10f64.powi((x * 1e4) as i32 % 40 - 20);
+            scene.handles.push(SceneHandle {
+                vertices: vec![1],
+                translation: [x, -x / 3.0, x * 7.0],
+                rotation: Some(Rotation {
+                    axis: Some(axis),
+                    degrees: Some(x),
+                    quaternion: None,
+                }),
+                pivot: Some([x + 1.0, x.sqrt(), x.exp_m1()]),
+            });
+        }
+        let back = Scene::from_json(&scene.to_json_pretty()).expect("our own scene");
+        let bits = |s: &Scene| -> Vec<u64> {
+            s.handles
+                .iter()
+                .flat_map(|h| {
+                    let r = h.rotation.clone().unwrap_or_default();
+                    h.translation
+                        .into_iter()
+                        .chain(h.pivot.unwrap_or_default())
+                        .chain(r.axis.unwrap_or_default())
+                        .chain(r.degrees)
+                })
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&back), bits(&scene));
     }
 }

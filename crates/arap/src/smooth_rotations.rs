@@ -46,7 +46,8 @@
 //!
 //! [`EnergyKind::SmoothRotations`]: crate::EnergyKind::SmoothRotations
 
-use crate::local::{self, EdgeLengths, LocalSums, SpokesRest};
+use crate::edge_lengths::EdgeLengths;
+use crate::local::{self, LocalSums, SpokesRest};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
 
@@ -54,19 +55,36 @@ use crate::topology::Csr;
 const QUERY_SWEEPS: usize = 500;
 
 /// The bending term's data and the local step's work arrays (internal numbering).
+///
+/// The sweep visits the vertices colour by colour ("sweep order"), and its data is laid
+/// out in that order, so that it streams through memory: each vertex's neighbours and
+/// bending weights, the earlier-coloured neighbours first (their rotations are final when
+/// the vertex is fitted, so its part of the bending energy is summed over them without a
+/// branch), and the covariances.
 #[derive(Clone, Debug)]
 pub(crate) struct SmoothRotations {
-    /// `α·A·b_ij` per adjacency slot.
-    bend: Vec<f64>,
-    /// The vertices by colour, each colour's in increasing order.
-    by_colour: Vec<u32>,
-    /// Start of each colour in `by_colour`, then its length.
+    /// The vertex at each sweep position: colour by colour, each colour's in increasing
+    /// order.
+    order: Vec<u32>,
+    /// The sweep position of each vertex (the inverse of `order`).
+    slot: Vec<u32>,
+    /// Start of each colour in `order`, then n.
     colour_start: Vec<usize>,
-    /// Colour of each vertex.
-    colour: Vec<u32>,
-    /// Per vertex, its spokes covariance `M_i` (row-major) at the last local step.
+    /// Per sweep position, the start of its entries in `nbr` and `nbr_bend`, then the
+    /// total.
+    nbr_start: Vec<usize>,
+    /// Per sweep position, how many of its neighbours (the first ones) have an earlier
+    /// colour.
+    early: Vec<u32>,
+    /// The neighbours of each sweep position (vertex ids), earlier-coloured first, each
+    /// part in adjacency order.
+    nbr: Vec<u32>,
+    /// `α·A·b_ij` for each entry of `nbr`.
+    nbr_bend: Vec<f64>,
+    /// Per sweep position, its vertex's spokes covariance `M_i` (row-major) at the last
+    /// local step.
     cov: Vec<[f64; 9]>,
-    /// Per vertex, `Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` at the last local step.
+    /// Per sweep position, `Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` at the last local step.
     sq: Vec<f64>,
 }
 
@@ -75,12 +93,43 @@ impl SmoothRotations {
     /// a rest surface of area `area`.
     pub fn new(adj: &Csr, area: f64, smoothness: f64) -> Self {
         let n = adj.offsets.len().saturating_sub(1);
-        let (by_colour, colour_start, colour) = colouring(adj);
+        let (order, colour_start, colour) = colouring(adj);
+        let bend = bend_weights(adj, area * smoothness);
+        let mut slot = vec![0u32; n];
+        for (p, &i) in order.iter().enumerate() {
+            slot[i as usize] = p as u32;
+        }
+        let mut nbr_start = Vec::with_capacity(n + 1);
+        let mut early = Vec::with_capacity(n);
+        let mut nbr = Vec::with_capacity(adj.items.len());
+        let mut nbr_bend = Vec::with_capacity(adj.items.len());
+        nbr_start.push(0);
+        for &i in &order {
+            let i = i as usize;
+            let ci = colour[i];
+            let before = nbr.len();
+            for pass_early in [true, false] {
+                for k in adj.range(i) {
+                    let j = adj.items[k];
+                    if (colour[j as usize] < ci) == pass_early {
+                        nbr.push(j);
+                        nbr_bend.push(bend[k]);
+                    }
+                }
+                if pass_early {
+                    early.push((nbr.len() - before) as u32);
+                }
+            }
+            nbr_start.push(nbr.len());
+        }
         Self {
-            bend: bend_weights(adj, area * smoothness),
-            by_colour,
+            order,
+            slot,
             colour_start,
-            colour,
+            nbr_start,
+            early,
+            nbr,
+            nbr_bend,
             cov: vec![[0.0; 9]; n],
             sq: vec![0.0; n],
         }
@@ -92,8 +141,8 @@ impl SmoothRotations {
     }
 
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
-    /// colours updating `rot` in place (from its current value). Returns the energy
-    /// `E(cur_pos, rot)` and the edge-length error sum.
+    /// colours updating `rot` (n entries, vertex order) in place from its current value.
+    /// Returns the energy `E(cur_pos, rot)` and the edge-length error sum.
     #[allow(clippy::too_many_arguments)]
     pub fn local(
         &mut self,
@@ -107,7 +156,7 @@ impl SmoothRotations {
     ) -> LocalSums {
         let edge_error_sum = self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
         LocalSums {
-            energy: self.sweep(adj, rot),
+            energy: self.sweep(rot),
             edge_error_sum,
         }
     }
@@ -129,7 +178,7 @@ impl SmoothRotations {
         self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
-        for (cov, out) in self.cov.chunks(LANES).zip(rot.chunks_mut(LANES)) {
+        for (cov, order) in self.cov.chunks(LANES).zip(self.order.chunks(LANES)) {
             for k in 0..9 {
                 m[k] = [0.0; LANES];
                 for (lane, c) in cov.iter().enumerate() {
@@ -137,13 +186,13 @@ impl SmoothRotations {
                 }
             }
             svd3::rotations_block(&m, &mut r);
-            for (lane, o) in out.iter_mut().enumerate() {
-                *o = std::array::from_fn(|k| r[k][lane]);
+            for (lane, &i) in order.iter().enumerate() {
+                rot[i as usize] = std::array::from_fn(|k| r[k][lane]);
             }
         }
-        let mut energy = self.energy(adj, rot);
+        let mut energy = self.energy(rot);
         for _ in 0..QUERY_SWEEPS {
-            let next = self.sweep(adj, rot);
+            let next = self.sweep(rot);
             let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
@@ -153,8 +202,8 @@ impl SmoothRotations {
         energy
     }
 
-    /// The spokes cells at `cur_pos` into `cov` and `sq`; returns the edge-length error
-    /// sum.
+    /// The spokes cells at `cur_pos` into `cov` and `sq` (sweep order); returns the
+    /// edge-length error sum.
     #[allow(clippy::too_many_arguments)]
     fn covariances(
         &mut self,
@@ -172,6 +221,7 @@ impl SmoothRotations {
             w,
             rest,
             edges,
+            &self.slot,
             &mut self.cov,
             &mut self.sq,
         )
@@ -182,13 +232,13 @@ impl SmoothRotations {
     /// energy with the new rotations, summed on the way: a vertex's cell when it is
     /// fitted, and each edge's bending term when its later-coloured end is (then both
     /// ends are final).
-    fn sweep(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
+    fn sweep(&self, rot: &mut [[f64; 9]]) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if crate::lanes::use_avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sweep_avx2(adj, rot) };
+            return unsafe { self.sweep_avx2(rot) };
         }
-        self.sweep_impl(adj, rot)
+        self.sweep_impl(rot)
     }
 
     /// [`SmoothRotations::sweep`] compiled for AVX2 (wider loads and arithmetic for the
@@ -198,64 +248,73 @@ impl SmoothRotations {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn sweep_avx2(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
-        self.sweep_impl(adj, rot)
+    unsafe fn sweep_avx2(&self, rot: &mut [[f64; 9]]) -> f64 {
+        self.sweep_impl(rot)
     }
 
     #[inline(always)]
-    fn sweep_impl(&self, adj: &Csr, rot: &mut [[f64; 9]]) -> f64 {
+    fn sweep_impl(&self, rot: &mut [[f64; 9]]) -> f64 {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         let mut cells = 0.0;
         let mut bending = 0.0;
         for c in 0..self.colour_count() {
-            let colour = &self.by_colour[self.colour_start[c]..self.colour_start[c + 1]];
-            for batch in colour.chunks(LANES) {
+            let (lo, hi) = (self.colour_start[c], self.colour_start[c + 1]);
+            let mut first = lo;
+            while first < hi {
+                let count = (hi - first).min(LANES);
                 #[allow(clippy::needless_range_loop)] // `lane` indexes all nine rows of `m`
                 for lane in 0..LANES {
                     let mut acc = [0.0; 9];
                     let mut own = [0.0; 9];
-                    if let Some(&i) = batch.get(lane) {
-                        let i = i as usize;
-                        for k in adj.range(i) {
-                            let rj = &rot[adj.items[k] as usize];
-                            let b = self.bend[k];
+                    if lane < count {
+                        let p = first + lane;
+                        let entries = self.nbr_start[p]..self.nbr_start[p + 1];
+                        for (&j, &b) in self.nbr[entries.clone()]
+                            .iter()
+                            .zip(&self.nbr_bend[entries])
+                        {
+                            let rj = &rot[j as usize];
                             for e in 0..9 {
                                 acc[e] += b * rj[e];
                             }
                         }
-                        own = self.cov[i];
+                        own = self.cov[p];
                     }
                     for e in 0..9 {
                         m[e][lane] = own[e] + 2.0 * acc[e];
                     }
                 }
                 svd3::rotations_block(&m, &mut r);
-                for (lane, &i) in batch.iter().enumerate() {
-                    let i = i as usize;
+                #[allow(clippy::needless_range_loop)] // `lane` indexes all nine rows of `r`
+                for lane in 0..count {
+                    let p = first + lane;
                     let ri: [f64; 9] = std::array::from_fn(|e| r[e][lane]);
-                    rot[i] = ri;
+                    rot[self.order[p] as usize] = ri;
                     let mut tr = 0.0;
                     for e in 0..9 {
-                        tr += ri[e] * self.cov[i][e];
+                        tr += ri[e] * self.cov[p][e];
                     }
                     // A sum of squares: rounding below 0 is clamped, a NaN kept.
-                    let cell = self.sq[i] - 2.0 * tr;
+                    let cell = self.sq[p] - 2.0 * tr;
                     cells += if cell < 0.0 { 0.0 } else { cell };
-                    for k in adj.range(i) {
-                        let j = adj.items[k] as usize;
-                        if (self.colour[j] as usize) < c {
-                            let rj = &rot[j];
-                            let mut d2 = 0.0;
-                            for e in 0..9 {
-                                let d = ri[e] - rj[e];
-                                d2 += d * d;
-                            }
-                            // Both ordered pairs (i, j) and (j, i).
-                            bending += 2.0 * self.bend[k] * d2;
+                    let start = self.nbr_start[p];
+                    let entries = start..start + self.early[p] as usize;
+                    for (&j, &b) in self.nbr[entries.clone()]
+                        .iter()
+                        .zip(&self.nbr_bend[entries])
+                    {
+                        let rj = &rot[j as usize];
+                        let mut d2 = 0.0;
+                        for e in 0..9 {
+                            let d = ri[e] - rj[e];
+                            d2 += d * d;
                         }
+                        // Both ordered pairs (i, j) and (j, i).
+                        bending += 2.0 * b * d2;
                     }
                 }
+                first += count;
             }
         }
         cells + bending
@@ -263,26 +322,30 @@ impl SmoothRotations {
 
     /// `E(x, rot)` from the covariances of the last local step: each cell's
     /// `sq_i − 2⟨R_i, M_i⟩` (a sum of squares: rounding below 0 is clamped, a NaN kept)
-    /// plus the bending term, summed in vertex order.
-    fn energy(&self, adj: &Csr, rot: &[[f64; 9]]) -> f64 {
+    /// plus the bending term, summed in sweep order.
+    fn energy(&self, rot: &[[f64; 9]]) -> f64 {
         let mut cells = 0.0;
         let mut bending = 0.0;
-        for (i, (m, &sq)) in self.cov.iter().zip(&self.sq).enumerate() {
-            let ri = &rot[i];
+        for (p, (m, &sq)) in self.cov.iter().zip(&self.sq).enumerate() {
+            let ri = &rot[self.order[p] as usize];
             let mut tr = 0.0;
             for e in 0..9 {
                 tr += ri[e] * m[e];
             }
             let cell = sq - 2.0 * tr;
             cells += if cell < 0.0 { 0.0 } else { cell };
-            for k in adj.range(i) {
-                let rj = &rot[adj.items[k] as usize];
+            let entries = self.nbr_start[p]..self.nbr_start[p + 1];
+            for (&j, &b) in self.nbr[entries.clone()]
+                .iter()
+                .zip(&self.nbr_bend[entries])
+            {
+                let rj = &rot[j as usize];
                 let mut d2 = 0.0;
                 for e in 0..9 {
                     let d = ri[e] - rj[e];
                     d2 += d * d;
                 }
-                bending += self.bend[k] * d2;
+                bending += b * d2;
             }
         }
         cells + bending

@@ -1,11 +1,25 @@
 //! The ARAP solver: setup (weights, matrix, factorization) once per constrained vertex
 //! set, then cheap local/global iterations whose handle targets can move between steps.
+//!
+//! `setup.rs` builds a solver, `steps.rs` holds the local and global steps, and
+//! `accelerate.rs` what Anderson mixing and the coarse start add to them.
+
+use crate::renumbering::Renumbering;
+
+mod accelerate;
+mod setup;
+mod steps;
+
+use accelerate::AndersonState;
+pub(crate) use setup::Source;
 
 use crate::anderson::Anderson;
 use crate::constraints::{ConstraintSet, VertexRole};
+use crate::edge_lengths::EdgeLengths;
 use crate::error::ArapError;
 use crate::factor::Factor;
-use crate::local::{self, EdgeLengths, FixedBlocks, LocalSums, SpokesRest};
+use crate::fixed_blocks::FixedBlocks;
+use crate::local::{self, LocalSums, SpokesRest};
 use crate::multilevel::Hierarchy;
 use crate::options::{EnergyKind, Init, Method, SolverOptions};
 use crate::ordering;
@@ -79,28 +93,6 @@ struct HandleData {
     transform: RigidTransform,
 }
 
-/// Feeds the right-hand side from the local pass's blocks.
-struct RhsSink<'a> {
-    rhs: &'a Rhs,
-    adj: &'a Csr,
-    sent: Sent<'a>,
-    free: &'a [bool],
-    b: &'a mut [[f64; 3]],
-    store_rot: bool,
-}
-
-impl local::BlockSink for RhsSink<'_> {
-    fn block(&mut self, start: usize, r: &crate::svd3::Block, count: usize) {
-        self.rhs
-            .scatter_block(self.adj, self.sent, self.free, start, r, count, self.b);
-    }
-    // The right-hand side is the rotations' only consumer in a serial solver, unless
-    // they are kept for a finer level (see `ArapSolver::keep_rotations`).
-    fn needs_rot(&self) -> bool {
-        self.store_rot
-    }
-}
-
 enum EnergyData {
     Spokes { rest: SpokesRest, rhs: Rhs },
     Rims { folded: Folded, rhs: Rhs },
@@ -132,11 +124,16 @@ fn default_clock() -> Option<fn() -> f64> {
 /// convergence.
 pub struct ArapSolver {
     options: SolverOptions,
-    rest_pos: Vec<[f64; 3]>,
+    /// The rest shape, internal numbering (n × 3).
+    rest_int: Vec<[f64; 3]>,
+    /// Each vertex's role, internal numbering.
     int_roles: Vec<VertexRole>,
+    /// Each vertex's role, input numbering.
     roles: Vec<VertexRole>,
-    order: Vec<u32>,
-    cur: Vec<[f64; 3]>,
+    /// Between the caller's vertex numbering and the internal one.
+    numbering: Renumbering,
+    /// The current shape, internal numbering (n × 3).
+    cur_int: Vec<[f64; 3]>,
     free_vertices: Vec<u32>,
     constrained: Vec<u32>,
     targets: Vec<[f64; 3]>,
@@ -164,12 +161,8 @@ pub struct ArapSolver {
     fac_vertex: Vec<u32>,
     last_energy: f64,
     rot_valid: bool,
-    /// Whether `b` already holds the right-hand side of `rot` (fed by the local pass, see
-    /// [`local::FEEDS_SINK`]); otherwise `global` assembles it.
-    rhs_fresh: bool,
-    /// Whether every free row of `b` is zero (`global` zeroes the rows as it reads them,
-    /// so that the next fed local pass need not clear `b` first).
-    b_zero: bool,
+    /// What the free rows of `b` hold.
+    rhs: RhsState,
     /// Blocks whose cells hold only constrained vertices (see [`FixedBlocks`]).
     fixed: FixedBlocks,
     /// Whether each vertex (internal numbering) is free.
@@ -205,99 +198,36 @@ pub struct ArapSolver {
     clock: Option<fn() -> f64>,
 }
 
-/// Weight of the rotations against the positions in the Anderson mixing of the
-/// smooth-rotations energy, in mean edge lengths. Measured (bbox edit, α = 0.02):
-/// iterations to (E − E*)/E* ≤ 1e-3 on dino_14k 437 at 1 (history cleared on rejection),
-/// 176 at 10, 109 at 100, 98 at 300, 308 at 1 000; armadillo_43k 118 at 100, 109 at 300,
-/// 460 at 1 000.
-const ROTATION_WEIGHT: f64 = 200.0;
+/// What the free rows of the right-hand side buffer `b` hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RhsState {
+    /// Zeros: `global` zeroes the rows as it reads them, so that the next local pass
+    /// that feeds `b` need not clear it first.
+    Zeroed,
+    /// The right-hand side of the current rotations (fed by the local pass, see
+    /// [`local::FEEDS_SINK`], or assembled); `global` uses it as it is.
+    Fresh,
+    /// Anything else: `global` assembles the right-hand side first.
+    Stale,
+}
+
+impl RhsState {
+    /// After the rotations changed: a fresh right-hand side is stale now (zeros stay
+    /// known as zeros).
+    fn mark_outdated(&mut self) {
+        if *self == RhsState::Fresh {
+            *self = RhsState::Stale;
+        }
+    }
+}
 
 /// The identity rotation, row-major.
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
-/// What a solver's cells and weights come from.
-#[derive(Clone, Copy)]
-pub(crate) enum Source<'a> {
-    /// A triangle mesh: m × 3 vertex indices; weights from [`SolverOptions::weights`].
-    Mesh(&'a [[u32; 3]]),
-    /// A graph (the coarse levels of [`Method::Multilevel`]): a symmetric adjacency with
-    /// sorted rows and no self-loops, and a positive weight per adjacency slot,
-    /// symmetric; always the spokes energy.
-    Graph { adj: &'a Csr, w: &'a [f64] },
-}
-
-/// A graph's weights (per slot of `adj0`, the input numbering) per slot of `adj`, its
-/// renumbering by `order` (`order[new] = old`).
-fn graph_weights(adj0: &Csr, w0: &[f64], adj: &Csr, order: &[u32]) -> Vec<f64> {
-    let mut w = Vec::with_capacity(adj.items.len());
-    for i in 0..adj.offsets.len() - 1 {
-        let oi = order[i] as usize;
-        let row = adj0.row(oi);
-        let base = adj0.offsets[oi];
-        for &j in adj.row(i) {
-            let oj = order[j as usize];
-            // Rows are sorted and the adjacency symmetric, so the edge is there.
-            let w_ij = row.binary_search(&oj).map_or(0.0, |k| w0[base + k]);
-            w.push(w_ij);
-        }
-    }
-    w
-}
-
-/// [`Method::Anderson`]'s history and work vectors: 3 × free vertices each (factor
-/// order), then, with the smooth-rotations energy, 9 × vertices (the rotations, scaled
-/// by the mean edge length).
-struct AndersonState {
-    mix: Anderson,
-    x: Vec<f64>,
-    g: Vec<f64>,
-    out: Vec<f64>,
-}
-
-impl AndersonState {
-    /// The state for `options`' method over `nf` free of `n` vertices (`None` for
-    /// [`Method::LocalGlobal`]); `with_rotations` for the smooth-rotations energy.
-    fn for_problem(
-        options: &SolverOptions,
-        nf: usize,
-        n: usize,
-        with_rotations: bool,
-    ) -> Option<Self> {
-        let dim = 3 * nf + if with_rotations { 9 * n } else { 0 };
-        match options.method {
-            Method::LocalGlobal => None,
-            Method::Anderson | Method::Multilevel => Some(Self {
-                mix: Anderson::new(options.history, dim),
-                x: vec![0.0; dim],
-                g: vec![0.0; dim],
-                out: vec![0.0; dim],
-            }),
-        }
-    }
-}
-
-/// Mean length of the edges of `adj` at `rest_pos` (1 when there is none or it is not a
-/// positive finite number).
-fn mean_edge_length(rest_pos: &[[f64; 3]], adj: &Csr) -> f64 {
-    let mut sum = 0.0;
-    for (i, p) in rest_pos.iter().enumerate() {
-        for &j in adj.row(i) {
-            let d = weights::sub(*p, rest_pos[j as usize]);
-            sum += weights::dot(d, d).sqrt();
-        }
-    }
-    let mean = sum / adj.items.len().max(1) as f64;
-    if mean.is_finite() && mean > 0.0 {
-        mean
-    } else {
-        1.0
-    }
-}
-
 impl std::fmt::Debug for ArapSolver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ArapSolver")
-            .field("vertices", &self.rest_pos.len())
+            .field("vertices", &self.rest_int.len())
             .field("free_vertices", &self.free_vertices.len())
             .field("factor_nnz", &self.factor.nnz())
             .finish()
@@ -305,282 +235,6 @@ impl std::fmt::Debug for ArapSolver {
 }
 
 impl ArapSolver {
-    /// Sets up the problem: validates the input, builds the weights, the matrix over the
-    /// free vertices and its sparse Cholesky factorization.
-    ///
-    /// `rest_pos`: n × 3 rest positions (model units). `triangles`: m × 3 vertex indices.
-    /// Vertices no triangle references stay at rest. A mesh component without any
-    /// constrained vertex is held rigidly at rest and listed in
-    /// [`ArapSolver::unconstrained_components`].
-    pub fn new(
-        rest_pos: &[[f64; 3]],
-        triangles: &[[u32; 3]],
-        constraints: &ConstraintSet,
-        options: &SolverOptions,
-    ) -> Result<Self, ArapError> {
-        Self::build(
-            rest_pos,
-            Source::Mesh(triangles),
-            constraints,
-            options,
-            default_clock(),
-        )
-    }
-
-    /// [`ArapSolver::new`] with an explicit clock (milliseconds, any origin) for the
-    /// setup and per-iteration timings, e.g. `performance.now` on
-    /// wasm32-unknown-unknown, where there is no default clock.
-    pub fn new_with_clock(
-        rest_pos: &[[f64; 3]],
-        triangles: &[[u32; 3]],
-        constraints: &ConstraintSet,
-        options: &SolverOptions,
-        clock: fn() -> f64,
-    ) -> Result<Self, ArapError> {
-        Self::build(
-            rest_pos,
-            Source::Mesh(triangles),
-            constraints,
-            options,
-            Some(clock),
-        )
-    }
-
-    pub(crate) fn build(
-        rest_pos: &[[f64; 3]],
-        source: Source<'_>,
-        constraints: &ConstraintSet,
-        options: &SolverOptions,
-        clock: Option<fn() -> f64>,
-    ) -> Result<Self, ArapError> {
-        let t0 = clock.map(|c| c());
-        options.validate()?;
-        let n = rest_pos.len();
-        if let Some(v) = rest_pos
-            .iter()
-            .position(|p| !p.iter().all(|x| x.is_finite()))
-        {
-            return Err(ArapError::NonFiniteRestPosition { vertex: v });
-        }
-        if let Source::Mesh(triangles) = source {
-            topology::check_triangles(triangles, n)?;
-        }
-        let mut roles = constraints.roles(n)?;
-
-        // Internal, cache-friendly numbering (see `ordering`); everything below the
-        // renumbering uses it. The breadth-first pass also gives the components.
-        let adj0 = match source {
-            Source::Mesh(triangles) => topology::adjacency(n, triangles),
-            Source::Graph { adj, .. } => adj.clone(),
-        };
-        let (bfs, comp_starts) = ordering::breadth_first(&adj0);
-        let (labels, ncomp) = match source {
-            Source::Mesh(triangles) => topology::components(triangles, &bfs, &comp_starts),
-            // Vertices with no edge are in no component, as unreferenced mesh vertices.
-            Source::Graph { .. } => topology::label_components(&bfs, &comp_starts, |v| {
-                !adj0.range(v as usize).is_empty()
-            }),
-        };
-        let mut comp_constrained = vec![false; ncomp];
-        for (v, r) in roles.iter().enumerate() {
-            if !r.is_free() && labels[v] != u32::MAX {
-                comp_constrained[labels[v] as usize] = true;
-            }
-        }
-        let mut unconstrained: Vec<UnconstrainedComponent> = Vec::new();
-        let mut comp_slot = vec![usize::MAX; ncomp];
-        for v in 0..n {
-            let l = labels[v];
-            if l == u32::MAX {
-                if roles[v].is_free() {
-                    roles[v] = VertexRole::Unreferenced;
-                }
-                continue;
-            }
-            if !comp_constrained[l as usize] {
-                roles[v] = VertexRole::UnconstrainedComponent;
-                if comp_slot[l as usize] == usize::MAX {
-                    comp_slot[l as usize] = unconstrained.len();
-                    unconstrained.push(UnconstrainedComponent {
-                        vertices: Vec::new(),
-                    });
-                }
-                unconstrained[comp_slot[l as usize]].vertices.push(v as u32);
-            }
-        }
-
-        let mut handles: Vec<HandleData> = constraints
-            .handles
-            .iter()
-            .map(|h| {
-                let mut vs = h.vertices.clone();
-                vs.sort_unstable();
-                vs.dedup();
-                HandleData {
-                    // `roles` above checked the handle is not empty and in range.
-                    centroid: crate::constraints::handle_centroid(rest_pos, &vs)
-                        .unwrap_or([0.0; 3]),
-                    vertices: vs,
-                    transform: h.transform,
-                }
-            })
-            .collect();
-
-        let order = ordering::constrained_interior_last(bfs, &adj0, |v| roles[v].is_free());
-        let rank = ordering::inverse(&order);
-        let adj = adj0.renumbered(&order, &rank);
-        let roles_orig = roles;
-        let rest_int: Vec<[f64; 3]> = order.iter().map(|&o| rest_pos[o as usize]).collect();
-        let rest_pos = &rest_int[..];
-        let tri_int = match source {
-            Source::Mesh(triangles) => topology::renumber_triangles(triangles, &rank),
-            Source::Graph { .. } => Vec::new(),
-        };
-        let roles: Vec<VertexRole> = order.iter().map(|&o| roles_orig[o as usize]).collect();
-        for h in &mut handles {
-            h.vertices.iter_mut().for_each(|v| *v = rank[*v as usize]);
-            h.vertices.sort_unstable();
-        }
-
-        let mut free_vertices = Vec::new();
-        let mut free_index = vec![u32::MAX; n];
-        let mut constrained = Vec::new();
-        for (v, r) in roles.iter().enumerate() {
-            if r.is_free() {
-                free_index[v] = free_vertices.len() as u32;
-                free_vertices.push(v as u32);
-            } else {
-                constrained.push(v as u32);
-            }
-        }
-
-        let (w, triangle_weights) = match source {
-            Source::Mesh(_) => {
-                let wts = weights::build(rest_pos, &tri_int, &adj, options.energy, options.weights);
-                (wts.adjacency, wts.triangle)
-            }
-            Source::Graph { w: w0, .. } => (graph_weights(&adj0, w0, &adj, &order), Vec::new()),
-        };
-        drop(adj0);
-
-        let t1 = clock.map(|c| c());
-        let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
-        let t2 = clock.map(|c| c());
-        let nf = free_vertices.len();
-        // Vertex of each factor row (fill-reducing order).
-        let fac_vertex: Vec<u32> = factor
-            .permutation()
-            .iter()
-            .map(|&f| free_vertices[f])
-            .collect();
-
-        // Coupling of free rows (factor order) to constrained neighbours:
-        // rhs_f += Σ w_fc x_c.
-        let mut coupling = Csr {
-            offsets: vec![0],
-            items: Vec::new(),
-        };
-        let mut coupling_w = Vec::new();
-        for &v in &fac_vertex {
-            for k in adj.range(v as usize) {
-                let j = adj.items[k];
-                if !roles[j as usize].is_free() {
-                    coupling.items.push(j);
-                    coupling_w.push(w[k]);
-                }
-            }
-            coupling.offsets.push(coupling.items.len());
-        }
-
-        let edges = EdgeLengths::new(rest_pos, &adj);
-        let energy_kind = match source {
-            Source::Mesh(_) => options.energy,
-            Source::Graph { .. } => EnergyKind::Spokes,
-        };
-        let area = match source {
-            Source::Mesh(_) => weights::surface_area(rest_pos, &tri_int),
-            Source::Graph { .. } => 0.0,
-        };
-        let smooth =
-            (energy_kind == EnergyKind::SmoothRotations && options.smoothness > 0.0 && area > 0.0)
-                .then(|| SmoothRotations::new(&adj, area, options.smoothness));
-        let has_smooth = smooth.is_some();
-        let rot_scale = mean_edge_length(rest_pos, &adj);
-        let energy = match energy_kind {
-            EnergyKind::Spokes | EnergyKind::SmoothRotations => EnergyData::Spokes {
-                rest: SpokesRest::new(rest_pos, &adj, &w),
-                rhs: Rhs::spokes(rest_pos, &adj, &w),
-            },
-            EnergyKind::SpokesAndRims => {
-                let folded = Folded::new(rest_pos, &adj, &w, &tri_int, &triangle_weights);
-                let rhs = Rhs::folded(&adj, &folded.edge);
-                EnergyData::Rims { folded, rhs }
-            }
-        };
-        drop(tri_int);
-
-        let fixed = FixedBlocks::new(&adj, |v| roles[v].is_free());
-        let free_mask: Vec<bool> = roles.iter().map(|r| r.is_free()).collect();
-        // Until a shape is set, iterations start from rest (as `Init::Rest`).
-        let cur = rest_int.clone();
-        let mut solver = Self {
-            options: *options,
-            rest_pos: rest_int,
-            int_roles: roles,
-            roles: roles_orig,
-            cur,
-            order,
-            free_vertices,
-            targets: vec![[0.0; 3]; constrained.len()],
-            constrained,
-            handles,
-            unconstrained,
-            adj,
-            w,
-            coupling,
-            coupling_w,
-            coupling_rhs: vec![[0.0; 3]; nf],
-            coupling_stale: true,
-            edges,
-            energy,
-            factor,
-            rot: vec![IDENTITY; n],
-            partials: vec![LocalSums::default(); local::chunk_count(n)],
-            b: vec![[0.0; 3]; n],
-            x: vec![[0.0; 4]; nf],
-            fac_vertex,
-            last_energy: 0.0,
-            rot_valid: false,
-            rhs_fresh: false,
-            b_zero: true,
-            fixed,
-            fixed_valid: false,
-            last_gradient: 0.0,
-            hierarchy: None,
-            coarse_pending: true,
-            store_rotations: false,
-            anderson: AndersonState::for_problem(options, nf, n, has_smooth),
-            free_mask,
-            smooth,
-            area,
-            rot_saved: Vec::new(),
-            rot_scale,
-            setup_ms: match (t0, t1) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            },
-            factor_ms: match (t1, t2) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            },
-            clock,
-        };
-        solver.build_hierarchy();
-        let transforms: Vec<RigidTransform> = solver.handles.iter().map(|h| h.transform).collect();
-        solver.set_handle_transforms(&transforms)?;
-        Ok(solver)
-    }
-
     /// Replaces the clock used for timings (milliseconds, any origin). On
     /// wasm32-unknown-unknown there is none by default; pass e.g. `performance.now`.
     pub fn set_clock(&mut self, clock: fn() -> f64) {
@@ -618,13 +272,13 @@ impl ArapSolver {
                 self.anderson = AndersonState::for_problem(
                     &self.options,
                     self.fac_vertex.len(),
-                    self.rest_pos.len(),
+                    self.rest_int.len(),
                     self.smooth.is_some(),
                 );
             }
             self.rot_valid = false;
             self.fixed_valid = false;
-            self.rhs_fresh = false;
+            self.rhs.mark_outdated();
             self.reset_acceleration();
         }
         Ok(())
@@ -642,7 +296,7 @@ impl ArapSolver {
         }
         let centroids: Vec<[f64; 3]> = self.handles.iter().map(|h| h.centroid).collect();
         self.hierarchy = Hierarchy::new(
-            &self.rest_pos,
+            &self.rest_int,
             &self.adj,
             &self.w,
             &self.int_roles,
@@ -660,17 +314,13 @@ impl ArapSolver {
 
     /// Number of vertices n.
     pub fn vertex_count(&self) -> usize {
-        self.rest_pos.len()
+        self.rest_int.len()
     }
 
     /// Rest positions, n × 3, in the caller's vertex numbering (a copy: the solver keeps
     /// them in its internal order).
     pub fn rest_positions(&self) -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; self.rest_pos.len()];
-        for (p, &o) in self.rest_pos.iter().zip(&self.order) {
-            out[o as usize] = *p;
-        }
-        out
+        self.numbering.to_input(&self.rest_int)
     }
 
     /// Role of every vertex (input numbering), length n.
@@ -711,18 +361,18 @@ impl ArapSolver {
     /// Matrix weights `w_ij` in the input numbering (for inspection and tests):
     /// `(offsets (n+1), neighbours (sorted per row), weights)`.
     pub fn weights(&self) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
-        let n = self.order.len();
+        let n = self.numbering.len();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
         let mut nbr = Vec::with_capacity(self.adj.items.len());
         let mut w = Vec::with_capacity(self.adj.items.len());
-        let rank = ordering::inverse(&self.order);
+        let rank = self.numbering.internal_of();
         let mut row: Vec<(u32, f64)> = Vec::new();
-        for &i in &rank {
+        for &i in rank {
             let i = i as usize;
             row.clear();
             for k in self.adj.range(i) {
-                row.push((self.order[self.adj.items[k] as usize], self.w[k]));
+                row.push((self.numbering.input_vertex(self.adj.items[k]), self.w[k]));
             }
             row.sort_by_key(|x| x.0);
             nbr.extend(row.iter().map(|x| x.0));
@@ -737,7 +387,7 @@ impl ArapSolver {
     pub fn targets(&self) -> impl Iterator<Item = (u32, [f64; 3])> + '_ {
         self.constrained
             .iter()
-            .map(|&v| self.order[v as usize])
+            .map(|&v| self.numbering.input_vertex(v))
             .zip(self.targets.iter().copied())
     }
 
@@ -763,7 +413,7 @@ impl ArapSolver {
             })?;
             let pivot = t.pivot.unwrap_or(self.handles[h].centroid);
             for &v in &self.handles[h].vertices {
-                let p = t.apply(pivot, self.rest_pos[v as usize]);
+                let p = t.apply(pivot, self.rest_int[v as usize]);
                 if !p.iter().all(|x| x.is_finite()) {
                     return Err(ArapError::NonFiniteTarget { handle: h });
                 }
@@ -773,7 +423,7 @@ impl ArapSolver {
             self.handles[h].transform = *t;
         }
         for (slot, &v) in self.constrained.iter().enumerate() {
-            let rest = self.rest_pos[v as usize];
+            let rest = self.rest_int[v as usize];
             self.targets[slot] = match self.int_roles[v as usize] {
                 VertexRole::Handle(h) => {
                     let hd = &self.handles[h as usize];
@@ -820,8 +470,8 @@ impl ArapSolver {
     }
 
     /// `rank[input vertex] = internal vertex`.
-    pub(crate) fn internal_rank(&self) -> Vec<u32> {
-        ordering::inverse(&self.order)
+    pub(crate) fn internal_rank(&self) -> &[u32] {
+        self.numbering.internal_of()
     }
 
     /// Nodes of each coarse level of [`Method::Multilevel`], the finest first (empty when
@@ -843,13 +493,13 @@ impl ArapSolver {
     /// the constant part of the right-hand side up to date with them.
     fn write_targets(&mut self) {
         for (&v, t) in self.constrained.iter().zip(&self.targets) {
-            self.cur[v as usize] = *t;
+            self.cur_int[v as usize] = *t;
         }
         if self.coupling_stale {
             for (p, out) in self.coupling_rhs.iter_mut().enumerate() {
                 let mut acc = [0.0; 3];
                 for k in self.coupling.range(p) {
-                    let c = self.cur[self.coupling.items[k] as usize];
+                    let c = self.cur_int[self.coupling.items[k] as usize];
                     let wk = self.coupling_w[k];
                     for d in 0..3 {
                         acc[d] += wk * c[d];
@@ -866,9 +516,9 @@ impl ArapSolver {
     /// Fails (leaving the current shape as it was) on a wrong length or a non-finite
     /// position.
     fn gather(&mut self, cur_pos: &[[f64; 3]]) -> Result<(), ArapError> {
-        if cur_pos.len() != self.rest_pos.len() {
+        if cur_pos.len() != self.rest_int.len() {
             return Err(ArapError::PositionCountMismatch {
-                expected: self.rest_pos.len(),
+                expected: self.rest_int.len(),
                 got: cur_pos.len(),
             });
         }
@@ -877,8 +527,8 @@ impl ArapSolver {
         let bits = |p: [f64; 3]| p.map(f64::to_bits);
         let mut same = true;
         let mut finite = true;
-        for (c, &o) in self.cur.iter().zip(&self.order) {
-            let v = cur_pos[o as usize];
+        for (c, v) in self.numbering.pairs(&self.cur_int, cur_pos) {
+            let v = *v;
             same &= bits(*c) == bits(v);
             finite &= v[0].is_finite() & v[1].is_finite() & v[2].is_finite();
         }
@@ -887,9 +537,7 @@ impl ArapSolver {
             self.check_positions(cur_pos)?;
         }
         if !same {
-            for (c, &o) in self.cur.iter_mut().zip(&self.order) {
-                *c = cur_pos[o as usize];
-            }
+            self.cur_int = self.numbering.to_internal(cur_pos);
             self.rot_valid = false;
             self.reset_acceleration();
             self.coarse_pending = true;
@@ -899,15 +547,13 @@ impl ArapSolver {
 
     /// Copies the internal positions out to `cur_pos` (input numbering).
     fn scatter(&self, cur_pos: &mut [[f64; 3]]) {
-        for (c, &o) in self.cur.iter().zip(&self.order) {
-            cur_pos[o as usize] = *c;
-        }
+        self.numbering.write_input(&self.cur_int, cur_pos);
     }
 
     fn check_positions(&self, cur_pos: &[[f64; 3]]) -> Result<(), ArapError> {
-        if cur_pos.len() != self.rest_pos.len() {
+        if cur_pos.len() != self.rest_int.len() {
             return Err(ArapError::PositionCountMismatch {
-                expected: self.rest_pos.len(),
+                expected: self.rest_int.len(),
                 got: cur_pos.len(),
             });
         }
@@ -920,193 +566,15 @@ impl ArapSolver {
         Ok(())
     }
 
-    /// Local step on the internal positions: fits the rotations (into `self.rot`, or for
-    /// a serial solver straight into the right-hand side `self.b`) and returns the
-    /// energy and the edge-length error sum.
-    /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
-    /// pass, which must have seen the constrained vertices at the current targets.
-    fn local(&mut self, use_cache: bool) -> LocalSums {
-        let cur_pos = &self.cur;
-        if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
-            // The rotations are coupled: all are fitted before `global` gathers the
-            // right-hand side from them (feeding it vertex by vertex as the sweep goes
-            // took 19 % of an iteration on armadillo_43k, the gather 7 %).
-            self.rhs_fresh = false;
-            return smooth.local(
-                &self.rest_pos,
-                cur_pos,
-                &self.adj,
-                &self.w,
-                rest,
-                &self.edges,
-                &mut self.rot,
-            );
-        }
-        // Serially, each block's rotations go straight into the right-hand side while its
-        // rows are in cache, instead of a separate pass in `global` (which rewrites every
-        // row it reads when the sink is not fed).
-        if local::FEEDS_SINK && !self.b_zero {
-            self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
-        }
-        self.b_zero = false;
-        self.rhs_fresh = local::FEEDS_SINK;
-        let (adj, w) = (&self.adj, &self.w[..]);
-        match &mut self.energy {
-            EnergyData::Spokes { rest, rhs } => {
-                let rest_pos = &self.rest_pos[..];
-                let mut sink = RhsSink {
-                    rhs,
-                    adj,
-                    sent: Sent::Spokes { rest_pos, w },
-                    free: &self.free_mask,
-                    b: &mut self.b,
-                    store_rot: self.store_rotations,
-                };
-                local::spokes(
-                    rest_pos,
-                    cur_pos,
-                    adj,
-                    w,
-                    rest,
-                    &self.edges,
-                    &mut self.rot,
-                    &mut self.partials,
-                    &mut self.fixed,
-                    use_cache,
-                    &mut sink,
-                )
-            }
-            EnergyData::Rims { folded, rhs } => {
-                let mut sink = RhsSink {
-                    rhs,
-                    adj,
-                    sent: Sent::Folded(&folded.edge),
-                    free: &self.free_mask,
-                    b: &mut self.b,
-                    store_rot: self.store_rotations,
-                };
-                local::spokes_and_rims(
-                    cur_pos,
-                    adj,
-                    w,
-                    folded,
-                    &self.edges,
-                    &mut self.rot,
-                    &mut self.partials,
-                    &mut self.fixed,
-                    use_cache,
-                    &mut sink,
-                )
-            }
-        }
-    }
-
-    /// [`ArapSolver::local`] when the constrained vertices are at their targets: uses the
-    /// fixed blocks' cache when valid, and leaves it valid.
-    fn local_at_targets(&mut self) -> LocalSums {
-        let sums = self.local(self.fixed_valid);
-        // The smooth-rotations pass neither reads nor fills the fixed blocks' cache.
-        self.fixed_valid = self.smooth.is_none();
-        sums
-    }
-
-    /// Global step with the rotations in `self.rot`: solves for the free vertices and
-    /// writes them into the internal positions (whose constrained entries must hold the
-    /// targets).
-    fn global(&mut self) -> Result<(), ArapError> {
-        self.assemble_rhs();
-        let cur_pos = &mut self.cur;
-        let rows = self
-            .x
-            .iter_mut()
-            .zip(&self.fac_vertex)
-            .zip(&self.coupling_rhs);
-        for ((x, &v), k) in rows {
-            let b = std::mem::replace(&mut self.b[v as usize], [0.0; 3]);
-            *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
-        }
-        // The free rows were read (and zeroed) just above; the others are never written.
-        self.b_zero = true;
-        self.rhs_fresh = false;
-        self.factor.solve3_permuted(&mut self.x);
-        // Checked before anything is written: an overflow keeps the previous shape.
-        if let Some(p) = self
-            .x
-            .iter()
-            .position(|r| !(r[0].is_finite() & r[1].is_finite() & r[2].is_finite()))
-        {
-            let v = self.order[self.fac_vertex[p] as usize];
-            return Err(ArapError::NonFiniteResult {
-                what: format!("position of vertex {v}"),
-            });
-        }
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            let r = self.x[p];
-            cur_pos[v as usize] = [r[0], r[1], r[2]];
-        }
-        Ok(())
-    }
-
-    /// Brings `b` to the right-hand side of the current rotations, unless the local pass
-    /// already fed it.
-    fn assemble_rhs(&mut self) {
-        match &self.energy {
-            _ if self.rhs_fresh => {}
-            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
-                &self.rest_pos,
-                &self.adj,
-                &self.w,
-                &self.rot,
-                &self.free_mask,
-                &mut self.b,
-            ),
-            EnergyData::Rims { folded, rhs } => rhs.scatter_all(
-                &self.adj,
-                Sent::Folded(&folded.edge),
-                &self.rot,
-                &self.free_mask,
-                &mut self.b,
-            ),
-        }
-        self.rhs_fresh = true;
-        self.b_zero = false;
-    }
-
-    /// Norm of the energy's gradient over the free vertices at the current shape with
-    /// the current rotations: `‖L x − b‖` over the free rows (the global step solves
-    /// `L x = b` there; the gradient is a constant multiple of the residual).
-    fn gradient_norm(&mut self) -> f64 {
-        self.assemble_rhs();
-        let (cur, adj, w) = (&self.cur, &self.adj, &self.w);
-        let mut sum = [0.0; 3];
-        for (v, (&free, b)) in self.free_mask.iter().zip(&self.b).enumerate() {
-            if !free {
-                continue;
-            }
-            let p = cur[v];
-            let mut r = [-b[0], -b[1], -b[2]];
-            for k in adj.range(v) {
-                let q = cur[adj.items[k] as usize];
-                for d in 0..3 {
-                    r[d] += w[k] * (p[d] - q[d]);
-                }
-            }
-            for d in 0..3 {
-                sum[d] += r[d] * r[d];
-            }
-        }
-        (sum[0] + sum[1] + sum[2]).sqrt()
-    }
-
     /// A starting shape: rest positions with constrained vertices at their targets, and
     /// for [`Init::Laplacian`] one global solve with every rotation set to the identity.
     /// Returns n × 3 positions (input numbering).
     pub fn init_positions(&mut self, init: Init) -> Vec<[f64; 3]> {
-        self.cur.copy_from_slice(&self.rest_pos);
+        self.cur_int.copy_from_slice(&self.rest_int);
         if self.smooth.is_some() {
             // A fresh start of the rotation state, as the shape's.
             self.rot.iter_mut().for_each(|r| *r = IDENTITY);
-            self.rhs_fresh = false;
+            self.rhs.mark_outdated();
         }
         self.write_targets();
         self.rot_valid = false;
@@ -1115,15 +583,15 @@ impl ArapSolver {
         if init == Init::Laplacian {
             self.rot.iter_mut().for_each(|r| *r = IDENTITY);
             self.rot_valid = false;
-            self.rhs_fresh = false;
+            self.rhs.mark_outdated();
             self.fixed_valid = false;
             if self.global().is_err() {
                 // Overflowed targets: start from rest with the targets written instead.
-                self.cur.copy_from_slice(&self.rest_pos);
+                self.cur_int.copy_from_slice(&self.rest_int);
                 self.write_targets();
             }
         }
-        let mut out = vec![[0.0; 3]; self.cur.len()];
+        let mut out = vec![[0.0; 3]; self.cur_int.len()];
         self.scatter(&mut out);
         out
     }
@@ -1134,13 +602,13 @@ impl ArapSolver {
         self.check_positions(cur_pos)?;
         // A copy, not `gather`: the run (its acceleration history, its pending coarse
         // start) goes on as if this query had not happened.
-        let other: Vec<[f64; 3]> = self.order.iter().map(|&o| cur_pos[o as usize]).collect();
+        let other = self.numbering.to_internal(cur_pos);
         if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
             // Coupled rotations: fitted by sweeps to convergence, in a copy (the run's
             // rotation state stays as it was).
             let mut rot = vec![IDENTITY; other.len()];
             return Ok(smooth.settled_energy(
-                &self.rest_pos,
+                &self.rest_int,
                 &other,
                 &self.adj,
                 &self.w,
@@ -1149,13 +617,13 @@ impl ArapSolver {
                 &mut rot,
             ));
         }
-        let kept = std::mem::replace(&mut self.cur, other);
+        let kept = std::mem::replace(&mut self.cur_int, other);
         self.rot_valid = false;
         // The constrained vertices may be anywhere: compute every cell, and forget the
         // cached fixed blocks (they now hold this shape's rotations).
         self.fixed_valid = false;
         let energy = self.local(false).energy;
-        self.cur = kept;
+        self.cur_int = kept;
         Ok(energy)
     }
 
@@ -1220,7 +688,7 @@ impl ArapSolver {
                     // The plain step's rotations, kept by `global_local_mixed` (the
                     // right-hand side is of the rejected ones).
                     self.rot.copy_from_slice(&self.rot_saved);
-                    self.rhs_fresh = false;
+                    self.rhs.mark_outdated();
                     plain_sums
                 }
                 None => self.local_at_targets(),
@@ -1255,142 +723,6 @@ impl ArapSolver {
         })
     }
 
-    /// The global step of [`Method::Anderson`]: the plain step `g = G(x)` from the
-    /// current shape `x`, then the mixed point written into the shape. Returns whether
-    /// the shape is mixed (`false`: it is `g`).
-    fn global_mixed(&mut self) -> Result<bool, ArapError> {
-        let Some(mut a) = self.anderson.take() else {
-            self.global()?;
-            return Ok(false);
-        };
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur[v as usize]);
-        }
-        if let Err(err) = self.global() {
-            self.anderson = Some(a);
-            return Err(err);
-        }
-        for (p, r) in self.x.iter().enumerate() {
-            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
-        }
-        let AndersonState { mix, x, g, out } = &mut a;
-        let mut mixed = mix.step(x, g, out);
-        if mixed && !out.iter().all(|v| v.is_finite()) {
-            // An overflowing mix: forget the history, keep the plain step.
-            mix.reset();
-            mixed = false;
-        }
-        if mixed {
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let o = &out[3 * p..3 * p + 3];
-                self.cur[v as usize] = [o[0], o[1], o[2]];
-            }
-        }
-        self.anderson = Some(a);
-        Ok(mixed)
-    }
-
-    /// [`Method::Anderson`] for the smooth-rotations energy, whose rotations are state
-    /// the local step updates: the plain step `(g, R_g) = F(x, R)` (global, then local
-    /// from `R`), then the mix of both over the history, written into the shape and the
-    /// rotations (the mixed rotations are only the next local step's start; the local
-    /// step makes them rotations again). Returns whether the state is mixed and the plain
-    /// step's local sums; the plain step's rotations are kept in `rot_saved` (and its
-    /// shape in the history's `g`) for the safeguard.
-    fn global_local_mixed(&mut self) -> Result<(bool, LocalSums), ArapError> {
-        let Some(mut a) = self.anderson.take() else {
-            self.global()?;
-            return Ok((false, self.local_at_targets()));
-        };
-        let nf3 = 3 * self.fac_vertex.len();
-        let scale = ROTATION_WEIGHT * self.rot_scale;
-        let put_rot = |out: &mut [f64], rot: &[[f64; 9]]| {
-            for (o, r) in out.as_chunks_mut::<9>().0.iter_mut().zip(rot) {
-                *o = r.map(|x| scale * x);
-            }
-        };
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur[v as usize]);
-        }
-        put_rot(&mut a.x[nf3..], &self.rot);
-        if let Err(err) = self.global() {
-            self.anderson = Some(a);
-            return Err(err);
-        }
-        let plain = self.local_at_targets();
-        for (p, r) in self.x.iter().enumerate() {
-            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
-        }
-        put_rot(&mut a.g[nf3..], &self.rot);
-        let AndersonState { mix, x, g, out } = &mut a;
-        let mut mixed = mix.step(x, g, out);
-        if mixed && !out.iter().all(|v| v.is_finite()) {
-            mix.reset();
-            mixed = false;
-        }
-        if mixed {
-            self.rot_saved.clone_from(&self.rot);
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let o = &out[3 * p..3 * p + 3];
-                self.cur[v as usize] = [o[0], o[1], o[2]];
-            }
-            self.rhs_fresh = false;
-            let inv = 1.0 / scale;
-            for (r, o) in self.rot.iter_mut().zip(out[nf3..].as_chunks::<9>().0) {
-                *r = o.map(|x| inv * x);
-            }
-        }
-        self.anderson = Some(a);
-        Ok((mixed, plain))
-    }
-
-    /// [`Method::Multilevel`]'s start of a new edit: solves the coarse level, gives every
-    /// vertex its cluster's rotation and solves globally. Keeps that shape, and returns
-    /// its energy, only when the energy is below `energy_now`, that of the current shape;
-    /// otherwise the current shape stays (with its rotations fitted again). A coarse
-    /// level that fails (an overflow) is dropped, and the solver goes on without it.
-    fn coarse_start(&mut self, energy_now: f64) -> Option<f64> {
-        let mut hierarchy = self.hierarchy.take()?;
-        if self.smooth.is_some() {
-            self.rot_saved.clone_from(&self.rot);
-        }
-        if hierarchy.solve_and_prolong(&mut self.rot).is_err() {
-            if self.smooth.is_some() {
-                self.rot.copy_from_slice(&self.rot_saved);
-            }
-            return None;
-        }
-        self.hierarchy = Some(hierarchy);
-        let kept = self.cur.clone();
-        // The right-hand side from the prolonged rotations, not from the local pass.
-        self.rhs_fresh = false;
-        let energy = match self.global() {
-            Ok(()) => self.local_at_targets().energy,
-            Err(_) => f64::INFINITY,
-        };
-        if energy < energy_now {
-            self.reset_acceleration();
-            Some(energy)
-        } else {
-            self.cur = kept;
-            if self.smooth.is_some() {
-                self.rot.copy_from_slice(&self.rot_saved);
-            }
-            self.local_at_targets();
-            None
-        }
-    }
-
-    /// Replaces a rejected mixed shape with the plain step of the same iteration.
-    fn take_plain_step(&mut self) {
-        if let Some(a) = self.anderson.as_ref() {
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let g = &a.g[3 * p..3 * p + 3];
-                self.cur[v as usize] = [g[0], g[1], g[2]];
-            }
-        }
-    }
-
     /// Replaces the solver's current shape with `cur_pos` (n × 3, input numbering), for
     /// [`ArapSolver::iterate`] to start from. Fails on a wrong length or a non-finite
     /// position.
@@ -1401,9 +733,9 @@ impl ArapSolver {
     /// Writes the solver's current shape (n × 3, input numbering) into `cur_pos`.
     /// Fails only on a wrong length.
     pub fn positions_into(&self, cur_pos: &mut [[f64; 3]]) -> Result<(), ArapError> {
-        if cur_pos.len() != self.rest_pos.len() {
+        if cur_pos.len() != self.rest_int.len() {
             return Err(ArapError::PositionCountMismatch {
-                expected: self.rest_pos.len(),
+                expected: self.rest_int.len(),
                 got: cur_pos.len(),
             });
         }
@@ -1413,7 +745,7 @@ impl ArapSolver {
 
     /// The solver's current shape, n × 3 (input numbering).
     pub fn positions(&self) -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; self.rest_pos.len()];
+        let mut out = vec![[0.0; 3]; self.rest_int.len()];
         self.scatter(&mut out);
         out
     }
@@ -1487,17 +819,24 @@ impl ArapSolver {
     }
 
     /// Energies at or below this are rounding noise of a rigid pose (model units²):
-    /// 1e-12 × the squared diagonal of the rest shape's bounding box.
+    /// [`energy_floor`] of the rest shape.
     pub fn energy_floor(&self) -> f64 {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &self.rest_pos {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        let d2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
-        if d2.is_finite() { 1e-12 * d2 } else { 0.0 }
+        energy_floor(&self.rest_int)
     }
+}
+
+/// Energies at or below this are rounding noise of a rigid pose of `rest_pos` (n × 3;
+/// model units²): 1e-12 × the squared diagonal of its bounding box (0 when that is not
+/// finite). The solver's stopping rule and the editor's plot use it.
+pub fn energy_floor(rest_pos: &[[f64; 3]]) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in rest_pos {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let d2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
+    if d2.is_finite() { 1e-12 * d2 } else { 0.0 }
 }

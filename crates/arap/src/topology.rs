@@ -18,6 +18,16 @@ impl Csr {
         &self.items[self.offsets[v]..self.offsets[v + 1]]
     }
 
+    /// The slot (index into `items`) of entry `u` in row `v`, whose entries are sorted;
+    /// `None` when `u` is not a neighbour of `v`.
+    pub fn slot(&self, v: u32, u: u32) -> Option<usize> {
+        let r = self.range(v as usize);
+        self.items[r.clone()]
+            .binary_search(&u)
+            .ok()
+            .map(|i| r.start + i)
+    }
+
     /// Index range of row `v` in `items`.
     #[inline]
     pub fn range(&self, v: usize) -> std::ops::Range<usize> {

@@ -59,15 +59,6 @@ pub fn half_cotangents(rest_pos: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f6
         .collect()
 }
 
-/// Position of neighbour `u` in row `v` of `adj` (rows are sorted).
-fn slot(adj: &Csr, v: u32, u: u32) -> Option<usize> {
-    let r = adj.range(v as usize);
-    adj.items[r.clone()]
-        .binary_search(&u)
-        .ok()
-        .map(|i| r.start + i)
-}
-
 /// Builds the weights of `energy` with `kind` from the rest shape.
 pub fn build(
     rest_pos: &[[f64; 3]],
@@ -105,7 +96,7 @@ pub fn build(
                 if a == b {
                     continue;
                 }
-                if let (Some(i), Some(j)) = (slot(adj, a, b), slot(adj, b, a)) {
+                if let (Some(i), Some(j)) = (adj.slot(a, b), adj.slot(b, a)) {
                     w[i] += h[t][k];
                     w[j] += h[t][k];
                 }

@@ -304,7 +304,7 @@ impl Editor {
     }
 
     /// The active handle's gizmo centre (its pivot moved by its translation), world
-    /// space, when there is one with a finite pose.
+    /// space, when there is one with a pose finite in the view's f32.
     pub fn active_gizmo_centre(&self) -> Option<glam::DVec3> {
         let doc = self.doc.as_ref()?;
         let h = self
@@ -314,7 +314,8 @@ impl Editor {
         let pivot = self.session.pivot_rest(doc, h)?;
         let t = self.session.constraints.handles[h].transform;
         let c = glam::DVec3::from_array(pivot) + glam::DVec3::from_array(t.translation);
-        c.is_finite().then_some(c)
+        // The view works in f32: a centre beyond it has no gizmo to frame.
+        (c.is_finite() && c.as_vec3().is_finite()).then_some(c)
     }
 
     /// Frames the mesh and the active gizmo (F, Home; every load), keeping the view
@@ -384,7 +385,7 @@ impl Editor {
 
     /// The undoable part of the state: constraints, active handle and the shape shown.
     pub fn edit_state(&mut self) -> EditState {
-        let status = self.session.status.clone();
+        let status = self.session.status_for_undo();
         EditState {
             constraints: self.session.constraints.clone(),
             active_handle: self.session.active_handle,
@@ -537,7 +538,7 @@ impl Editor {
         );
         let n = doc.vertex_count();
         let mut colors = vec![FREE_COLOR; n];
-        let roles = roles_lenient(&self.session.constraints, n);
+        let roles = self.session.constraints.roles_lenient(n);
         for (v, role) in roles.into_iter().enumerate() {
             colors[v] = match role {
                 VertexRole::Static => STATIC_COLOR,
@@ -597,23 +598,4 @@ impl Editor {
         self.stats.last_ui_ms = now_ms() - started;
         self.stats.max_ui_ms = self.stats.max_ui_ms.max(self.stats.last_ui_ms);
     }
-}
-
-/// Per-vertex roles; unlike `ConstraintSet::roles` it never fails (out-of-range indices
-/// are ignored, later roles win).
-pub fn roles_lenient(c: &ConstraintSet, n: usize) -> Vec<VertexRole> {
-    let mut roles = vec![VertexRole::Free; n];
-    for &v in &c.static_vertices {
-        if let Some(r) = roles.get_mut(v as usize) {
-            *r = VertexRole::Static;
-        }
-    }
-    for (h, handle) in c.handles.iter().enumerate() {
-        for &v in &handle.vertices {
-            if let Some(r) = roles.get_mut(v as usize) {
-                *r = VertexRole::Handle(h as u32);
-            }
-        }
-    }
-    roles
 }

@@ -188,9 +188,13 @@ impl Editor {
     }
 
     pub(crate) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        // At most half the window: a wide field (a handle's translation of 1e150 has 151
+        // digits) would otherwise widen the panel over the whole view.
+        let max_width = (ui.available_width() * 0.5).max(270.0);
         egui::Panel::left("side_panel")
             .resizable(true)
             .default_size(270.0)
+            .max_size(max_width)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     ui.heading("Cactus");

@@ -151,11 +151,14 @@ pub fn clear(c: &mut ConstraintSet, active: &mut Option<usize>, tool: Tool) -> b
                 && h < c.handles.len()
             {
                 c.handles.remove(h);
+                // The last handle becomes active (below), as when a stroke empties one.
+                *active = None;
             }
         }
         Tool::Erase | Tool::Navigate => {
             c.static_vertices.clear();
             c.handles.clear();
+            *active = None;
         }
     }
     drop_empty_handles(c, active, &mut None);
@@ -369,6 +372,22 @@ mod tests {
         assert!(clear(&mut c, &mut active, Tool::Handle));
         assert_eq!(c.handles.len(), 1);
         assert_eq!(c.handles[0].vertices, vec![2]);
+    }
+
+    #[test]
+    fn clear_leaves_the_active_handle_in_range() {
+        // Found by the monkey test: Clear kept pointing at a removed handle, so the
+        // remaining one had no gizmo.
+        for tool in [Tool::Handle, Tool::Erase, Tool::Navigate] {
+            let mut c = ConstraintSet::default();
+            paint(&mut c, Tool::Handle, SelectOp::Add, &[1]);
+            paint(&mut c, Tool::Handle, SelectOp::Add, &[2]);
+            let mut active = Some(1);
+            assert!(clear(&mut c, &mut active, tool));
+            let expected = if tool == Tool::Handle { Some(0) } else { None };
+            assert_eq!(active, expected, "{tool:?}");
+            assert!(active.is_none_or(|a| a < c.handles.len()), "{tool:?}");
+        }
     }
 
     #[test]

@@ -289,6 +289,27 @@ impl Session {
             || (self.engine.is_inline() && (self.status.preparing || !self.status.done()))
     }
 
+    /// The status to record with the shape on screen (an undo step): as shown, but not
+    /// converged or stopped when the problem changed since the solver reported it (an
+    /// edit not yet sent, or a setup not yet ready), since the shape was not solved for
+    /// the constraints recorded with it.
+    pub fn status_for_undo(&self) -> SolveStatus {
+        let mut status = self.status.clone();
+        // A restored step waiting to be sent shows the status recorded with it.
+        let as_restored = self.pending_pose.as_ref().is_some_and(|p| {
+            p.key == self.current_key() && same_transforms(&p.transforms, &self.constraints)
+        });
+        let unsolved = status.preparing
+            || self.key.as_ref() != Some(&self.current_key())
+            || self.handles_moved()
+            || self.smoothness.to_bits() != self.effective_smoothness().to_bits();
+        if unsolved && !as_restored {
+            status.converged = false;
+            status.capped = false;
+        }
+        status
+    }
+
     fn transforms(&self) -> Vec<RigidTransform> {
         self.constraints
             .handles
@@ -300,20 +321,7 @@ impl Session {
     /// Whether the handles' transforms differ from those last sent, bit for bit (so a
     /// NaN pose counts as unchanged, not as changed on every frame).
     fn handles_moved(&self) -> bool {
-        let bits = |t: &RigidTransform| {
-            let pivot = t.pivot.map(|p| p.map(f64::to_bits));
-            (
-                t.rotation.map(|r| r.map(f64::to_bits)),
-                t.translation.map(f64::to_bits),
-                pivot,
-            )
-        };
-        self.applied.len() != self.constraints.handles.len()
-            || self
-                .applied
-                .iter()
-                .zip(&self.constraints.handles)
-                .any(|(a, h)| bits(a) != bits(&h.transform))
+        !same_transforms(&self.applied, &self.constraints)
     }
 
     fn current_limits(&self) -> (usize, f64) {
@@ -393,6 +401,10 @@ impl Session {
             && self.problem_live
             && self.key.as_ref() == Some(&pending.key)
         {
+            // Settings changed since the step was recorded (a scene's tolerance, say) go
+            // before the shape: the solver holds it until the next change, whether or
+            // not they went out before the undo.
+            self.send_settings(false);
             // Edits made since the restore (handle moves) are sent next, as usual.
             self.applied = pending.transforms;
             let epoch = self.new_epoch();
@@ -413,6 +425,14 @@ impl Session {
             self.applied = transforms;
             self.expect_progress();
         }
+        self.send_settings(true);
+        let events = self.engine.poll(Some(self.budget_ms));
+        self.apply_events(doc, events)
+    }
+
+    /// Sends the stopping rule and the smoothness if they changed since last sent;
+    /// `iterate`: the solver runs on with them (else a restored shape sent next holds).
+    fn send_settings(&mut self, iterate: bool) {
         let limits = self.current_limits();
         if limits != self.limits {
             self.send_edit(Command::Limits {
@@ -420,22 +440,22 @@ impl Session {
                 tolerance: limits.1,
             });
             self.limits = limits;
-            self.expect_progress();
+            if iterate {
+                self.expect_progress();
+            }
         }
         let smoothness = self.effective_smoothness();
         if smoothness.to_bits() != self.smoothness.to_bits() {
             self.send_edit(Command::Smoothness(smoothness));
             self.smoothness = smoothness;
-            self.expect_progress();
+            if iterate {
+                self.expect_progress();
+            }
         }
-        let events = self.engine.poll(Some(self.budget_ms));
-        self.apply_events(doc, events)
     }
 
     fn send_setup(&mut self, doc: &Document) {
-        let diag = crate::document::bounds_f32(doc.cur_pos_f32())
-            .map_or(1.0, |(lo, hi)| f64::from((hi - lo).length()));
-        self.energy_floor = 1e-12 * diag * diag;
+        self.energy_floor = cactus_arap::energy_floor(&doc.rest_pos);
         self.new_epoch();
         self.setup_epoch = self.epoch;
         self.applied = self.transforms();
@@ -455,7 +475,6 @@ impl Session {
             constraints: self.constraints.clone(),
             options: self.solver_options(),
             cur_pos: doc.cur_pos.clone(),
-            energy_floor: self.energy_floor,
         })));
     }
 
@@ -643,6 +662,24 @@ impl Session {
         self.active_handle = Some(h);
         h
     }
+}
+
+/// Whether `transforms` are those of the handles of `c`, bit for bit (so a NaN pose
+/// counts as unchanged, not as changed on every frame).
+fn same_transforms(transforms: &[RigidTransform], c: &ConstraintSet) -> bool {
+    let bits = |t: &RigidTransform| {
+        let pivot = t.pivot.map(|p| p.map(f64::to_bits));
+        (
+            t.rotation.map(|r| r.map(f64::to_bits)),
+            t.translation.map(f64::to_bits),
+            pivot,
+        )
+    };
+    transforms.len() == c.handles.len()
+        && transforms
+            .iter()
+            .zip(&c.handles)
+            .all(|(a, h)| bits(a) == bits(&h.transform))
 }
 
 #[cfg(test)]

@@ -115,7 +115,14 @@ impl Editor {
                 i.modifiers,
             )
         });
-        let in_rect = |p: Option<egui::Pos2>| p.is_some_and(|p| rect.contains(p));
+        // In the view, and not under a menu, dialog or notification drawn over it (their
+        // clicks are theirs: a click on a modal's button above the mesh painted it).
+        let (ctx, view_layer) = (ui.ctx().clone(), ui.layer_id());
+        let in_rect = |p: Option<egui::Pos2>| {
+            p.is_some_and(|p| {
+                rect.contains(p) && ctx.layer_id_at(p).is_none_or(|l| l == view_layer)
+            })
+        };
         let has_active = self
             .session
             .active_handle
@@ -345,11 +352,24 @@ impl Editor {
             .chain(&current.translation)
             .chain(current.rotation.iter().flatten())
             .all(|c| c.is_finite());
-        if !finite {
-            // A non-finite pose (the solver refuses it and says so) has no gizmo.
+        let centre = DVec3::from_array(pivot) + DVec3::from_array(current.translation);
+        let rect = self.view.rect;
+        if !finite
+            || self.view.screen_from_world(centre.as_vec3()).is_none()
+            || rect.width() < 1.0
+            || rect.height() < 1.0
+        {
+            // A non-finite pose (the solver refuses it and says so) has no gizmo, nor one
+            // behind the eye or beyond the far plane (a scene's handle at 1e33), nor one in
+            // an empty view: the gizmo crate's f32 screen maths would draw NaN.
             return;
         }
-        let pointer_free = self.pointer.stroke.is_none() && self.pointer.box_drag.is_none();
+        // Under a menu, dialog or notification the pointer is theirs.
+        let covered = ui
+            .input(|i| i.pointer.hover_pos())
+            .is_some_and(|p| ui.ctx().layer_id_at(p).is_some_and(|l| l != ui.layer_id()));
+        let pointer_free =
+            self.pointer.stroke.is_none() && self.pointer.box_drag.is_none() && !covered;
         let outcome = self
             .gizmo
             .frame(ui, &self.view, h, pivot, &current, pointer_free);

@@ -105,14 +105,20 @@ impl ViewState {
     /// under the mesh. Before the view is laid out, frames again on its first frame.
     pub fn frame_document(&mut self, doc: &Document, gizmo: Option<(Vec3, f32)>) {
         if let Some((lo, hi)) = doc.cur_bounds() {
+            let size = Vec2::new(self.rect.width(), self.rect.height());
+            let before = self.camera.clone();
             let discs: Vec<(Vec3, f32)> = gizmo.into_iter().collect();
-            self.camera.frame_bounds_in_view(
-                lo,
-                hi,
-                &discs,
-                Vec2::new(self.rect.width(), self.rect.height()),
-                FRAME_MARGIN,
-            );
+            self.camera
+                .frame_bounds_in_view(lo, hi, &discs, size, FRAME_MARGIN);
+            if !camera_is_finite(&self.camera) && !discs.is_empty() {
+                // A gizmo too far off for f32 (a scene's handle at 1e20): the mesh alone.
+                self.camera = before.clone();
+                self.camera
+                    .frame_bounds_in_view(lo, hi, &[], size, FRAME_MARGIN);
+            }
+            if !camera_is_finite(&self.camera) {
+                self.camera = before;
+            }
             self.settings.ground_height = lo.dot(self.camera.up.up_world());
             self.settings.grid_spacing = grid_spacing_for(hi - lo);
         }
@@ -126,6 +132,7 @@ impl ViewState {
         if !centre.is_finite() {
             return;
         }
+        let before = self.camera.clone();
         self.camera.pivot_world = centre;
         let fit = self.camera.fit_distance(
             points,
@@ -134,6 +141,10 @@ impl ViewState {
             FRAME_MARGIN,
         );
         self.camera.distance = self.camera.distance.max(fit);
+        // A handle too far off for f32 keeps the view as it was.
+        if !camera_is_finite(&self.camera) {
+            self.camera = before;
+        }
     }
 
     /// Handles navigation input and paints the view into `rect`.
@@ -224,6 +235,17 @@ impl ViewState {
 fn grid_spacing_for(extent: Vec3) -> f32 {
     let size = extent.max_element().max(1e-6);
     10f32.powf((size / 5.0).log10().floor())
+}
+
+/// Whether the camera and its view are finite (framing something too far off for f32
+/// gives an infinite distance).
+fn camera_is_finite(c: &OrbitCamera) -> bool {
+    c.pivot_world.is_finite()
+        && c.distance.is_finite()
+        && c.yaw.is_finite()
+        && c.pitch.is_finite()
+        && c.scene_radius.is_finite()
+        && c.view_from_world().is_finite()
 }
 
 #[cfg(test)]

@@ -1,24 +1,20 @@
 //! Files in the editor: export keeps the input vertex order, SCENE.json round-trips, and
 //! bad files leave the mesh and the edits as they were, with the error in the UI.
 
-use cactus_editor::CactusApp;
+mod common;
+
 use cactus_editor::editor::Level;
-use egui_kittest::Harness;
+use common::{H, with};
 use egui_kittest::kittest::Queryable;
 
-fn harness() -> Harness<'static, CactusApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(900.0, 600.0))
-        .wgpu()
-        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
-    h.run_steps(2);
-    h
+fn harness() -> H {
+    common::harness(900.0, 600.0, 2)
 }
 
 #[test]
 fn exported_mesh_reloads_with_the_current_positions_in_input_order() {
     let h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         // Move the shape so that export must write current, not rest, positions.
         let doc = e.doc.as_mut().unwrap();
         for p in &mut doc.cur_pos {
@@ -53,7 +49,7 @@ fn exported_mesh_reloads_with_the_current_positions_in_input_order() {
 #[test]
 fn scene_json_round_trips_through_save_and_load() {
     let h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         let mut scene = e.scene();
         assert!(!scene.handles.is_empty(), "the demo has a default handle");
         scene.handles[0].translation = [0.1, 0.2, -0.3];
@@ -85,7 +81,7 @@ fn scene_json_round_trips_through_save_and_load() {
 #[test]
 fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
     let h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         let before_mesh = e.doc.as_ref().unwrap().cur_pos.clone();
         let before_scene = e.scene();
         let errors_before = e
@@ -168,9 +164,7 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     use cactus_editor::files::PlatformEvent;
     let mut h = harness();
     let platform = ScriptedPlatform::default();
-    h.state()
-        .handle()
-        .with(|e| e.set_platform(Box::new(platform.clone())));
+    with(&h, |e| e.set_platform(Box::new(platform.clone())));
 
     // File → Open mesh… asks the shell; its answer (a picked file) opens a frame later.
     h.get_by_label("File").click();
@@ -187,7 +181,7 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
         PlatformEvent::Message(Level::Info, "Saved /somewhere/x.obj".into()),
     ]);
     h.run_steps(2);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         let doc = e.doc.as_ref().expect("a mesh");
         assert_eq!(doc.name, "tetra.off");
         assert_eq!(doc.vertex_count(), 4);
@@ -200,19 +194,13 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     });
 
     // Export hands the bytes to the shell's save dialog (no "Saved" until it answers).
-    let messages_before = h.state().handle().with(|e| e.messages.len());
-    h.state()
-        .handle()
-        .with(|e| e.export_mesh(cactus_mesh::Format::Obj))
-        .expect("export");
+    let messages_before = with(&h, |e| e.messages.len());
+    with(&h, |e| e.export_mesh(cactus_mesh::Format::Obj)).expect("export");
     let saved = platform.saved.borrow().clone();
     assert_eq!(saved.len(), 1);
     assert_eq!(saved[0].0, "tetra-deformed.obj");
     // Save scene is named after the mesh too.
-    h.state()
-        .handle()
-        .with(|e| e.save_scene())
-        .expect("save scene");
+    with(&h, |e| e.save_scene()).expect("save scene");
     let saved = platform.saved.borrow().clone();
     assert_eq!(saved.len(), 2);
     assert_eq!(saved[1].0, "tetra.scene.json");
@@ -221,10 +209,7 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     );
     let reloaded = cactus_mesh::load_bytes(&saved[0].0, &saved[0].1).expect("valid OBJ");
     assert_eq!(reloaded.mesh.positions.len(), 4);
-    assert_eq!(
-        h.state().handle().with(|e| e.messages.len()),
-        messages_before
-    );
+    assert_eq!(with(&h, |e| e.messages.len()), messages_before);
 }
 
 #[test]
@@ -235,11 +220,9 @@ fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
         text.push_str("# a comment line that pads the file past the loading-notice size\n");
     }
     text.push_str("4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
-    h.state()
-        .handle()
-        .with(|e| e.open_bytes("big.off", text.as_bytes()));
+    with(&h, |e| e.open_bytes("big.off", text.as_bytes()));
     h.step();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert_eq!(e.pending_open(), Some("big.off"));
         assert_ne!(e.doc.as_ref().map(|d| d.name.as_str()), Some("big.off"));
     });
@@ -248,7 +231,7 @@ fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
         "the notice is on screen"
     );
     h.run_steps(3);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert_eq!(e.pending_open(), None);
         let doc = e.doc.as_ref().expect("a mesh");
         assert_eq!((doc.name.as_str(), doc.vertex_count()), ("big.off", 4));

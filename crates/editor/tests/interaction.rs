@@ -1,90 +1,28 @@
 //! Interactive editing with simulated pointer input (egui_kittest on wgpu / lavapipe):
 //! selecting, painting, dragging and rotating the gizmo, and undo.
 
-use cactus_editor::CactusApp;
+mod common;
+
 use cactus_editor::gizmo::GizmoKind;
 use cactus_editor::selection::Tool;
-use egui_kittest::Harness;
+use common::{
+    H, assert_handle_meets_its_targets, clear_scene, click, drag, handle_translation, pos,
+    visible_vertex_near_centre, wait_idle, with,
+};
 use egui_kittest::kittest::Queryable;
 
-fn harness() -> Harness<'static, CactusApp> {
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1000.0, 700.0))
-        .wgpu()
-        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
-    harness.run_steps(3);
-    harness
-}
-
-/// Clears the demo's default scene so tests start from nothing.
-fn clear_scene(h: &mut Harness<'static, CactusApp>) {
-    h.state().handle().with(|e| {
-        let mut scene = e.scene();
-        scene.static_vertices.clear();
-        scene.handles.clear();
-        e.apply_scene(scene, false).unwrap();
-    });
-    h.run_steps(2);
-}
-
-fn pos(p: [f32; 2]) -> egui::Pos2 {
-    egui::pos2(p[0], p[1])
-}
-
-/// A vertex near the centre of the view that is visible, and its screen position.
-fn visible_vertex_near_centre(h: &Harness<'static, CactusApp>) -> (u32, egui::Pos2) {
-    h.state().handle().with(|e| {
-        let centre = e.view.rect.center();
-        let n = e.vertex_count() as u32;
-        let mut best: Option<(f32, u32, egui::Pos2)> = None;
-        for v in (0..n).step_by(7) {
-            if let Some(p) = e.project_vertex(v) {
-                let d = pos(p).distance(centre);
-                if best.is_none_or(|(bd, _, _)| d < bd) {
-                    best = Some((d, v, pos(p)));
-                }
-            }
-        }
-        let (_, v, p) = best.expect("some vertex is visible");
-        (v, p)
-    })
-}
-
-fn click(h: &mut Harness<'static, CactusApp>, at: egui::Pos2) {
-    h.hover_at(at);
-    h.step();
-    h.drag_at(at);
-    h.step();
-    h.drop_at(at);
-    h.run_steps(3);
-}
-
-fn drag(h: &mut Harness<'static, CactusApp>, from: egui::Pos2, to: egui::Pos2, steps: usize) {
-    h.hover_at(from);
-    h.step();
-    h.step();
-    h.drag_at(from);
-    h.step();
-    for i in 1..=steps {
-        let t = i as f32 / steps as f32;
-        h.hover_at(from + (to - from) * t);
-        h.step();
-    }
-    h.drop_at(to);
-    h.step();
+fn harness() -> H {
+    common::harness(1000.0, 700.0, 3)
 }
 
 #[test]
 fn click_in_static_mode_selects_the_vertex_under_the_cursor() {
     let mut h = harness();
     clear_scene(&mut h);
-    h.state().handle().with(|e| e.tool = Tool::Static);
+    with(&h, |e| e.tool = Tool::Static);
     let (v, at) = visible_vertex_near_centre(&h);
     click(&mut h, at);
-    let statics = h
-        .state()
-        .handle()
-        .with(|e| e.session.constraints.static_vertices.clone());
+    let statics = with(&h, |e| e.session.constraints.static_vertices.clone());
     assert_eq!(
         statics,
         vec![v],
@@ -96,14 +34,14 @@ fn click_in_static_mode_selects_the_vertex_under_the_cursor() {
 fn brush_stroke_selects_a_connected_patch() {
     let mut h = harness();
     clear_scene(&mut h);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.tool = Tool::Static;
         e.brush_radius_frac = 0.05;
     });
     let (_, at) = visible_vertex_near_centre(&h);
     drag(&mut h, at, at + egui::vec2(25.0, 0.0), 5);
     h.run_steps(2);
-    let (statics, connected) = h.state().handle().with(|e| {
+    let (statics, connected) = with(&h, |e| {
         let doc = e.doc.as_ref().unwrap();
         let s = e.session.constraints.static_vertices.clone();
         // Connectedness: flood fill inside the selection from its first vertex.
@@ -135,59 +73,27 @@ fn brush_stroke_selects_a_connected_patch() {
 }
 
 /// Sets up the bar demo with its default anchors and handle, and waits for convergence.
-fn bar_with_handle() -> Harness<'static, CactusApp> {
+fn bar_with_handle() -> H {
     let mut h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo("bar").unwrap();
         // Look at the handle, as a user would, so the whole gizmo is in view.
         let doc = e.doc.as_ref().unwrap();
         let p = e.session.pivot_rest(doc, 0).unwrap();
         e.view.camera.pivot_world = glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
     });
-    for _ in 0..200 {
-        h.step();
-        if h.state()
-            .handle()
-            .with(|e| e.session.status.converged && !e.session.status.preparing)
-        {
-            break;
-        }
-    }
+    common::wait_converged(&mut h, 200);
     h.run_steps(2);
     h
-}
-
-/// The first handle's vertices sit exactly (bitwise) where its rigid transform puts them.
-fn assert_handle_meets_its_targets(e: &cactus_editor::Editor) {
-    let doc = e.doc.as_ref().unwrap();
-    let handle = &e.session.constraints.handles[0];
-    let pivot = e.session.pivot_rest(doc, 0).unwrap();
-    for &v in &handle.vertices {
-        let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
-        assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
-    }
-}
-
-fn handle_translation(h: &Harness<'static, CactusApp>) -> [f64; 3] {
-    h.state()
-        .handle()
-        .with(|e| e.session.constraints.handles[0].transform.translation)
 }
 
 #[test]
 fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     let mut h = bar_with_handle();
-    let before_pos = h
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
-    let points = h
-        .state()
-        .handle()
-        .with(|e| e.gizmo_points())
-        .expect("the active handle has a gizmo");
+    let before_pos = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let points = with(&h, |e| e.gizmo_points()).expect("the active handle has a gizmo");
     let tip = pos(points.translate[0]);
-    let origin_screen = h.state().handle().with(|e| {
+    let origin_screen = with(&h, |e| {
         let t = e.session.constraints.handles[0].transform;
         let doc = e.doc.as_ref().unwrap();
         let p = e.session.pivot_rest(doc, 0).unwrap();
@@ -198,10 +104,9 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
         );
         e.view.screen_from_world(w).unwrap()
     });
-    let edits_before = h
-        .state()
-        .handle()
-        .with(|e| e.session.history.current().map_or(0, |ep| ep.number));
+    let edits_before = with(&h, |e| {
+        e.session.history.current().map_or(0, |ep| ep.number)
+    });
     let along = (tip - origin_screen).normalized();
     drag(&mut h, tip, tip + along * 60.0, 12);
     let t = handle_translation(&h);
@@ -214,11 +119,11 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     // Let the solve finish, then check the result.
     for _ in 0..300 {
         h.step();
-        if h.state().handle().with(|e| e.session.status.converged) {
+        if with(&h, |e| e.session.status.converged) {
             break;
         }
     }
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert_handle_meets_its_targets(e);
         let doc = e.doc.as_ref().unwrap();
         let handle = &e.session.constraints.handles[0];
@@ -249,12 +154,9 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
 
 /// A demo in a standard view, framed on the whole mesh, so that the handle is off the
 /// view's centre and the arrow of the axis facing the camera is drawn and pickable.
-fn demo_in_view(
-    demo: &str,
-    view: cactus_render::camera::StandardView,
-) -> Harness<'static, CactusApp> {
+fn demo_in_view(demo: &str, view: cactus_render::camera::StandardView) -> H {
     let mut h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo(demo).unwrap();
         e.view.camera.set_standard_view(view);
     });
@@ -279,26 +181,26 @@ fn a_view_plane_drag_follows_the_cursor_with_no_depth_change() {
 
 fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
     let mut h = demo_in_view(demo, view);
-    let (centre, before) = h.state().handle().with(|e| {
+    let (centre, before) = with(&h, |e| {
         let p = e.gizmo_points().expect("the active handle has a gizmo");
         (pos(p.center), gizmo_centre_world(e))
     });
     // The handle is well off the view's centre: its y arrow is drawn and pickable.
-    let view_centre = h.state().handle().with(|e| e.view.rect.center());
+    let view_centre = with(&h, |e| e.view.rect.center());
     assert!(
         (centre - view_centre).length() > 100.0,
         "{demo} {view:?}: the handle is off centre: {centre:?} vs {view_centre:?}"
     );
     // The centre circle wins over the arrow drawn as a stub over it.
     assert_eq!(
-        h.state().handle().with(|e| e.gizmo.pick(centre)),
+        with(&h, |e| e.gizmo.pick(centre)),
         Some(transform_gizmo_egui::GizmoMode::TranslateView),
         "{demo} {view:?}"
     );
     let delta = egui::vec2(80.0, -50.0);
     drag(&mut h, centre, centre + delta, 10);
     h.run_steps(2);
-    let (after_screen, after, depth_axis) = h.state().handle().with(|e| {
+    let (after_screen, after, depth_axis) = with(&h, |e| {
         let w = gizmo_centre_world(e);
         let s = e
             .view
@@ -322,17 +224,11 @@ fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
 #[test]
 fn dragging_a_ring_rotates_the_handle() {
     let mut h = bar_with_handle();
-    h.state()
-        .handle()
-        .with(|e| e.gizmo.kind = GizmoKind::Rotate);
+    with(&h, |e| e.gizmo.kind = GizmoKind::Rotate);
     h.run_steps(3);
-    let points = h
-        .state()
-        .handle()
-        .with(|e| e.gizmo_points())
-        .expect("gizmo");
+    let points = with(&h, |e| e.gizmo_points()).expect("gizmo");
     // Drag along the ring tangent: the ring point, moved perpendicular to its radius.
-    let centre = h.state().handle().with(|e| {
+    let centre = with(&h, |e| {
         let doc = e.doc.as_ref().unwrap();
         let p = e.session.pivot_rest(doc, 0).unwrap();
         e.view
@@ -341,16 +237,13 @@ fn dragging_a_ring_rotates_the_handle() {
     });
     let ring = pos(points.rotate[2]);
     assert!(
-        h.state().handle().with(|e| e.gizmo.hit(ring)),
+        with(&h, |e| e.gizmo.hit(ring)),
         "the ring point grabs the ring"
     );
     let radial = (ring - centre).normalized();
     let tangent = egui::vec2(-radial.y, radial.x);
     drag(&mut h, ring, ring + tangent * 40.0, 10);
-    let r = h
-        .state()
-        .handle()
-        .with(|e| e.session.constraints.handles[0].transform.rotation);
+    let r = with(&h, |e| e.session.constraints.handles[0].transform.rotation);
     let off_identity: f64 = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
         .map(|(i, j)| (r[i][j] - if i == j { 1.0 } else { 0.0 }).abs())
@@ -362,38 +255,30 @@ fn dragging_a_ring_rotates_the_handle() {
 fn undo_restores_the_exact_previous_scene() {
     let mut h = harness();
     clear_scene(&mut h);
-    h.state().handle().with(|e| e.tool = Tool::Static);
-    let before = h.state().handle().with(|e| e.scene());
+    with(&h, |e| e.tool = Tool::Static);
+    let before = with(&h, |e| e.scene());
     let (_, at) = visible_vertex_near_centre(&h);
     click(&mut h, at);
-    let after = h.state().handle().with(|e| e.scene());
+    let after = with(&h, |e| e.scene());
     assert_ne!(before, after);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run_steps(2);
-    assert_eq!(h.state().handle().with(|e| e.scene()), before);
+    assert_eq!(with(&h, |e| e.scene()), before);
     h.key_press_modifiers(
         egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
         egui::Key::Z,
     );
     h.run_steps(2);
-    assert_eq!(h.state().handle().with(|e| e.scene()), after);
+    assert_eq!(with(&h, |e| e.scene()), after);
 }
 
 #[test]
 fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     let mut h = bar_with_handle();
     let before = handle_translation(&h);
-    let undo_before = h.state().handle().with(|e| e.undo.undo_len());
-    let shape_before = h
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
-    let tip = pos(h
-        .state()
-        .handle()
-        .with(|e| e.gizmo_points())
-        .expect("gizmo")
-        .translate[0]);
+    let undo_before = with(&h, |e| e.undo.undo_len());
+    let shape_before = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let tip = pos(with(&h, |e| e.gizmo_points()).expect("gizmo").translate[0]);
     h.hover_at(tip);
     h.step();
     h.step();
@@ -412,14 +297,11 @@ fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     h.drop_at(tip + egui::vec2(80.0, 0.0));
     h.run_steps(3);
     assert_eq!(handle_translation(&h), before);
-    assert_eq!(h.state().handle().with(|e| e.undo.undo_len()), undo_before);
+    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before);
     // The shape is the one from before the drag, bit for bit (not a re-solve from the
     // dragged shape).
     h.run_steps(10);
-    let shape = h
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let shape = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
     assert_eq!(shape, shape_before);
 }
 
@@ -428,7 +310,7 @@ fn arrow_keys_move_the_active_handle_in_the_view_plane() {
     let mut h = bar_with_handle();
     let before = handle_translation(&h);
     // The step is 1 % of the mesh diagonal at the time of the key press.
-    let (right, step) = h.state().handle().with(|e| {
+    let (right, step) = with(&h, |e| {
         let r = e.view.camera.world_from_view().x_axis.truncate();
         (r, e.mesh_diagonal() * 0.01)
     });
@@ -452,31 +334,8 @@ fn arrow_keys_move_the_active_handle_in_the_view_plane() {
         "moved along the camera's right axis ({along})"
     );
     // One undo step per key press.
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     assert_eq!(handle_translation(&h), before);
-}
-
-/// Steps frames (with short sleeps, for a solver on another thread) until the solve has
-/// nothing left to do.
-fn wait_idle(h: &mut Harness<'static, CactusApp>) {
-    let started = std::time::Instant::now();
-    loop {
-        h.step();
-        let (done, capped) = h.state().handle().with(|e| {
-            let s = &e.session.status;
-            (!e.session.busy() && s.done() && !s.preparing, s.capped)
-        });
-        if done {
-            // Stopping at the safety limit is not settling.
-            assert!(!capped, "the solver stopped at its iteration cap");
-            return;
-        }
-        assert!(
-            started.elapsed().as_secs() < 60,
-            "the solve did not finish in 60 s"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
 }
 
 #[test]
@@ -486,13 +345,11 @@ fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
         if threaded {
             let engine =
                 cactus_editor::thread_engine::ThreadEngine::spawn(|| {}).expect("a solver thread");
-            h.state()
-                .handle()
-                .with(|e| e.session.set_engine(Box::new(engine)));
+            with(&h, |e| e.session.set_engine(Box::new(engine)));
         }
-        h.state().handle().with(|e| e.load_demo("bar").unwrap());
+        with(&h, |e| e.load_demo("bar").unwrap());
         wait_idle(&mut h);
-        h.state().handle().with(|e| {
+        with(&h, |e| {
             let t = &mut e.session.constraints.handles[0].transform;
             t.translation = [0.2, 0.1, -0.05];
             t.rotation =
@@ -500,7 +357,7 @@ fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
                     .unwrap();
         });
         wait_idle(&mut h);
-        h.state().handle().with(|e| {
+        with(&h, |e| {
             let expected = if threaded { "worker thread" } else { "inline" };
             assert_eq!(e.session.engine_name(), expected);
             let edit = e.session.history.current().expect("an edit");
@@ -536,15 +393,13 @@ impl cactus_editor::engine::SolveEngine for DeadEngine {
 #[test]
 fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
     let mut h = harness();
-    h.state()
-        .handle()
-        .with(|e| e.session.set_engine(Box::new(DeadEngine)));
-    h.state().handle().with(|e| {
+    with(&h, |e| e.session.set_engine(Box::new(DeadEngine)));
+    with(&h, |e| {
         e.load_demo("bar").unwrap();
         e.session.constraints.handles[0].transform.translation = [0.1, 0.2, 0.0];
     });
     wait_idle(&mut h);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert_eq!(e.session.engine_name(), "inline");
         assert!(
             e.messages
@@ -564,12 +419,12 @@ fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
 #[test]
 fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     let mut h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo("bar").unwrap();
         e.session.constraints.handles[0].transform.translation = [f64::NAN, 0.0, 0.0];
     });
     wait_idle(&mut h);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         let message = e.session.status.message.clone().unwrap_or_default();
         assert!(message.starts_with("solver:"), "{message}");
         assert!(e.session.status.failed && !e.session.status.converged);
@@ -587,13 +442,13 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     });
     // Idle means idle: no more frames are asked for.
     h.run_steps(3);
-    assert!(!h.state().handle().with(|e| e.session.busy()));
+    assert!(!with(&h, |e| e.session.busy()));
 
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.session.constraints.handles[0].transform.translation = [0.0, 0.3, 0.0];
     });
     wait_idle(&mut h);
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert!(e.session.status.iterations > 0, "the solve ran again");
         assert!(
             e.session.status.converged,
@@ -606,7 +461,7 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
 #[test]
 fn the_energy_menu_offers_smooth_rotations_with_a_smoothness_slider() {
     let mut h = harness();
-    h.state().handle().with(|e| e.load_demo("bar").unwrap());
+    with(&h, |e| e.load_demo("bar").unwrap());
     h.run_steps(3);
     assert!(
         h.query_by_label("Smoothness").is_none(),
@@ -620,24 +475,24 @@ fn the_energy_menu_offers_smooth_rotations_with_a_smoothness_slider() {
         h.query_by_label("Smoothness").is_some(),
         "the slider appears"
     );
-    let options = h.state().handle().with(|e| e.session.options);
+    let options = with(&h, |e| e.session.options);
     assert_eq!(options.energy, cactus_arap::EnergyKind::SmoothRotations);
     assert_eq!(options.smoothness, cactus_arap::DEFAULT_SMOOTHNESS);
     // The blob demo's default scene uses it; the bar's does not.
-    h.state().handle().with(|e| e.load_demo("blob").unwrap());
+    with(&h, |e| e.load_demo("blob").unwrap());
     h.run_steps(2);
-    let energy = h.state().handle().with(|e| e.session.options.energy);
+    let energy = with(&h, |e| e.session.options.energy);
     assert_eq!(energy, cactus_arap::EnergyKind::SmoothRotations);
-    h.state().handle().with(|e| e.load_demo("bar").unwrap());
+    with(&h, |e| e.load_demo("bar").unwrap());
     h.run_steps(2);
-    let energy = h.state().handle().with(|e| e.session.options.energy);
+    let energy = with(&h, |e| e.session.options.energy);
     assert_eq!(energy, cactus_arap::EnergyKind::Spokes);
 }
 
 #[test]
 fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pivot() {
     let h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo("bar").unwrap();
         let mut scene = e.scene();
         let mut handle = scene.handles[0].vertices.clone();
@@ -673,7 +528,7 @@ fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pi
 #[test]
 fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
     let mut h = harness();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo("bar").unwrap();
         let mut scene = e.scene();
         scene.handles[0].translation = [0.0, 0.3, 0.0];
@@ -681,10 +536,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
         e.apply_scene(scene, true).unwrap();
     });
     h.run_steps(20);
-    let rest_before = h
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    let rest_before = with(&h, |e| e.doc.as_ref().expect("doc").rest_pos.clone());
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
     assert!(
@@ -694,17 +546,14 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
     h.get_by_label("Cancel").click();
     h.run_steps(3);
     assert!(h.query_by_label("Apply as rest?").is_none());
-    let rest = h
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    let rest = with(&h, |e| e.doc.as_ref().expect("doc").rest_pos.clone());
     assert!(rest == rest_before, "cancel keeps the rest shape");
 
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
     h.get_by_label("Apply").click();
     h.run_steps(3);
-    let (rest, moved) = h.state().handle().with(|e| {
+    let (rest, moved) = with(&h, |e| {
         let doc = e.doc.as_ref().expect("doc");
         (doc.rest_pos.clone(), doc.cur_pos.clone())
     });
@@ -718,7 +567,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
         off < 1e-9,
         "the shown shape is the new rest shape ({off} off)"
     );
-    assert_eq!(h.state().handle().with(|e| e.undo.undo_len()), 0);
+    assert_eq!(with(&h, |e| e.undo.undo_len()), 0);
     // Now there is no history to lose: the next one applies at once.
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
@@ -729,19 +578,19 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
 fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_modes() {
     let mut h = harness();
     clear_scene(&mut h);
-    h.state().handle().with(|e| e.tool = Tool::Static);
+    with(&h, |e| e.tool = Tool::Static);
     h.run_steps(2);
     let (_, on_mesh) = visible_vertex_near_centre(&h);
-    let corner = h.state().handle().with(|e| e.view.rect.min) + egui::vec2(12.0, 12.0);
-    let off_mesh = h.state().handle().with(|e| {
+    let corner = with(&h, |e| e.view.rect.min) + egui::vec2(12.0, 12.0);
+    let off_mesh = with(&h, |e| {
         let ray = e.view.ray_at(corner);
         e.doc.as_mut().expect("doc").raycast(&ray).is_none()
     });
     assert!(off_mesh, "the corner of the view is off the mesh");
-    let yaw = h.state().handle().with(|e| e.view.camera.yaw);
+    let yaw = with(&h, |e| e.view.camera.yaw);
     // A click off the mesh selects nothing and keeps the history.
     click(&mut h, corner);
-    let (anchors, undo) = h.state().handle().with(|e| {
+    let (anchors, undo) = with(&h, |e| {
         (
             e.session.constraints.static_vertices.len(),
             e.undo.undo_len(),
@@ -751,7 +600,7 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
     // A stroke from off the mesh onto it paints (and does not orbit).
     drag(&mut h, corner, on_mesh, 12);
     h.run_steps(2);
-    let (anchors, undo, yaw_after) = h.state().handle().with(|e| {
+    let (anchors, undo, yaw_after) = with(&h, |e| {
         (
             e.session.constraints.static_vertices.len(),
             e.undo.undo_len(),
@@ -786,7 +635,7 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
         modifiers,
     });
     h.run_steps(2);
-    let (orbited, anchors_after) = h.state().handle().with(|e| {
+    let (orbited, anchors_after) = with(&h, |e| {
         (
             e.view.camera.yaw,
             e.session.constraints.static_vertices.len(),
@@ -802,7 +651,7 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
 #[test]
 fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_each() {
     let mut h = bar_with_handle();
-    let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+    let undo_before = with(&h, |e| e.undo.undo_len());
     // The Move row's X field comes first, then the Rotate row's.
     h.get_all_by_label("X")
         .next()
@@ -816,10 +665,7 @@ fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_eac
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0]);
-    assert_eq!(
-        h.state().handle().with(|e| e.undo.undo_len()),
-        undo_before + 1
-    );
+    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before + 1);
 
     h.get_all_by_label("Z")
         .nth(1)
@@ -832,36 +678,28 @@ fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_eac
         .type_text("30");
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
-    let rotation = h
-        .state()
-        .handle()
-        .with(|e| e.session.constraints.handles[0].transform.rotation);
+    let rotation = with(&h, |e| e.session.constraints.handles[0].transform.rotation);
     let expected =
         cactus_arap::RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0).unwrap();
     for (a, b) in rotation.iter().flatten().zip(expected.iter().flatten()) {
         assert!((a - b).abs() < 1e-12, "{rotation:?}");
     }
     assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0], "the move stays");
-    assert_eq!(
-        h.state().handle().with(|e| e.undo.undo_len()),
-        undo_before + 2
-    );
+    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before + 2);
     // The solver follows the typed pose.
     wait_idle(&mut h);
-    h.state()
-        .handle()
-        .with(|e| assert_handle_meets_its_targets(e));
+    with(&h, |e| assert_handle_meets_its_targets(e));
     // Undo takes the rotation back, then the move.
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0]);
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     assert_eq!(handle_translation(&h), [0.0, 0.0, 0.0]);
 }
 
 #[test]
 fn snapping_steps_are_round_model_units_near_two_percent_of_the_mesh() {
     let h = bar_with_handle();
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         let step = e.gizmo.snapping.distance;
         let frac = step / e.mesh_diagonal();
         assert!(
@@ -876,15 +714,13 @@ fn snapping_steps_are_round_model_units_near_two_percent_of_the_mesh() {
 fn every_demo_offers_a_suggested_move_that_settles_without_flips() {
     let mut h = harness();
     for name in cactus_mesh::demo::names() {
-        h.state()
-            .handle()
-            .with(|e| e.load_demo(name).expect("demo"));
+        with(&h, |e| e.load_demo(name).expect("demo"));
         wait_idle(&mut h);
-        let undo_before = h.state().handle().with(|e| e.undo.undo_len());
+        let undo_before = with(&h, |e| e.undo.undo_len());
         h.get_by_label("Try the suggested move").click();
         h.run_steps(2);
         wait_idle(&mut h);
-        h.state().handle().with(|e| {
+        with(&h, |e| {
             let m = e.suggested_move().expect("a demo's move");
             assert_eq!(e.undo.undo_len(), undo_before + 1, "{name}: one undo step");
             let t = e.session.constraints.handles[0].transform;
@@ -901,9 +737,42 @@ fn every_demo_offers_a_suggested_move_that_settles_without_flips() {
         });
     }
     // A loaded file is no demo: no move offered.
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.open_bytes("t.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
         assert!(e.suggested_move().is_none());
         assert!(e.try_suggested_move().is_none());
     });
+}
+
+#[test]
+fn a_click_on_a_dialog_over_the_view_does_not_reach_the_tools_under_it() {
+    // Found by the monkey test: the view's tools read the raw pointer, so the Cancel of
+    // the Apply-as-rest dialog, drawn over the view, also started a box selection there
+    // (or a stroke) and changed the anchors.
+    // Wide enough that the dialog, in the middle of the window, is over the view.
+    let mut h = common::harness(1600.0, 800.0, 3);
+    with(&h, |e| {
+        e.load_demo("bar").expect("bar");
+        e.tool = Tool::Static;
+    });
+    h.run_steps(3);
+    // An undo step: Apply as rest asks first.
+    h.key_press(egui::Key::ArrowRight);
+    h.run_steps(2);
+    h.get_by_label("Box select").click();
+    h.run_steps(2);
+    let before = with(&h, |e| e.session.constraints.clone());
+    h.get_by_label("Apply as rest").click();
+    h.run_steps(3);
+    let at = h.get_by_label("Cancel").rect().center();
+    assert!(
+        with(&h, |e| e.view.rect.contains(at)),
+        "the dialog's button at {at:?} is over the view {:?}",
+        with(&h, |e| e.view.rect)
+    );
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    assert!(h.query_by_label("Apply as rest?").is_none(), "cancelled");
+    assert_eq!(with(&h, |e| e.session.constraints.clone()), before);
+    assert!(!with(&h, |e| e.session.hold), "no stroke is open");
 }

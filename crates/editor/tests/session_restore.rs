@@ -6,10 +6,11 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
+mod common;
+
 use cactus_arap::RigidTransform;
-use cactus_editor::CactusApp;
 use cactus_editor::session_restore::SessionStore;
-use egui_kittest::Harness;
+use common::{H, with};
 use egui_kittest::kittest::Queryable;
 
 #[derive(Clone, Default)]
@@ -27,31 +28,23 @@ impl SessionStore for MemoryStore {
     }
 }
 
-fn editor_with(store: &MemoryStore) -> Harness<'static, CactusApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(900.0, 650.0))
-        .wgpu()
-        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
+fn editor_with(store: &MemoryStore) -> H {
+    let mut h = common::build(900.0, 650.0);
     let store = store.clone();
-    h.state()
-        .handle()
-        .with(move |e| e.set_session_store(Box::new(store)));
+    with(&h, move |e| e.set_session_store(Box::new(store)));
     h.run_steps(2);
     h
 }
 
 /// Steps frames until the solver is idle and the autosave had time to run.
-fn settle_and_save(h: &mut Harness<'static, CactusApp>, store: &MemoryStore) {
+fn settle_and_save(h: &mut H, store: &MemoryStore) {
     let started = std::time::Instant::now();
     while started.elapsed().as_secs() < 30 {
         h.step();
-        let idle = h.state().handle().with(|e| {
-            let s = &e.session.status;
-            !e.session.busy() && s.done() && !s.preparing
-        });
+        let idle = with(h, |e| common::is_settled(e));
         if idle && store.0.borrow().is_some() {
             // One more quiet second would save a newer shape; check it is current.
-            let (saved, now) = h.state().handle().with(|e| {
+            let (saved, now) = with(h, |e| {
                 (
                     cactus_editor::session_store::decode(store.0.borrow().as_ref().expect("saved"))
                         .expect("decodes")
@@ -78,7 +71,7 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
     h.run_steps(5);
     assert!(store.0.borrow().is_none(), "an untouched demo is not saved");
     // Edit: move the handle (one undo step), let it settle and save.
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.load_demo("bar").expect("bar");
         e.record_undo();
         e.session.constraints.handles[0].transform = RigidTransform {
@@ -89,17 +82,16 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
         };
     });
     settle_and_save(&mut h, &store);
-    let (pos, scene) = h
-        .state()
-        .handle()
-        .with(|e| (e.doc.as_ref().expect("mesh").cur_pos.clone(), e.scene()));
+    let (pos, scene) = with(&h, |e| {
+        (e.doc.as_ref().expect("mesh").cur_pos.clone(), e.scene())
+    });
 
     // A new editor (the next start) asks; Restore brings it all back.
     let mut again = editor_with(&store);
     again.get_by_label("Restore the last session?");
     again.get_by_label("Restore").click();
     again.run_steps(3);
-    again.state().handle().with(|e| {
+    with(&again, |e| {
         let doc = e.doc.as_ref().expect("mesh");
         assert_eq!(doc.name, "bar");
         let bits = |p: &[[f64; 3]]| p.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
@@ -108,10 +100,7 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
     });
     // The solver holds the restored shape.
     again.run_steps(20);
-    let held = again
-        .state()
-        .handle()
-        .with(|e| e.doc.as_ref().expect("mesh").cur_pos.clone());
+    let held = with(&again, |e| e.doc.as_ref().expect("mesh").cur_pos.clone());
     assert_eq!(held, pos);
 
     // Start clean forgets it.
@@ -127,7 +116,7 @@ fn a_damaged_store_gives_a_clean_start_and_a_message() {
         let store = MemoryStore::default();
         {
             let mut h = editor_with(&store);
-            h.state().handle().with(|e| {
+            with(&h, |e| {
                 e.record_undo();
                 e.session.constraints.handles[0].transform.translation = [0.0, 0.1, 0.0];
             });
@@ -146,7 +135,7 @@ fn a_damaged_store_gives_a_clean_start_and_a_message() {
             }
         }
         let h = editor_with(&store);
-        h.state().handle().with(|e| {
+        with(&h, |e| {
             assert!(
                 e.messages
                     .iter()

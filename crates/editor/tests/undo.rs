@@ -2,81 +2,25 @@
 //! convex, so a re-solve for the old constraints would not bring the old shape back.
 //! Runs the editor in egui_kittest (wgpu / lavapipe) with edits made through its API.
 
-use cactus_arap::RigidTransform;
-use cactus_editor::CactusApp;
-use egui_kittest::Harness;
+mod common;
 
-type Positions = Vec<[f64; 3]>;
+use cactus_arap::RigidTransform;
+use common::{H, Positions, Rng, cur_pos, same_bits, settle, status_word, transform, with};
 
 /// The bar demo with its default anchors and handle, settled.
-fn bar() -> Harness<'static, CactusApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(800.0, 600.0))
-        .wgpu()
-        .build_eframe(|cc| CactusApp::new(cc).expect("the editor needs a wgpu adapter"));
-    h.run_steps(2);
-    h.state()
-        .handle()
-        .with(|e| e.load_demo("bar").expect("bar demo"));
+fn bar() -> H {
+    let mut h = common::harness(800.0, 600.0, 2);
+    with(&h, |e| e.load_demo("bar").expect("bar demo"));
     settle(&mut h);
     h
 }
 
-/// Steps frames until the solver has nothing left to do (at most 400).
-fn settle(h: &mut Harness<'static, CactusApp>) {
-    for _ in 0..400 {
-        h.step();
-        let done = h.state().handle().with(|e| {
-            let s = &e.session.status;
-            !e.session.busy() && s.done() && !s.preparing
-        });
-        if done {
-            return;
-        }
-    }
-    let state = h.state().handle().with(|e| {
-        format!(
-            "{} busy {} {:?} static {:?}",
-            e.session.status.word(),
-            e.session.busy(),
-            e.session.status.message,
-            e.session.constraints.static_vertices.len()
-        )
-    });
-    panic!("the solver did not settle in 400 frames: {state}");
-}
-
-fn cur_pos(h: &Harness<'static, CactusApp>) -> Positions {
-    h.state()
-        .handle()
-        .with(|e| e.doc.as_ref().expect("mesh").cur_pos.clone())
-}
-
-fn status_word(h: &Harness<'static, CactusApp>) -> &'static str {
-    h.state().handle().with(|e| e.session.status.word())
-}
-
 /// An edit of the active handle's pose, recorded as one undo step (as a gizmo drag is).
-fn move_handle(h: &mut Harness<'static, CactusApp>, t: RigidTransform) {
-    h.state().handle().with(|e| {
+fn move_handle(h: &mut H, t: RigidTransform) {
+    with(h, |e| {
         e.record_undo();
         e.session.constraints.handles[0].transform = t;
     });
-}
-
-fn transform(axis: [f64; 3], degrees: f64, translation: [f64; 3]) -> RigidTransform {
-    RigidTransform {
-        rotation: RigidTransform::rotation_from_axis_degrees(axis, degrees).expect("axis"),
-        translation,
-        pivot: None,
-    }
-}
-
-fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
-    a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .all(|(p, q)| p.map(f64::to_bits) == q.map(f64::to_bits))
 }
 
 #[test]
@@ -91,8 +35,8 @@ fn undo_after_a_drag_and_a_rotation_restores_the_shapes_bit_for_bit() {
     let rotated = cur_pos(&h);
     assert!(!same_bits(&settled, &dragged) && !same_bits(&dragged, &rotated));
 
-    assert!(h.state().handle().with(|e| e.undo()));
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     assert!(
         same_bits(&cur_pos(&h), &settled),
         "undo shows the first shape"
@@ -102,27 +46,27 @@ fn undo_after_a_drag_and_a_rotation_restores_the_shapes_bit_for_bit() {
     assert!(same_bits(&cur_pos(&h), &settled), "and keeps it");
     assert_eq!(status_word(&h), "converged", "the status it had then");
 
-    assert!(h.state().handle().with(|e| e.redo()));
+    assert!(with(&h, |e| e.redo()));
     h.run_steps(10);
     assert!(same_bits(&cur_pos(&h), &dragged));
-    assert!(h.state().handle().with(|e| e.redo()));
+    assert!(with(&h, |e| e.redo()));
     h.run_steps(10);
     assert!(same_bits(&cur_pos(&h), &rotated));
 
     // After an undo, the next edit solves on from the restored shape, and works as usual.
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     move_handle(&mut h, transform([0.0, 1.0, 0.0], 30.0, [0.1, 0.0, 0.4]));
     settle(&mut h);
     assert_eq!(status_word(&h), "converged");
     assert!(!same_bits(&cur_pos(&h), &dragged));
-    assert_eq!(h.state().handle().with(|e| e.undo.redo_len()), 0);
+    assert_eq!(with(&h, |e| e.undo.redo_len()), 0);
 }
 
 #[test]
 fn a_shape_recorded_mid_solve_comes_back_as_it_was_and_says_so() {
     let mut h = bar();
     // One iteration per frame.
-    h.state().handle().with(|e| e.session.budget_ms = 0.0);
+    with(&h, |e| e.session.budget_ms = 0.0);
     move_handle(&mut h, transform([0.0, 0.0, 1.0], 40.0, [0.0, 0.3, 0.3]));
     // A few frames only: the next drag starts before the solver has settled.
     h.run_steps(2);
@@ -130,31 +74,10 @@ fn a_shape_recorded_mid_solve_comes_back_as_it_was_and_says_so() {
     assert_eq!(status_word(&h), "solving");
     move_handle(&mut h, transform([0.0, 0.0, 1.0], 0.0, [0.0, 0.0, 0.0]));
     settle(&mut h);
-    assert!(h.state().handle().with(|e| e.undo()));
+    assert!(with(&h, |e| e.undo()));
     h.run_steps(20);
     assert!(same_bits(&cur_pos(&h), &partway));
     assert_eq!(status_word(&h), "restored");
-}
-
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-
-    fn signed(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
 }
 
 #[test]
@@ -162,7 +85,7 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
     for seed in 1..=3u64 {
         let mut rng = Rng(seed);
         let mut h = bar();
-        let n = h.state().handle().with(|e| e.vertex_count()) as u64;
+        let n = with(&h, |e| e.vertex_count()) as u64;
         // The model: the shapes the user saw before each undoable edit.
         let mut undo: Vec<Positions> = Vec::new();
         let mut redo: Vec<Positions> = Vec::new();
@@ -185,7 +108,7 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
                 // (a new factorization).
                 2 => {
                     let v = rng.below(n) as u32;
-                    let edited = h.state().handle().with(|e| {
+                    let edited = with(&h, |e| {
                         let c = &e.session.constraints;
                         if c.handles.iter().any(|hd| hd.vertices.contains(&v)) {
                             return false;
@@ -206,7 +129,7 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
                     }
                 }
                 3 | 4 => {
-                    let done = h.state().handle().with(|e| e.undo());
+                    let done = with(&h, |e| e.undo());
                     assert_eq!(done, !undo.is_empty(), "seed {seed} step {step}");
                     held = done;
                     if done {
@@ -219,7 +142,7 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
                     }
                 }
                 _ => {
-                    let done = h.state().handle().with(|e| e.redo());
+                    let done = with(&h, |e| e.redo());
                     assert_eq!(done, !redo.is_empty(), "seed {seed} step {step}");
                     held = done;
                     if done {
@@ -257,9 +180,9 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
 #[test]
 fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
     let mut h = bar();
-    let bytes = h.state().handle().with(|e| e.vertex_count()) * 24;
+    let bytes = with(&h, |e| e.vertex_count()) * 24;
     // Room for three distinct shapes.
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         e.undo = cactus_editor::undo::UndoStack::with_budget(3 * bytes);
     });
     for i in 1..=6 {
@@ -269,7 +192,7 @@ fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
         );
         settle(&mut h);
     }
-    h.state().handle().with(|e| {
+    with(&h, |e| {
         assert!(e.undo.bytes() <= 3 * bytes, "{} bytes", e.undo.bytes());
         assert_eq!(e.undo.undo_len(), 3);
         assert!(
@@ -280,8 +203,8 @@ fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
         );
     });
     // Selection-only edits share the shape: they cost no bytes.
-    let before = h.state().handle().with(|e| e.undo.bytes());
-    h.state().handle().with(|e| {
+    let before = with(&h, |e| e.undo.bytes());
+    with(&h, |e| {
         for v in [0u32, 1, 2] {
             e.record_undo();
             let s = &mut e.session.constraints.static_vertices;
@@ -290,5 +213,84 @@ fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
             }
         }
     });
-    assert!(h.state().handle().with(|e| e.undo.bytes()) <= before);
+    assert!(with(&h, |e| e.undo.bytes()) <= before);
+}
+
+#[test]
+fn a_step_recorded_before_the_solver_saw_the_edit_does_not_come_back_as_converged() {
+    // Found by the monkey test: an anchor painted on the deformed shape and undone in
+    // the next frame (before its setup) came back with the redo as "converged", the
+    // anchor off its rest position and the solver holding it there.
+    for frames in [0, 1] {
+        let mut h = bar();
+        move_handle(&mut h, transform([0.0, 0.0, 1.0], 30.0, [0.0, 0.3, 0.3]));
+        settle(&mut h);
+        let v = with(&h, |e| {
+            let doc = e.doc.as_ref().expect("mesh");
+            let c = &e.session.constraints;
+            let v = (0..doc.vertex_count() as u32)
+                .filter(|v| c.static_vertices.binary_search(v).is_err())
+                .filter(|v| {
+                    c.handles
+                        .iter()
+                        .all(|h| h.vertices.binary_search(v).is_err())
+                })
+                .max_by(|&a, &b| {
+                    let off = |v: u32| {
+                        let (p, q) = (doc.cur_pos[v as usize], doc.rest_pos[v as usize]);
+                        (0..3).map(|k| (p[k] - q[k]).abs()).sum::<f64>()
+                    };
+                    off(a).total_cmp(&off(b))
+                })
+                .expect("a free vertex");
+            e.record_undo();
+            let s = &mut e.session.constraints.static_vertices;
+            if let Err(i) = s.binary_search(&v) {
+                s.insert(i, v);
+            }
+            v
+        });
+        h.run_steps(frames);
+        assert!(with(&h, |e| e.undo()));
+        h.run_steps(2);
+        assert!(with(&h, |e| e.redo()));
+        h.run_steps(10);
+        let (at, rest) = with(&h, |e| {
+            let doc = e.doc.as_ref().expect("mesh");
+            (doc.cur_pos[v as usize], doc.rest_pos[v as usize])
+        });
+        assert_ne!(
+            at, rest,
+            "{frames} frames: the shape is held as it was shown"
+        );
+        assert_eq!(status_word(&h), "restored", "{frames} frames: not settled");
+    }
+}
+
+#[test]
+fn a_scene_undone_before_its_setup_leaves_the_restored_shape_held_whatever_its_settings() {
+    // Found by the monkey test: the scene's tolerance and energy, still unsent when its
+    // load was undone in the next frame, went to the solver after the restored shape and
+    // set it iterating again (had a frame passed first, the shape was held).
+    let mut h = bar();
+    move_handle(&mut h, transform([0.0, 0.0, 1.0], 30.0, [0.0, 0.3, 0.3]));
+    settle(&mut h);
+    let shape = cur_pos(&h);
+    let json = with(&h, |e| {
+        let mut scene = e.scene();
+        scene.static_vertices.truncate(5);
+        scene.solver.tolerance = Some(1e-9);
+        scene.solver.energy = Some(cactus_arap::EnergyKind::SmoothRotations);
+        scene.to_json_pretty()
+    });
+    with(&h, |e| e.open_bytes("scene.json", json.as_bytes()));
+    // The scene's frame: its setup waits a frame ("preparing").
+    h.step();
+    assert!(with(&h, |e| e.undo()));
+    h.run_steps(20);
+    assert!(
+        same_bits(&cur_pos(&h), &shape),
+        "the restored shape is held"
+    );
+    assert_eq!(status_word(&h), "converged");
 }

@@ -20,7 +20,6 @@
 //!     constraints: Default::default(),
 //!     options: Default::default(),
 //!     cur_pos: vec![[0.0; 3]; 3],
-//!     energy_floor: 0.0,
 //! };
 //! assert!(driver.receive(Command::Setup(Box::new(setup))).is_empty());
 //! assert!(driver.has_work());

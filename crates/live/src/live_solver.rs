@@ -177,7 +177,6 @@ impl LiveSolver {
             constraints,
             options,
             cur_pos,
-            energy_floor,
         } = setup;
         // Checked before the (possibly long) factorization it would waste.
         if let Some(v) = cur_pos
@@ -228,8 +227,7 @@ impl LiveSolver {
                 .map(|c| (c.vertices.len(), c.vertices.first().copied().unwrap_or(0)))
                 .collect(),
         };
-        let rule = StopRule::from_options(&options)
-            .with_energy_floor(energy_floor.max(solver.energy_floor()));
+        let rule = StopRule::from_options(&options).with_energy_floor(solver.energy_floor());
         let mut problem = Problem {
             epoch,
             solver,

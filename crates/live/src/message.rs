@@ -23,10 +23,6 @@ pub struct Setup {
     pub options: SolverOptions,
     /// n × 3 starting shape (the editor's current shape: a warm start).
     pub cur_pos: Vec<[f64; 3]>,
-    /// Energies at or below this count as converged (rounding noise of a rigid pose,
-    /// model units²); the live solver uses the larger of this and
-    /// [`cactus_arap::ArapSolver::energy_floor`].
-    pub energy_floor: f64,
 }
 
 /// What the live solver is told to do.

@@ -2,7 +2,8 @@
 //! plus one `f64` and one `u32` array, which a Web Worker can transfer without copying.
 //!
 //! Every float travels in `f64s` (bit-exact); the header holds only kinds, counts,
-//! epochs and messages. Decoding checks every count against the arrays and never panics.
+//! epochs and messages. Decoding checks every count against the arrays (a value left
+//! over is an error too) and never panics.
 
 use cactus_arap::{
     ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, SolverOptions,
@@ -39,7 +40,6 @@ impl Wire {
             Command::Setup(s) => {
                 put_points(&mut w.f64s, &s.rest_pos);
                 put_points(&mut w.f64s, &s.cur_pos);
-                w.f64s.push(s.energy_floor);
                 w.f64s.push(s.options.tolerance);
                 w.f64s.push(s.options.smoothness);
                 for h in &s.constraints.handles {
@@ -132,9 +132,8 @@ impl Wire {
                     .map(|v| v.as_u64().map(|x| x as usize).ok_or("bad handle size"))
                     .collect::<Result<_, _>>()?;
                 let n3 = triple(n, "vertices")?;
-                let rest_pos = points(f.take(n3)?);
-                let cur_pos = points(f.take(n3)?);
-                let energy_floor = f.one()?;
+                let rest_pos = points(f.take(n3)?, "setup")?;
+                let cur_pos = points(f.take(n3)?, "setup")?;
                 let tolerance = f.one()?;
                 let smoothness = f.one()?;
                 let mut transforms = Vec::with_capacity(handle_lens.len());
@@ -171,7 +170,6 @@ impl Wire {
                     },
                     options,
                     cur_pos,
-                    energy_floor,
                 }))
             }
             "transforms" => {
@@ -184,7 +182,7 @@ impl Wire {
             }
             "positions" => Command::Positions {
                 epoch: epoch(&meta)?,
-                positions: points(f.rest()),
+                positions: points(f.rest(), "positions")?,
             },
             "pose" => {
                 let c = count(&meta, "count")?;
@@ -193,10 +191,7 @@ impl Wire {
                     transforms.push(transform(f.take(TRANSFORM_LEN)?));
                 }
                 let n3 = triple(count(&meta, "vertices")?, "vertices")?;
-                let positions = points(f.take(n3)?);
-                if !f.rest().is_empty() {
-                    return Err("pose with floats left over".into());
-                }
+                let positions = points(f.take(n3)?, "pose")?;
                 Command::Pose {
                     epoch: epoch(&meta)?,
                     positions,
@@ -214,8 +209,11 @@ impl Wire {
             "smoothness" => Command::Smoothness(f.one()?),
             "clear" => Command::Clear,
             "ack" => Command::Ack,
-            other => return Err(format!("unknown command `{other}`")),
+            other => return Err(format!("unknown command `{}`", one_line(other))),
         };
+        // Values the header does not account for mean a corrupt message.
+        f.finish(kind(&meta)?)?;
+        u.finish(kind(&meta)?)?;
         Ok(command)
     }
 
@@ -270,6 +268,12 @@ impl Wire {
         let event = match kind(&meta)? {
             "ready" => {
                 let [setup_ms, factor_ms] = [f.one()?, f.one()?];
+                if !self.u32s.len().is_multiple_of(2) {
+                    return Err(format!(
+                        "ready: {} indices are not (count, first vertex) pairs",
+                        self.u32s.len()
+                    ));
+                }
                 Event::Ready(Ready {
                     epoch: epoch(&meta)?,
                     setup_ms,
@@ -314,11 +318,19 @@ impl Wire {
                     converged: flag(&meta, "converged")?,
                     capped: flag(&meta, "capped")?,
                     relative_gradient,
-                    positions: points(f.rest()),
+                    positions: points(f.rest(), "progress")?,
                 }))
             }
-            other => return Err(format!("unknown event `{other}`")),
+            other => return Err(format!("unknown event `{}`", one_line(other))),
         };
+        f.finish(kind(&meta)?)?;
+        if !matches!(event, Event::Ready(_)) && !self.u32s.is_empty() {
+            return Err(format!(
+                "{} with {} indices left over",
+                kind(&meta)?,
+                self.u32s.len()
+            ));
+        }
         Ok(event)
     }
 }
@@ -360,6 +372,14 @@ impl<'a, T: Copy> Reader<'a, T> {
         self.at = self.data.len();
         out
     }
+
+    /// Fails when values are left over after the message `what` was read.
+    fn finish(&self, what: &str) -> Result<(), String> {
+        match self.data.len() - self.at {
+            0 => Ok(()),
+            left => Err(format!("{what} with {left} values left over")),
+        }
+    }
 }
 
 /// `3 · count`, or an error naming the count when that overflows (a corrupt header).
@@ -373,8 +393,15 @@ fn put_points(out: &mut Vec<f64>, points: &[[f64; 3]]) {
     out.extend(points.iter().flatten());
 }
 
-fn points(flat: &[f64]) -> Vec<[f64; 3]> {
-    flat.as_chunks::<3>().0.to_vec()
+/// `flat` as points, failing (for the message `what`) unless it holds whole ones.
+fn points(flat: &[f64], what: &str) -> Result<Vec<[f64; 3]>, String> {
+    match flat.as_chunks::<3>() {
+        (whole, []) => Ok(whole.to_vec()),
+        _ => Err(format!(
+            "{what}: {} floats are not a whole number of points",
+            flat.len()
+        )),
+    }
 }
 
 fn put_transform(out: &mut Vec<f64>, t: &RigidTransform) {
@@ -421,5 +448,91 @@ fn enum_field<T: serde::de::DeserializeOwned>(meta: &Value, key: &str) -> Result
     let v = meta
         .get(key)
         .ok_or_else(|| format!("message without `{key}`"))?;
-    serde_json::from_value(v.clone()).map_err(|e| format!("bad `{key}`: {e}"))
+    serde_json::from_value(v.clone())
+        .map_err(|e| format!("bad `{key}`: {}", one_line(&e.to_string())))
+}
+
+/// `text` from a message, with control characters escaped so that an error quoting it
+/// stays one line.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| match c.is_control() {
+            true => c.escape_default().to_string(),
+            false => c.to_string(),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Found by the `wire` fuzz target: values the header does not account for were
+    /// dropped silently (a corrupt message decoded as a shorter one); now each is an
+    /// error naming the message.
+    #[test]
+    fn values_left_over_are_refused() {
+        let cases = [
+            (
+                Wire::from_command(&Command::Transforms(vec![RigidTransform::IDENTITY])),
+                "transforms",
+            ),
+            (Wire::from_command(&Command::Smoothness(0.5)), "smoothness"),
+            (Wire::from_command(&Command::Ack), "ack"),
+            (
+                Wire::from_command(&Command::Positions {
+                    epoch: 1,
+                    positions: vec![[1.0, 2.0, 3.0]],
+                }),
+                "positions",
+            ),
+        ];
+        for (good, what) in cases {
+            assert!(good.to_command().is_ok(), "{what}");
+            let mut extra_float = good.clone();
+            extra_float.f64s.push(7.0);
+            let mut extra_index = good.clone();
+            extra_index.u32s.push(7);
+            for bad in [extra_float, extra_index] {
+                let e = bad.to_command().expect_err(what);
+                assert!(e.starts_with(what) && !e.contains('\n'), "{e}");
+            }
+        }
+        let progress = Wire {
+            meta: r#"{"kind":"progress","epoch":1,"started":true,"episode_iterations":1,"converged":false,"capped":false,"accelerated":false,"energies":0}"#.into(),
+            f64s: vec![0.0; PROGRESS_STATS + 4],
+            u32s: vec![],
+        };
+        let e = progress.to_event().expect_err("4 floats of positions");
+        assert!(e.contains("not a whole number of points"), "{e}");
+        let ready = Wire {
+            meta: r#"{"kind":"ready","epoch":1,"free":3}"#.into(),
+            f64s: vec![1.0, 2.0],
+            u32s: vec![4, 0, 9],
+        };
+        let e = ready.to_event().expect_err("an odd number of indices");
+        assert!(e.contains("pairs"), "{e}");
+    }
+
+    /// Found by the `wire` fuzz target: an unknown kind (or enum value) holding a
+    /// newline was quoted as it is, and the error took several lines.
+    #[test]
+    fn an_error_quoting_the_message_is_one_line() {
+        let kind = Wire {
+            meta: r#"{"kind": "pro\ngress\u001b"}"#.into(),
+            ..Wire::default()
+        };
+        let init = Wire {
+            meta: r#"{"kind": "initialise", "epoch": 1, "init": "re\nst"}"#.into(),
+            ..Wire::default()
+        };
+        for e in [
+            kind.to_event().expect_err("unknown event"),
+            kind.to_command().expect_err("unknown command"),
+            init.to_command().expect_err("unknown init"),
+        ] {
+            assert!(!e.chars().any(char::is_control), "{e:?}");
+            assert!(e.contains(r"\n"), "{e}");
+        }
+    }
 }

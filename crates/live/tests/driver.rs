@@ -13,7 +13,6 @@ fn bar_setup(epoch: u64) -> Setup {
     let mut setup = common::bar_setup(epoch);
     setup.options.tolerance = 0.0;
     setup.options.max_iterations = 1_000_000;
-    setup.energy_floor = 0.0;
     setup
 }
 

@@ -83,8 +83,7 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     .expect("solver");
     let mut cur = setup.cur_pos.clone();
     // The first episode (identity) ran until converged; replay it with the same rule.
-    let rule = StopRule::from_options(&setup.options)
-        .with_energy_floor(setup.energy_floor.max(solver.energy_floor()));
+    let rule = StopRule::from_options(&setup.options).with_energy_floor(solver.energy_floor());
     let first = solver.solve(&mut cur, &rule).expect("solve");
     assert!(first.iterations >= 1 && first.converged, "{first:?}");
     solver.set_handle_transforms(&[moved()]).expect("move");

@@ -50,7 +50,6 @@ fn commands() -> Vec<Command> {
                 tolerance: odd(9),
             },
             cur_pos: pts.iter().rev().copied().collect(),
-            energy_floor: odd(10),
         })),
         Command::Transforms(vec![t, RigidTransform::IDENTITY]),
         Command::Positions {

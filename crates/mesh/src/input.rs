@@ -109,6 +109,11 @@ impl<'a> Input<'a> {
             match reader.read(&mut self.buf[self.end..]) {
                 Ok(0) => {
                     self.eof = true;
+                    // The length is known now: it replaces a guess (a gzip stream of
+                    // several members records only the last one's size).
+                    let len = self.base + self.end as u64;
+                    self.len = Some(len);
+                    self.len_hint = Some(len);
                     break;
                 }
                 Ok(n) => self.end += n,

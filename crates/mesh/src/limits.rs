@@ -36,9 +36,11 @@ pub const MAX_DECOMPRESSED_BYTES: u64 = 2 << 30;
 pub const MAX_EXPANSION_RATIO: u64 = 100;
 
 /// Decompressed bytes a gzip stream may produce before
-/// [`Limits::max_expansion_ratio`] applies (16 MiB), so small, very regular files
-/// are never refused.
-pub const EXPANSION_GRACE_BYTES: u64 = 16 << 20;
+/// [`Limits::max_expansion_ratio`] applies (4 MiB), so small, very regular files
+/// are never refused. Small enough that what a bomb's text is parsed into before the
+/// check stops it stays small: at 16 MiB, an OBJ of `v 0 0 0` lines had made 2M
+/// vertices (a 96 MB peak in the browser) by then.
+pub const EXPANSION_GRACE_BYTES: u64 = 4 << 20;
 
 /// Default of [`Limits::memory_budget_bytes`] (2 GiB): the estimated working set of
 /// a loaded mesh (see [`crate::working_set_bytes`]) may not exceed it. A mesh at

@@ -360,6 +360,36 @@ mod tests {
         }
     }
 
+    /// Found by the `gz` fuzz target: a gzip file of two members records only the
+    /// second one's size, and that guess hid a binary STL (recognised by its size) with
+    /// no name to go by. Once the stream ends within the detection window, its real
+    /// length decides.
+    #[test]
+    fn a_binary_stl_in_a_multi_member_gzip_is_recognised_by_its_real_size() {
+        let mut stl = vec![0u8; 80];
+        stl.extend(2u32.to_le_bytes());
+        for t in [
+            [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+            [[1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+        ] {
+            stl.extend([0u8; 12]);
+            stl.extend(t.iter().flatten().flat_map(|c| c.to_le_bytes()));
+            stl.extend([0u8; 2]);
+        }
+        let limits = Limits::default();
+        let plain = summary(load_bytes_with("mesh", &stl, &limits));
+        assert!(
+            plain.as_ref().is_ok_and(|(_, _, f)| *f == Format::Stl),
+            "{plain:?}"
+        );
+        let mut two_members = gzip(&stl[..100]);
+        two_members.extend(gzip(&stl[100..]));
+        assert_eq!(
+            summary(load_bytes_with("mesh.gz", &two_members, &limits)),
+            plain
+        );
+    }
+
     #[test]
     fn a_plain_file_past_the_size_limit_is_refused_before_reading() {
         let limits = Limits {

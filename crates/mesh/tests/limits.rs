@@ -394,12 +394,15 @@ fn gzip(data: &[u8]) -> Vec<u8> {
 #[test]
 fn a_header_past_the_memory_budget_is_refused_before_its_data() {
     // Counts within the count limits, but a mesh that size would not fit 1 GB; gzip
-    // hides the file's length, so only the budget can refuse the claim up front.
+    // hides the file's length until the stream ends (past the first window read here),
+    // so only the budget can refuse the claim up front.
     let limits = Limits {
         memory_budget_bytes: 1_000_000_000,
         ..Limits::default()
     };
-    let off = gzip(b"OFF\n2000000 4000000 0\n0 0 0\n");
+    let mut text = b"OFF\n2000000 4000000 0\n".to_vec();
+    text.extend(b"0 0 0\n".repeat(200_000));
+    let off = gzip(&text);
     let e = load_bytes_with("big.off.gz", &off, &limits).unwrap_err();
     assert!(
         matches!(

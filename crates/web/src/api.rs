@@ -38,6 +38,20 @@ fn json(value: &serde_json::Value) -> Result<JsValue, JsValue> {
     js_sys::JSON::parse(&value.to_string())
 }
 
+/// `value` as a string, else an error saying `what` must be one. wasm-bindgen's own
+/// conversion of a `String` argument trusts the page: a number or an object there
+/// reached the wasm allocator with a pointer it never gave out, and trapped.
+fn string_arg(value: &JsValue, what: &str) -> Result<String, String> {
+    value.as_string().ok_or_else(|| {
+        let kind = value.js_typeof().as_string().unwrap_or_default();
+        format!("{what} must be a string, not a value of type {kind}")
+    })
+}
+
+/// What `setScene` says about a value `JSON.stringify` has no text for.
+const NO_JSON: &str =
+    "setScene: the scene must be a JSON object, not undefined, a function or a symbol";
+
 fn settled(result: Result<(), String>) -> js_sys::Promise {
     match result {
         Ok(()) => js_sys::Promise::resolve(&JsValue::UNDEFINED),
@@ -66,15 +80,21 @@ impl CactusApi {
 
     /// Loads a mesh file from bytes; resolves when loaded, rejects with the reason.
     #[wasm_bindgen(js_name = loadMesh)]
-    pub fn load_mesh(&self, name: String, bytes: &[u8]) -> js_sys::Promise {
-        settled(self.handle.with(|e| e.load_mesh_bytes(&name, bytes)))
+    pub fn load_mesh(&self, name: JsValue, bytes: &[u8]) -> js_sys::Promise {
+        settled(
+            string_arg(&name, "loadMesh: the file name")
+                .and_then(|name| self.handle.with(|e| e.load_mesh_bytes(&name, bytes))),
+        )
     }
 
     /// Loads a bundled demo (`cactus`, `bar`, `spiky-plane`, `blob`) with its default
     /// scene.
     #[wasm_bindgen(js_name = loadDemo)]
-    pub fn load_demo(&self, name: String) -> js_sys::Promise {
-        settled(self.handle.with(|e| e.load_demo(&name)))
+    pub fn load_demo(&self, name: JsValue) -> js_sys::Promise {
+        settled(
+            string_arg(&name, "loadDemo: the demo name")
+                .and_then(|name| self.handle.with(|e| e.load_demo(&name))),
+        )
     }
 
     /// Current positions, xyz per vertex (model units).
@@ -134,7 +154,9 @@ impl CactusApi {
     /// Replaces the scene (undoable). Throws with the reason if it does not fit the mesh.
     #[wasm_bindgen(js_name = setScene)]
     pub fn set_scene(&self, scene: JsValue) -> Result<(), JsValue> {
-        let text: String = js_sys::JSON::stringify(&scene)?.into();
+        let text = js_sys::JSON::stringify(&scene)?
+            .as_string()
+            .ok_or_else(|| js_sys::Error::new(NO_JSON))?;
         self.handle
             .with(|e| e.load_scene_json(&text))
             .map_err(|e| js_sys::Error::new(&e).into())

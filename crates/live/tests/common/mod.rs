@@ -25,6 +25,5 @@ pub fn bar_setup(epoch: u64) -> Setup {
             tolerance: 1e-9,
             ..SolverOptions::default()
         },
-        energy_floor: 1e-20,
     }
 }

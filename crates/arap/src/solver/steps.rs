@@ -1,0 +1,208 @@
+//! The two steps of an iteration: the local step (rotations fitted to the shape, the
+//! energy on the way) and the global step (the shape for those rotations), with the
+//! right-hand side and the gradient norm between them.
+
+use super::*;
+
+/// Feeds the right-hand side from the local pass's blocks.
+struct RhsSink<'a> {
+    rhs: &'a Rhs,
+    adj: &'a Csr,
+    sent: Sent<'a>,
+    free: &'a [bool],
+    b: &'a mut [[f64; 3]],
+    store_rot: bool,
+}
+
+impl local::BlockSink for RhsSink<'_> {
+    fn block(&mut self, start: usize, r: &crate::svd3::Block, count: usize) {
+        self.rhs
+            .scatter_block(self.adj, self.sent, self.free, start, r, count, self.b);
+    }
+    // The right-hand side is the rotations' only consumer in a serial solver, unless
+    // they are kept for a finer level (see `ArapSolver::keep_rotations`).
+    fn needs_rot(&self) -> bool {
+        self.store_rot
+    }
+}
+
+impl ArapSolver {
+    /// Local step on the internal positions: fits the rotations (into `self.rot`, or for
+    /// a serial solver straight into the right-hand side `self.b`) and returns the
+    /// energy and the edge-length error sum.
+    /// With `use_cache`, the fixed blocks keep the rotations and energies of the last
+    /// pass, which must have seen the constrained vertices at the current targets.
+    pub(super) fn local(&mut self, use_cache: bool) -> LocalSums {
+        let cur_pos = &self.cur_int;
+        if let (Some(smooth), EnergyData::Spokes { rest, .. }) = (&mut self.smooth, &self.energy) {
+            // The rotations are coupled: all are fitted before `global` gathers the
+            // right-hand side from them (feeding it vertex by vertex as the sweep goes
+            // took 19 % of an iteration on armadillo_43k, the gather 7 %).
+            self.rhs.mark_outdated();
+            return smooth.local(
+                &self.rest_int,
+                cur_pos,
+                &self.adj,
+                &self.w,
+                rest,
+                &self.edges,
+                &mut self.rot,
+            );
+        }
+        // Serially, each block's rotations go straight into the right-hand side while its
+        // rows are in cache, instead of a separate pass in `global` (which rewrites every
+        // row it reads when the sink is not fed).
+        if local::FEEDS_SINK && self.rhs != RhsState::Zeroed {
+            self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
+        }
+        self.rhs = if local::FEEDS_SINK {
+            RhsState::Fresh
+        } else {
+            RhsState::Stale
+        };
+        let (adj, w) = (&self.adj, &self.w[..]);
+        match &mut self.energy {
+            EnergyData::Spokes { rest, rhs } => {
+                let rest_pos = &self.rest_int[..];
+                let mut sink = RhsSink {
+                    rhs,
+                    adj,
+                    sent: Sent::Spokes { rest_pos, w },
+                    free: &self.free_mask,
+                    b: &mut self.b,
+                    store_rot: self.store_rotations,
+                };
+                local::spokes(
+                    rest_pos,
+                    cur_pos,
+                    adj,
+                    w,
+                    rest,
+                    &self.edges,
+                    &mut self.rot,
+                    &mut self.partials,
+                    &mut self.fixed,
+                    use_cache,
+                    &mut sink,
+                )
+            }
+            EnergyData::Rims { folded, rhs } => {
+                let mut sink = RhsSink {
+                    rhs,
+                    adj,
+                    sent: Sent::Folded(&folded.edge),
+                    free: &self.free_mask,
+                    b: &mut self.b,
+                    store_rot: self.store_rotations,
+                };
+                local::spokes_and_rims(
+                    cur_pos,
+                    adj,
+                    w,
+                    folded,
+                    &self.edges,
+                    &mut self.rot,
+                    &mut self.partials,
+                    &mut self.fixed,
+                    use_cache,
+                    &mut sink,
+                )
+            }
+        }
+    }
+
+    /// [`ArapSolver::local`] when the constrained vertices are at their targets: uses the
+    /// fixed blocks' cache when valid, and leaves it valid.
+    pub(super) fn local_at_targets(&mut self) -> LocalSums {
+        let sums = self.local(self.fixed_valid);
+        // The smooth-rotations pass neither reads nor fills the fixed blocks' cache.
+        self.fixed_valid = self.smooth.is_none();
+        sums
+    }
+
+    /// Global step with the rotations in `self.rot`: solves for the free vertices and
+    /// writes them into the internal positions (whose constrained entries must hold the
+    /// targets).
+    pub(super) fn global(&mut self) -> Result<(), ArapError> {
+        self.assemble_rhs();
+        let cur_pos = &mut self.cur_int;
+        let rows = self
+            .x
+            .iter_mut()
+            .zip(&self.fac_vertex)
+            .zip(&self.coupling_rhs);
+        for ((x, &v), k) in rows {
+            let b = std::mem::replace(&mut self.b[v as usize], [0.0; 3]);
+            *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
+        }
+        // The free rows were read (and zeroed) just above; the others are never written.
+        self.rhs = RhsState::Zeroed;
+        self.factor.solve3_permuted(&mut self.x);
+        // Checked before anything is written: an overflow keeps the previous shape.
+        if let Some(p) = self
+            .x
+            .iter()
+            .position(|r| !(r[0].is_finite() & r[1].is_finite() & r[2].is_finite()))
+        {
+            let v = self.numbering.input_vertex(self.fac_vertex[p]);
+            return Err(ArapError::NonFiniteResult {
+                what: format!("position of vertex {v}"),
+            });
+        }
+        for (p, &v) in self.fac_vertex.iter().enumerate() {
+            let r = self.x[p];
+            cur_pos[v as usize] = [r[0], r[1], r[2]];
+        }
+        Ok(())
+    }
+
+    /// Brings `b` to the right-hand side of the current rotations, unless the local pass
+    /// already fed it.
+    pub(super) fn assemble_rhs(&mut self) {
+        match &self.energy {
+            _ if self.rhs == RhsState::Fresh => {}
+            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
+                &self.rest_int,
+                &self.adj,
+                &self.w,
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
+            EnergyData::Rims { folded, rhs } => rhs.scatter_all(
+                &self.adj,
+                Sent::Folded(&folded.edge),
+                &self.rot,
+                &self.free_mask,
+                &mut self.b,
+            ),
+        }
+        self.rhs = RhsState::Fresh;
+    }
+
+    /// Norm of the energy's gradient over the free vertices at the current shape with
+    /// the current rotations: `‖L x − b‖` over the free rows (the global step solves
+    /// `L x = b` there; the gradient is a constant multiple of the residual).
+    pub(super) fn gradient_norm(&mut self) -> f64 {
+        self.assemble_rhs();
+        let (cur, adj, w) = (&self.cur_int, &self.adj, &self.w);
+        let mut sum = [0.0; 3];
+        for (v, (&free, b)) in self.free_mask.iter().zip(&self.b).enumerate() {
+            if !free {
+                continue;
+            }
+            let p = cur[v];
+            let mut r = [-b[0], -b[1], -b[2]];
+            for k in adj.range(v) {
+                let q = cur[adj.items[k] as usize];
+                for d in 0..3 {
+                    r[d] += w[k] * (p[d] - q[d]);
+                }
+            }
+            for d in 0..3 {
+                sum[d] += r[d] * r[d];
+            }
+        }
+        (sum[0] + sum[1] + sum[2]).sqrt()
+    }
+}
