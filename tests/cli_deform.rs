@@ -181,7 +181,11 @@ fn benchmark_scene_to_obj_and_ply_on_a_generated_mesh() {
 fn check_benchmark_scene_to_obj_and_ply(dir: &Path, mesh: &Path) {
     let rest = cactus_mesh::load_path(mesh).expect("load").mesh;
     let cons = benchmark_constraints(&rest.positions, None);
-    let scene = Scene::from_parts(&cons, &cactus_arap::SolverOptions::default());
+    let scene = Scene::from_parts(
+        &cons,
+        &cactus_arap::SolverOptions::default(),
+        &cactus_arap::RunOptions::default(),
+    );
     let scene_path = dir.join("bar.json");
     std::fs::write(&scene_path, scene.to_json_pretty()).expect("write scene");
     for ext in ["obj", "ply"] {

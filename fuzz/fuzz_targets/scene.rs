@@ -46,12 +46,21 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
     let smooth = Scene::from_json(
         r#"{"solver": {"energy": "smooth-rotations", "smoothness": 0.5, "method": "multilevel", "stop": "energy-change", "weights": "cotan-angle-clamped", "init": "laplacian", "history": 3, "max_iterations": 40, "tolerance": 1e-7}}"#,
     )
-    .expect("a scene")
-    .solver_options();
+    .expect("a scene");
     let written = |s: &Scene| s.to_json_pretty().into_bytes();
     vec![
-        ("editor_default.json".into(), written(&Scene::from_parts(&set, &Default::default()))),
-        ("editor_smooth.json".into(), written(&Scene::from_parts(&set, &smooth))),
+        (
+            "editor_default.json".into(),
+            written(&Scene::from_parts(&set, &Default::default(), &Default::default())),
+        ),
+        (
+            "editor_smooth.json".into(),
+            written(&Scene::from_parts(
+                &set,
+                &smooth.solver_options(),
+                &smooth.run_options(),
+            )),
+        ),
         ("empty.json".into(), written(&Scene::default())),
         ("quaternion.json".into(), br#"{"static": [0], "handles": [{"vertices": [3, 3, 2], "rotation": {"quaternion": [0.9, 0, 0.1, 0.3]}}]}"#.to_vec()),
         ("conflict.json".into(), br#"{"static": [1, 0, 1], "handles": [{"vertices": [1]}, {"vertices": []}]}"#.to_vec()),

@@ -11,7 +11,9 @@
 //! included); a setup's shapes have the same length.
 #![no_main]
 
-use cactus_arap::{ConstraintSet, Handle, Init, IterationStats, RigidTransform, SolverOptions};
+use cactus_arap::{
+    ConstraintSet, Handle, Init, IterationStats, RigidTransform, RunOptions, SolverOptions, StopKind,
+};
 use cactus_live::message::{Command, Event, Progress, Ready, Setup};
 use cactus_live::wire::Wire;
 use libfuzzer_sys::fuzz_target;
@@ -49,7 +51,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         translation: [0.0, 0.5, 0.0],
         pivot: Some([0.0, 0.0, 1.0]),
     };
-    let setup = |options: SolverOptions, handles: Vec<Handle>| {
+    let setup = |(options, run): (SolverOptions, RunOptions), handles: Vec<Handle>| {
         Command::Setup(Box::new(Setup {
             epoch: 3,
             rest_pos: rest_pos.clone(),
@@ -59,6 +61,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
                 handles,
             },
             options,
+            run,
             cur_pos: moved.clone(),
         }))
     };
@@ -76,13 +79,14 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
             transform: turn,
         },
     ];
-    let smooth: SolverOptions = serde_json::from_str::<cactus_arap::SceneSolver>(
+    let smooth = serde_json::from_str::<cactus_arap::SceneSolver>(
         r#"{"energy": "smooth-rotations", "method": "multilevel", "stop": "energy-change", "weights": "uniform", "init": "laplacian"}"#,
     )
-    .map(|s| cactus_arap::Scene { solver: s, ..Default::default() }.solver_options())
+    .map(|s| cactus_arap::Scene { solver: s, ..Default::default() })
+    .map(|s| (s.solver_options(), s.run_options()))
     .expect("solver settings");
     let commands = [
-        ("setup", setup(SolverOptions::default(), one)),
+        ("setup", setup(Default::default(), one)),
         ("setup_two_handles", setup(smooth, two)),
         (
             "transforms",
@@ -113,6 +117,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         (
             "limits",
             Command::Limits {
+                stop: StopKind::EnergyChange,
                 max_iterations: 500,
                 tolerance: 1e-4,
             },

@@ -36,6 +36,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .constraints()
         .map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
     let options = scene.solver_options();
+    let run = scene.run_options();
+    run.validate()
+        .map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
 
     let mut solver = ArapSolver::new(&mesh.positions, &mesh.triangles, &constraints, &options)
         .map_err(|e| CliError::new(format!("{scene_path}: {e}")))?;
@@ -47,8 +50,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             c.vertices.first().copied().unwrap_or(0)
         );
     }
-    let mut cur = solver.init_positions(options.init);
-    let rule = StopRule::from_options(&options).with_energy_floor(solver.energy_floor());
+    let mut cur = solver.init_positions(run.init);
+    let rule = StopRule::for_run(&run, &options).with_energy_floor(solver.energy_floor());
     let report = solver
         .solve(&mut cur, &rule)
         .map_err(|e| CliError::new(format!("{mesh_path}: {e}")))?;
@@ -70,13 +73,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 .then_some(options.smoothness),
             "surface_area": solver.surface_area(),
             "weights": options.weights,
-            "init": options.init,
+            "init": run.init,
             "method": options.method,
             "history": options.history,
             "coarse_levels": solver.coarse_level_sizes(),
-            "max_iterations": options.max_iterations,
-            "stop": options.stop,
-            "tolerance": options.tolerance,
+            "max_iterations": run.max_iterations,
+            "stop": run.stop,
+            "tolerance": run.tolerance,
             "setup_ms": solver.setup_ms(),
             "factor_ms": solver.factor_ms(),
             "factor_nnz": solver.factor_nnz(),

@@ -96,7 +96,8 @@ fn main() {
         let mut solver = ArapSolver::new(&mesh.positions, &mesh.triangles, &cons, &options)
             .unwrap_or_else(|e| fail("setup", e));
         solver.init_positions(Init::Rest);
-        let rule = StopRule::from_options(&options).with_energy_floor(solver.energy_floor());
+        let rule = StopRule::for_run(&cactus_arap::RunOptions::default(), &options)
+            .with_energy_floor(solver.energy_floor());
         let mut gradient_ref = 0.0f64;
         let mut longest_ms = 0.0f64;
         let mut drag_iterations = 0;

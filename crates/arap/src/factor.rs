@@ -68,6 +68,276 @@ pub struct Factor {
     nrows: usize,
 }
 
+/// A lower triangle in compressed columns (32-bit indices, rows sorted in each column).
+struct LowerMatrix {
+    col_ptr: Vec<u32>,
+    row_idx: Vec<u32>,
+    vals: Vec<f64>,
+}
+
+/// The lower triangle of `L_ff`, the Laplacian over the free vertices (`free_index`:
+/// each vertex's free row or `u32::MAX`), in compressed columns: column pointers, row
+/// indices (sorted, diagonal first) and values. Fails on a non-finite entry or a matrix
+/// too large for 32-bit indices.
+fn lower_matrix(
+    free_vertices: &[u32],
+    free_index: &[u32],
+    adj: &Csr,
+    w: &[f64],
+) -> Result<LowerMatrix, ArapError> {
+    let nf = free_vertices.len();
+    if u32::try_from(nf).is_err() {
+        return Err(fail("too many free vertices for 32-bit indices"));
+    }
+    let mut col_ptr: Vec<u32> = Vec::with_capacity(nf + 1);
+    col_ptr.push(0);
+    let mut row_idx: Vec<u32> = Vec::new();
+    let mut vals = Vec::new();
+    for (f, &v) in free_vertices.iter().enumerate() {
+        let range = adj.range(v as usize);
+        let diag: f64 = w[range.clone()].iter().sum();
+        row_idx.push(f as u32);
+        vals.push(diag);
+        // Rows are sorted by vertex id, and free rows are numbered in vertex order, so
+        // the row indices come out sorted.
+        for k in range {
+            let fi = free_index[adj.items[k] as usize];
+            if fi != u32::MAX && fi as usize > f {
+                row_idx.push(fi);
+                vals.push(-w[k]);
+            }
+        }
+        col_ptr.push(
+            u32::try_from(row_idx.len())
+                .map_err(|_| fail("too many matrix entries for 32-bit indices"))?,
+        );
+    }
+    if let Some(bad) = vals.iter().position(|x| !x.is_finite()) {
+        return Err(ArapError::FactorizationFailed {
+            detail: format!("non-finite matrix entry at position {bad}"),
+        });
+    }
+    Ok(LowerMatrix {
+        col_ptr,
+        row_idx,
+        vals,
+    })
+}
+
+/// The numeric factorization of the lower triangle `lower` over `symbolic`: this
+/// crate's multifrontal one for a supernodal factor (which frees `lower` first), faer's
+/// for a simplicial one. The values are in faer's layout.
+fn numeric_factor(
+    symbolic: &SymbolicCholesky<u32>,
+    lower: LowerMatrix,
+) -> Result<Vec<f64>, ArapError> {
+    let LowerMatrix {
+        col_ptr,
+        row_idx,
+        vals,
+    } = lower;
+    let nf = col_ptr.len() - 1;
+    let mut values = zeroed_values(symbolic.len_val())?;
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(ssym) => {
+            // The permuted copy replaces the matrix (freed before the factorization).
+            let (cp, rows, vs) = match symbolic.perm() {
+                Some(p) => {
+                    let permuted = permuted_lower(&col_ptr, &row_idx, &vals, p.arrays().1);
+                    drop((col_ptr, row_idx, vals));
+                    permuted
+                }
+                None => (col_ptr, row_idx, vals),
+            };
+            let lower = multifrontal::LowerCsc {
+                col_ptr: &cp,
+                row_idx: &rows,
+                val: &vs,
+            };
+            multifrontal::factorize(&mut values, &lower, ssym).map_err(|e| {
+                ArapError::FactorizationFailed {
+                    detail: format!("non-positive pivot in factor column {}", e.index),
+                }
+            })?;
+        }
+        SymbolicCholeskyRaw::Simplicial(_) => {
+            // faer zeroes the values itself before it adds the matrix in.
+            let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
+            let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
+            let sym = SymbolicSparseColMatRef::new_checked(nf, nf, &col_ptr, None, &row_idx);
+            let mat = SparseColMatRef::new(sym, &vals);
+            symbolic
+                .factorize_numeric_llt(
+                    &mut values,
+                    mat,
+                    Side::Lower,
+                    LltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(&mut buf),
+                    Default::default(),
+                )
+                .map_err(fail)?;
+        }
+    }
+    Ok(values)
+}
+
+/// `L y = b`, then `Lᵀ x = y`, in place over the rows of `x`, with a simplicial factor
+/// (faer's layout; `vals` with reciprocal diagonals).
+fn simplicial_solve(
+    sym: &faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky<u32>,
+    nrows: usize,
+    vals: &[f64],
+    x: &mut [Row],
+) {
+    let l = sym.factor();
+    let cp = l.col_ptr();
+    let ri = l.row_idx();
+    // Forward: L y = b (column j: diagonal first, then rows below).
+    for j in 0..nrows {
+        let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
+        prefetch(vals.as_ptr().wrapping_add(a + AHEAD));
+        prefetch(ri.as_ptr().wrapping_add(a + AHEAD).cast());
+        let xj = scale(x[j], vals[a]);
+        x[j] = xj;
+        for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
+            let xr = &mut x[r as usize];
+            for d in 0..4 {
+                xr[d] -= lv * xj[d];
+            }
+        }
+    }
+    // Backward: Lᵀ x = y.
+    for j in (0..nrows).rev() {
+        let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
+        prefetch(vals.as_ptr().wrapping_add(a).wrapping_sub(AHEAD));
+        prefetch(ri.as_ptr().wrapping_add(a).wrapping_sub(AHEAD).cast());
+        let mut acc = x[j];
+        for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
+            let xr = x[r as usize];
+            for d in 0..4 {
+                acc[d] -= lv * xr[d];
+            }
+        }
+        x[j] = scale(acc, vals[a]);
+    }
+}
+
+/// A supernodal factor in the packed layout of [`repack`]: faer's symbolic structure,
+/// the values, and the start of each supernode in them.
+struct Supernodes<'a> {
+    sym: &'a faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<u32>,
+    vals: &'a [f64],
+    starts: &'a [usize],
+}
+
+impl Supernodes<'_> {
+    /// Supernode `s`: its first column, its number of columns, the rows below its
+    /// diagonal block, and its packed values.
+    fn block(&self, s: usize) -> (usize, usize, &[u32], &[f64]) {
+        let sym = self.sym;
+        let start = sym.supernode_begin()[s] as usize;
+        let ncols = sym.supernode_end()[s] as usize - start;
+        let r0 = sym.col_ptr_for_row_idx()[s] as usize;
+        let pattern = &sym.row_idx()[r0..r0 + sym.nnz_per_super()[s] as usize];
+        let vals = &self.vals[self.starts[s]..self.starts[s + 1]];
+        (start, ncols, pattern, vals)
+    }
+
+    /// Forward substitution `L y = b` in place (`tmp`: at least as many rows as the
+    /// largest supernode's pattern).
+    fn forward(&self, x: &mut [Row], tmp: &mut [Row]) {
+        let ns = self.sym.n_supernodes();
+        for s in 0..ns {
+            let (start, ncols, pattern, l) = self.block(s);
+            let nrows = ncols + pattern.len();
+            let (top, after) = x[start..].split_at_mut(ncols);
+            if ncols <= GROUP {
+                // One group: update the pattern rows of x directly.
+                let mut below = Scattered {
+                    pattern,
+                    x: after,
+                    base: start + ncols,
+                };
+                match ncols {
+                    4 => forward_group::<4, _>(l, ncols, 0, top, &mut below),
+                    3 => forward_group::<3, _>(l, ncols, 0, top, &mut below),
+                    2 => forward_group::<2, _>(l, ncols, 0, top, &mut below),
+                    _ => forward_group::<1, _>(l, ncols, 0, top, &mut below),
+                }
+                continue;
+            }
+            let mut below = Packed(&mut tmp[..pattern.len()]);
+            below.0.iter_mut().for_each(|t| *t = [0.0; 4]);
+            let mut jb = 0;
+            let mut off = 0;
+            while jb < ncols {
+                let bs = (ncols - jb).min(GROUP);
+                let len = bs * (nrows - jb);
+                let g = &l[off..off + len];
+                match bs {
+                    4 => forward_group::<4, _>(g, ncols, jb, top, &mut below),
+                    3 => forward_group::<3, _>(g, ncols, jb, top, &mut below),
+                    2 => forward_group::<2, _>(g, ncols, jb, top, &mut below),
+                    _ => forward_group::<1, _>(g, ncols, jb, top, &mut below),
+                }
+                off += len;
+                jb += bs;
+            }
+            let base = start + ncols;
+            for (&r, t) in pattern.iter().zip(below.0.iter()) {
+                let xr = &mut after[r as usize - base];
+                for d in 0..4 {
+                    xr[d] -= t[d];
+                }
+            }
+        }
+    }
+
+    /// Backward substitution `Lᵀ x = y` in place (`tmp` as for [`Supernodes::forward`]).
+    fn backward(&self, x: &mut [Row], tmp: &mut [Row]) {
+        let ns = self.sym.n_supernodes();
+        for s in (0..ns).rev() {
+            let (start, ncols, pattern, l) = self.block(s);
+            let nrows = ncols + pattern.len();
+            let (top, after) = x[start..].split_at_mut(ncols);
+            let base = start + ncols;
+            if ncols <= GROUP {
+                let below = Scattered {
+                    pattern,
+                    x: after,
+                    base,
+                };
+                match ncols {
+                    4 => backward_group::<4, _>(l, ncols, 0, top, &below),
+                    3 => backward_group::<3, _>(l, ncols, 0, top, &below),
+                    2 => backward_group::<2, _>(l, ncols, 0, top, &below),
+                    _ => backward_group::<1, _>(l, ncols, 0, top, &below),
+                }
+                continue;
+            }
+            let below = Packed(&mut tmp[..pattern.len()]);
+            for (&r, t) in pattern.iter().zip(below.0.iter_mut()) {
+                *t = after[r as usize - base];
+            }
+            let ng = ncols.div_ceil(GROUP);
+            for gi in (0..ng).rev() {
+                let jb = gi * GROUP;
+                let bs = (ncols - jb).min(GROUP);
+                // The groups before `gi` are full: Σ_{q<gi} GROUP·(nrows − GROUP·q).
+                let off = GROUP * gi * nrows - GROUP * GROUP * gi * gi.saturating_sub(1) / 2;
+                let g = &l[off..off + bs * (nrows - jb)];
+                match bs {
+                    4 => backward_group::<4, _>(g, ncols, jb, top, &below),
+                    3 => backward_group::<3, _>(g, ncols, jb, top, &below),
+                    2 => backward_group::<2, _>(g, ncols, jb, top, &below),
+                    _ => backward_group::<1, _>(g, ncols, jb, top, &below),
+                }
+            }
+        }
+    }
+}
+
 impl std::fmt::Debug for Factor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Factor")
@@ -96,38 +366,9 @@ impl Factor {
         w: &[f64],
     ) -> Result<Self, ArapError> {
         let nf = free_vertices.len();
-        if u32::try_from(nf).is_err() {
-            return Err(fail("too many free vertices for 32-bit indices"));
-        }
-        let mut col_ptr: Vec<u32> = Vec::with_capacity(nf + 1);
-        col_ptr.push(0);
-        let mut row_idx: Vec<u32> = Vec::new();
-        let mut vals = Vec::new();
-        for (f, &v) in free_vertices.iter().enumerate() {
-            let range = adj.range(v as usize);
-            let diag: f64 = w[range.clone()].iter().sum();
-            row_idx.push(f as u32);
-            vals.push(diag);
-            // Rows are sorted by vertex id, and free rows are numbered in vertex order, so
-            // the row indices come out sorted.
-            for k in range {
-                let fi = free_index[adj.items[k] as usize];
-                if fi != u32::MAX && fi as usize > f {
-                    row_idx.push(fi);
-                    vals.push(-w[k]);
-                }
-            }
-            col_ptr.push(
-                u32::try_from(row_idx.len())
-                    .map_err(|_| fail("too many matrix entries for 32-bit indices"))?,
-            );
-        }
-        if let Some(bad) = vals.iter().position(|x| !x.is_finite()) {
-            return Err(ArapError::FactorizationFailed {
-                detail: format!("non-finite matrix entry at position {bad}"),
-            });
-        }
-        let sym = SymbolicSparseColMatRef::new_checked(nf, nf, &col_ptr, None, &row_idx);
+        let lower = lower_matrix(free_vertices, free_index, adj, w)?;
+        let sym =
+            SymbolicSparseColMatRef::new_checked(nf, nf, &lower.col_ptr, None, &lower.row_idx);
         let symbolic = analyse(
             sym,
             if nf >= SUPERNODAL_FROM {
@@ -137,48 +378,7 @@ impl Factor {
             },
         )
         .map_err(fail)?;
-        let mut values = zeroed_values(symbolic.len_val())?;
-        match symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(ssym) => {
-                // The permuted copy replaces the matrix (freed before the factorization).
-                let (cp, rows, vs) = match symbolic.perm() {
-                    Some(p) => {
-                        let permuted = permuted_lower(&col_ptr, &row_idx, &vals, p.arrays().1);
-                        drop((col_ptr, row_idx, vals));
-                        permuted
-                    }
-                    None => (col_ptr, row_idx, vals),
-                };
-                let lower = multifrontal::LowerCsc {
-                    col_ptr: &cp,
-                    row_idx: &rows,
-                    val: &vs,
-                };
-                multifrontal::factorize(&mut values, &lower, ssym).map_err(|e| {
-                    ArapError::FactorizationFailed {
-                        detail: format!("non-positive pivot in factor column {}", e.index),
-                    }
-                })?;
-            }
-            SymbolicCholeskyRaw::Simplicial(_) => {
-                // faer zeroes the values itself before it adds the matrix in.
-                let req =
-                    symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
-                let mut buf = vec![MaybeUninit::<u8>::uninit(); req.unaligned_bytes_required()];
-                let mat = SparseColMatRef::new(sym, &vals);
-                symbolic
-                    .factorize_numeric_llt(
-                        &mut values,
-                        mat,
-                        Side::Lower,
-                        LltRegularization::default(),
-                        Par::Seq,
-                        MemStack::new(&mut buf),
-                        Default::default(),
-                    )
-                    .map_err(fail)?;
-            }
-        }
+        let mut values = numeric_factor(&symbolic, lower)?;
         if let Some(bad) = values.iter().position(|x| !x.is_finite()) {
             return Err(ArapError::FactorizationFailed {
                 detail: format!("non-finite factor entry at position {bad}"),
@@ -278,141 +478,18 @@ impl Factor {
 
     #[inline(always)]
     fn solve_rows(&mut self, x: &mut [Row]) {
-        let vals = &self.values;
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(sym) => {
-                let l = sym.factor();
-                let cp = l.col_ptr();
-                let ri = l.row_idx();
-                // Forward: L y = b (column j: diagonal first, then rows below).
-                for j in 0..self.nrows {
-                    let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
-                    prefetch(vals.as_ptr().wrapping_add(a + AHEAD));
-                    prefetch(ri.as_ptr().wrapping_add(a + AHEAD).cast());
-                    let xj = scale(x[j], vals[a]);
-                    x[j] = xj;
-                    for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
-                        let xr = &mut x[r as usize];
-                        for d in 0..4 {
-                            xr[d] -= lv * xj[d];
-                        }
-                    }
-                }
-                // Backward: Lᵀ x = y.
-                for j in (0..self.nrows).rev() {
-                    let (a, b) = (cp[j] as usize, cp[j + 1] as usize);
-                    prefetch(vals.as_ptr().wrapping_add(a).wrapping_sub(AHEAD));
-                    prefetch(ri.as_ptr().wrapping_add(a).wrapping_sub(AHEAD).cast());
-                    let mut acc = x[j];
-                    for (&r, &lv) in ri[a + 1..b].iter().zip(&vals[a + 1..b]) {
-                        let xr = x[r as usize];
-                        for d in 0..4 {
-                            acc[d] -= lv * xr[d];
-                        }
-                    }
-                    x[j] = scale(acc, vals[a]);
-                }
+                simplicial_solve(sym, self.nrows, &self.values, x)
             }
             SymbolicCholeskyRaw::Supernodal(sym) => {
-                let begin = sym.supernode_begin();
-                let end = sym.supernode_end();
-                let cp_row = sym.col_ptr_for_row_idx();
-                let cp_val = &self.packed_starts;
-                let nnz = sym.nnz_per_super();
-                let row_idx = sym.row_idx();
-                let ns = sym.n_supernodes();
-                let block = |s: usize| {
-                    let start = begin[s] as usize;
-                    let ncols = end[s] as usize - start;
-                    let r0 = cp_row[s] as usize;
-                    let pattern = &row_idx[r0..r0 + nnz[s] as usize];
-                    let vals = &vals[cp_val[s]..cp_val[s + 1]];
-                    (start, ncols, pattern, vals)
+                let nodes = Supernodes {
+                    sym,
+                    vals: &self.values,
+                    starts: &self.packed_starts,
                 };
-                let tmp = &mut self.tmp;
-                for s in 0..ns {
-                    let (start, ncols, pattern, l) = block(s);
-                    let nrows = ncols + pattern.len();
-                    let (top, after) = x[start..].split_at_mut(ncols);
-                    if ncols <= GROUP {
-                        // One group: update the pattern rows of x directly.
-                        let mut below = Scattered {
-                            pattern,
-                            x: after,
-                            base: start + ncols,
-                        };
-                        match ncols {
-                            4 => forward_group::<4, _>(l, ncols, 0, top, &mut below),
-                            3 => forward_group::<3, _>(l, ncols, 0, top, &mut below),
-                            2 => forward_group::<2, _>(l, ncols, 0, top, &mut below),
-                            _ => forward_group::<1, _>(l, ncols, 0, top, &mut below),
-                        }
-                        continue;
-                    }
-                    let mut below = Packed(&mut tmp[..pattern.len()]);
-                    below.0.iter_mut().for_each(|t| *t = [0.0; 4]);
-                    let mut jb = 0;
-                    let mut off = 0;
-                    while jb < ncols {
-                        let bs = (ncols - jb).min(GROUP);
-                        let len = bs * (nrows - jb);
-                        let g = &l[off..off + len];
-                        match bs {
-                            4 => forward_group::<4, _>(g, ncols, jb, top, &mut below),
-                            3 => forward_group::<3, _>(g, ncols, jb, top, &mut below),
-                            2 => forward_group::<2, _>(g, ncols, jb, top, &mut below),
-                            _ => forward_group::<1, _>(g, ncols, jb, top, &mut below),
-                        }
-                        off += len;
-                        jb += bs;
-                    }
-                    let base = start + ncols;
-                    for (&r, t) in pattern.iter().zip(below.0.iter()) {
-                        let xr = &mut after[r as usize - base];
-                        for d in 0..4 {
-                            xr[d] -= t[d];
-                        }
-                    }
-                }
-                for s in (0..ns).rev() {
-                    let (start, ncols, pattern, l) = block(s);
-                    let nrows = ncols + pattern.len();
-                    let (top, after) = x[start..].split_at_mut(ncols);
-                    let base = start + ncols;
-                    if ncols <= GROUP {
-                        let below = Scattered {
-                            pattern,
-                            x: after,
-                            base,
-                        };
-                        match ncols {
-                            4 => backward_group::<4, _>(l, ncols, 0, top, &below),
-                            3 => backward_group::<3, _>(l, ncols, 0, top, &below),
-                            2 => backward_group::<2, _>(l, ncols, 0, top, &below),
-                            _ => backward_group::<1, _>(l, ncols, 0, top, &below),
-                        }
-                        continue;
-                    }
-                    let below = Packed(&mut tmp[..pattern.len()]);
-                    for (&r, t) in pattern.iter().zip(below.0.iter_mut()) {
-                        *t = after[r as usize - base];
-                    }
-                    let ng = ncols.div_ceil(GROUP);
-                    for gi in (0..ng).rev() {
-                        let jb = gi * GROUP;
-                        let bs = (ncols - jb).min(GROUP);
-                        // The groups before `gi` are full: Σ_{q<gi} GROUP·(nrows − GROUP·q).
-                        let off =
-                            GROUP * gi * nrows - GROUP * GROUP * gi * gi.saturating_sub(1) / 2;
-                        let g = &l[off..off + bs * (nrows - jb)];
-                        match bs {
-                            4 => backward_group::<4, _>(g, ncols, jb, top, &below),
-                            3 => backward_group::<3, _>(g, ncols, jb, top, &below),
-                            2 => backward_group::<2, _>(g, ncols, jb, top, &below),
-                            _ => backward_group::<1, _>(g, ncols, jb, top, &below),
-                        }
-                    }
-                }
+                nodes.forward(x, &mut self.tmp);
+                nodes.backward(x, &mut self.tmp);
             }
         }
     }

@@ -22,7 +22,7 @@
 //!
 //! ```
 //! use cactus_arap::{
-//!     ArapSolver, ConstraintSet, Handle, Init, RigidTransform, SolverOptions, StopRule,
+//!     ArapSolver, ConstraintSet, Handle, Init, RigidTransform, RunOptions, SolverOptions, StopRule,
 //! };
 //!
 //! // A strip of 8 × 2 squares in the xy plane: 9 × 3 vertices, 32 triangles.
@@ -50,7 +50,7 @@
 //! let options = SolverOptions::default();
 //! let mut solver = ArapSolver::new(&rest_pos, &triangles, &constraints, &options)?;
 //! let mut cur_pos = solver.init_positions(Init::Rest);
-//! let report = solver.solve(&mut cur_pos, &StopRule::from_options(&options))?;
+//! let report = solver.solve(&mut cur_pos, &StopRule::for_run(&RunOptions::default(), &options))?;
 //! assert!(report.converged);
 //! // Constraints are met exactly; the free middle bends up between them.
 //! assert_eq!(cur_pos[(nx - 1) as usize][2], 2.0);
@@ -130,7 +130,7 @@ pub use constraints::{ConstraintSet, Handle, VertexRole, handle_centroid};
 pub use error::ArapError;
 pub use options::{
     DEFAULT_GRADIENT_TOLERANCE, DEFAULT_HISTORY, DEFAULT_MAX_ITERATIONS, DEFAULT_SMOOTHNESS,
-    DEFAULT_TOLERANCE, EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind,
+    DEFAULT_TOLERANCE, EnergyKind, Init, Method, RunOptions, SolverOptions, StopKind, WeightKind,
 };
 pub use scene::{Rotation, Scene, SceneHandle, SceneSolver};
 pub use solver::{ArapSolver, IterationStats, SolveReport, UnconstrainedComponent, energy_floor};

@@ -38,28 +38,19 @@ pub struct NotPositiveDefinite {
     pub index: usize,
 }
 
-/// Computes the factor `L` of `a` into `values` (length `sym.len_val()`, every entry
-/// written), laid out as faer's supernodal values: supernode s at
-/// `col_ptr_for_val[s]`, `m × k` column-major (its k columns, rows: its own k then its
-/// pattern's).
-pub fn factorize(
-    values: &mut [f64],
-    a: &LowerCsc<'_>,
-    sym: &SymbolicSupernodalCholesky<u32>,
-) -> Result<(), NotPositiveDefinite> {
+/// The supernodal elimination tree as child lists: the children of supernode `s` are
+/// `children[child_start[s]..child_start[s + 1]]` (the parent of a supernode holds its
+/// first pattern row).
+fn supernode_children(sym: &SymbolicSupernodalCholesky<u32>) -> (Vec<u32>, Vec<u32>) {
     let ns = sym.n_supernodes();
-    let n = sym.nrows();
-    let begin = sym.supernode_begin();
-    let end = sym.supernode_end();
-    let cp_row = sym.col_ptr_for_row_idx();
-    let cp_val = sym.col_ptr_for_val();
-    let row_idx = sym.row_idx();
-    let nnz = sym.nnz_per_super();
-    // The rows below supernode s's diagonal block, increasing; a parent always comes after
-    // its children (it holds a later column), so the loop below meets children first.
+    let (begin, end) = (sym.supernode_begin(), sym.supernode_end());
+    let (cp_row, nnz, row_idx) = (
+        sym.col_ptr_for_row_idx(),
+        sym.nnz_per_super(),
+        sym.row_idx(),
+    );
     let pattern = |s: usize| &row_idx[cp_row[s] as usize..][..nnz[s] as usize];
-
-    // The supernodal elimination tree: the parent of s holds its first pattern row.
+    let n = sym.nrows();
     let mut super_of = vec![0u32; n];
     for s in 0..ns {
         super_of[begin[s] as usize..end[s] as usize].fill(s as u32);
@@ -83,8 +74,64 @@ pub fn factorize(
             fill[p] += 1;
         }
     }
-    drop(fill);
-    drop(super_of);
+    (child_start, children)
+}
+
+/// Adds a child's update block `cu` (p_c × p_c column-major over its pattern `cpat`,
+/// lower triangle) into its parent: rows and columns in the parent's diagonal block go
+/// to its front `ls` (`m` rows, `k` columns), the rest to its own update block `upd`
+/// (`local[r]`: row `r`'s position in the parent's front).
+fn extend_add(
+    cu: &[f64],
+    cpat: &[u32],
+    local: &[u32],
+    k: usize,
+    m: usize,
+    ls: &mut [f64],
+    upd: &mut [f64],
+) {
+    let p = m - k;
+    let pc = cpat.len();
+    for (b, &gb) in cpat.iter().enumerate() {
+        let lb = local[gb as usize] as usize;
+        let col = &cu[b * pc..(b + 1) * pc];
+        if lb < k {
+            let dst = &mut ls[lb * m..(lb + 1) * m];
+            for (&ga, &v) in cpat[b..].iter().zip(&col[b..]) {
+                dst[local[ga as usize] as usize] += v;
+            }
+        } else {
+            let ub = lb - k;
+            let dst = &mut upd[ub * p..(ub + 1) * p];
+            for (&ga, &v) in cpat[b..].iter().zip(&col[b..]) {
+                dst[local[ga as usize] as usize - k] += v;
+            }
+        }
+    }
+}
+
+/// Computes the factor `L` of `a` into `values` (length `sym.len_val()`, every entry
+/// written), laid out as faer's supernodal values: supernode s at
+/// `col_ptr_for_val[s]`, `m × k` column-major (its k columns, rows: its own k then its
+/// pattern's).
+pub fn factorize(
+    values: &mut [f64],
+    a: &LowerCsc<'_>,
+    sym: &SymbolicSupernodalCholesky<u32>,
+) -> Result<(), NotPositiveDefinite> {
+    let ns = sym.n_supernodes();
+    let n = sym.nrows();
+    let begin = sym.supernode_begin();
+    let end = sym.supernode_end();
+    let cp_row = sym.col_ptr_for_row_idx();
+    let cp_val = sym.col_ptr_for_val();
+    let row_idx = sym.row_idx();
+    let nnz = sym.nnz_per_super();
+    // The rows below supernode s's diagonal block, increasing; a parent always comes after
+    // its children (it holds a later column), so the loop below meets children first.
+    let pattern = |s: usize| &row_idx[cp_row[s] as usize..][..nnz[s] as usize];
+
+    let (child_start, children) = supernode_children(sym);
 
     // Update blocks waiting for their parent, p × p column-major (lower triangle used).
     let mut pending: Vec<Vec<f64>> = vec![Vec::new(); ns];
@@ -118,24 +165,7 @@ pub fn factorize(
         for &c in &children[child_start[s] as usize..child_start[s + 1] as usize] {
             let c = c as usize;
             let cu = std::mem::take(&mut pending[c]);
-            let cpat = pattern(c);
-            let pc = cpat.len();
-            for (b, &gb) in cpat.iter().enumerate() {
-                let lb = local[gb as usize] as usize;
-                let col = &cu[b * pc..(b + 1) * pc];
-                if lb < k {
-                    let dst = &mut ls[lb * m..(lb + 1) * m];
-                    for (&ga, &v) in cpat[b..].iter().zip(&col[b..]) {
-                        dst[local[ga as usize] as usize] += v;
-                    }
-                } else {
-                    let ub = lb - k;
-                    let dst = &mut upd[ub * p..(ub + 1) * p];
-                    for (&ga, &v) in cpat[b..].iter().zip(&col[b..]) {
-                        dst[local[ga as usize] as usize - k] += v;
-                    }
-                }
-            }
+            extend_add(&cu, pattern(c), &local, k, m, ls, &mut upd);
         }
         front::factor_front(ls, &mut upd, k, p).map_err(|e| NotPositiveDefinite {
             index: s0 + e.index,

@@ -50,7 +50,7 @@
 use crate::clustering::{self, NONE};
 use crate::constraints::{ConstraintSet, Handle, VertexRole};
 use crate::error::ArapError;
-use crate::options::{Method, SolverOptions, StopKind};
+use crate::options::{Method, SolverOptions};
 use crate::solver::{ArapSolver, Source};
 use crate::stop_rule::StopRule;
 use crate::topology::Csr;
@@ -83,6 +83,9 @@ pub(crate) struct Hierarchy {
     /// ([`NONE`] for a vertex in no cluster); indexed by fine internal numbering.
     node_of: Vec<u32>,
     coarse: Box<ArapSolver>,
+    /// When a coarse solve stops: the gradient rule at [`COARSE_TOLERANCE`], with a cap
+    /// of [`COARSE_COST`] fine iterations' worth.
+    rule: StopRule,
     /// Each fine handle's default pivot (the centroid of its rest positions).
     centroids: Vec<[f64; 3]>,
     /// The largest gradient norm a coarse solve has started from: the reference of the
@@ -90,6 +93,64 @@ pub(crate) struct Hierarchy {
     /// drag (each a new solve from a nearly converged shape) would each have to gain the
     /// same factor as the first big one.
     gradient_ref: f64,
+}
+
+/// The rest position of each of the `count` clusters (`cluster[v]`: the cluster of
+/// vertex `v`, or [`NONE`]): the mean of its vertices' rest positions.
+fn cluster_means(rest_pos: &[[f64; 3]], cluster: &[u32], count: usize) -> Vec<[f64; 3]> {
+    let mut sum = vec![[0.0; 3]; count];
+    let mut size = vec![0usize; count];
+    for (v, &c) in cluster.iter().enumerate() {
+        if c != NONE {
+            for k in 0..3 {
+                sum[c as usize][k] += rest_pos[v][k];
+            }
+            size[c as usize] += 1;
+        }
+    }
+    sum.iter()
+        .zip(&size)
+        .map(|(s, &k)| s.map(|x| x / k as f64))
+        .collect()
+}
+
+/// The coarse constraints: the static clusters, and each of the `handle_count`
+/// handles' clusters in handle order (`class[v]`: 0 free, 1 static, `2 + h` handle `h`,
+/// [`NONE`] unreferenced; clusters never mix classes). `None` when a handle has no
+/// cluster.
+fn cluster_constraints(
+    cluster: &[u32],
+    class: &[u32],
+    count: usize,
+    handle_count: usize,
+) -> Option<ConstraintSet> {
+    let mut static_vertices = Vec::new();
+    let mut handles: Vec<Handle> = (0..handle_count)
+        .map(|_| Handle {
+            vertices: Vec::new(),
+            transform: RigidTransform::IDENTITY,
+        })
+        .collect();
+    let mut class_of = vec![NONE; count];
+    for (v, &c) in cluster.iter().enumerate() {
+        if c != NONE {
+            class_of[c as usize] = class[v];
+        }
+    }
+    for (c, &k) in class_of.iter().enumerate() {
+        match k {
+            0 | NONE => {}
+            1 => static_vertices.push(c as u32),
+            h => handles.get_mut((h - 2) as usize)?.vertices.push(c as u32),
+        }
+    }
+    if handles.iter().any(|h| h.vertices.is_empty()) {
+        return None;
+    }
+    Some(ConstraintSet {
+        static_vertices,
+        handles,
+    })
 }
 
 impl Hierarchy {
@@ -122,58 +183,11 @@ impl Hierarchy {
         if count == 0 {
             return None;
         }
-        // Rest positions: cluster means.
-        let mut sum = vec![[0.0; 3]; count];
-        let mut size = vec![0usize; count];
-        for (v, &c) in cluster.iter().enumerate() {
-            if c != NONE {
-                for k in 0..3 {
-                    sum[c as usize][k] += rest_pos[v][k];
-                }
-                size[c as usize] += 1;
-            }
-        }
-        let coarse_rest: Vec<[f64; 3]> = sum
-            .iter()
-            .zip(&size)
-            .map(|(s, &k)| s.map(|x| x / k as f64))
-            .collect();
+        let coarse_rest = cluster_means(rest_pos, &cluster, count);
         let (coarse_adj, coarse_w) = coarse_graph(adj, w, &cluster, count);
-        // Constraints: static clusters, and each handle's clusters in handle order.
-        let mut static_vertices = Vec::new();
-        let mut handles: Vec<Handle> = centroids
-            .iter()
-            .map(|_| Handle {
-                vertices: Vec::new(),
-                transform: RigidTransform::IDENTITY,
-            })
-            .collect();
-        let mut class_of = vec![NONE; count];
-        for (v, &c) in cluster.iter().enumerate() {
-            if c != NONE {
-                class_of[c as usize] = class[v];
-            }
-        }
-        for (c, &k) in class_of.iter().enumerate() {
-            match k {
-                0 | NONE => {}
-                1 => static_vertices.push(c as u32),
-                h => handles.get_mut((h - 2) as usize)?.vertices.push(c as u32),
-            }
-        }
-        if handles.iter().any(|h| h.vertices.is_empty()) {
-            return None;
-        }
-        let constraints = ConstraintSet {
-            static_vertices,
-            handles,
-        };
+        let constraints = cluster_constraints(&cluster, &class, count, centroids.len())?;
         let coarse_options = SolverOptions {
             method: Method::Multilevel,
-            stop: StopKind::Gradient,
-            tolerance: COARSE_TOLERANCE,
-            max_iterations: (COARSE_COST * rest_pos.len() / count)
-                .clamp(COARSE_MIN_ITERATIONS, COARSE_MAX_ITERATIONS),
             ..*options
         };
         let mut coarse = ArapSolver::build(
@@ -189,6 +203,12 @@ impl Hierarchy {
         .ok()?;
         coarse.keep_rotations();
         coarse.init_positions(crate::options::Init::Rest);
+        let rule = StopRule::gradient(
+            (COARSE_COST * rest_pos.len() / count)
+                .clamp(COARSE_MIN_ITERATIONS, COARSE_MAX_ITERATIONS),
+            COARSE_TOLERANCE,
+        )
+        .with_energy_floor(coarse.energy_floor());
         let rank = coarse.internal_rank();
         let node_of = cluster
             .iter()
@@ -197,6 +217,7 @@ impl Hierarchy {
         Some(Self {
             node_of,
             coarse: Box::new(coarse),
+            rule,
             centroids: centroids.to_vec(),
             gradient_ref: 0.0,
         })
@@ -222,8 +243,7 @@ impl Hierarchy {
     /// `rot` (fine internal numbering, row-major) each fine vertex's cluster rotation,
     /// the identity for vertices in no cluster. Returns the coarse iterations run.
     pub(crate) fn solve_and_prolong(&mut self, rot: &mut [[f64; 9]]) -> Result<usize, ArapError> {
-        let rule = StopRule::from_options(self.coarse.options())
-            .with_energy_floor(self.coarse.energy_floor());
+        let rule = self.rule;
         let mut iterations = 0;
         loop {
             let stats = self.coarse.iterate()?;

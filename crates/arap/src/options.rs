@@ -1,4 +1,5 @@
-//! Solver options: energy, weights, initialisation, iteration method and stopping rule.
+//! Options: what a solver is built with ([`SolverOptions`]: energy, weights, method) and
+//! how a run goes ([`RunOptions`]: initialisation and stopping rule).
 
 use serde::{Deserialize, Serialize};
 
@@ -129,37 +130,32 @@ impl StopKind {
     }
 }
 
-/// Options of [`crate::ArapSolver`].
+/// What [`crate::ArapSolver`] is built with: the energy and its parameters, and the
+/// iteration method. The factorization depends on `energy` and `weights` only (the
+/// editor refactorizes when they change); `smoothness` and `history` change without one
+/// ([`crate::ArapSolver::set_smoothness`]); `method` decides whether a coarse level is
+/// built. How long a run goes on is [`RunOptions`], which the solver never reads.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {
     /// Energy to minimise; default [`EnergyKind::Spokes`].
     pub energy: EnergyKind,
     /// Edge weights; default [`WeightKind::CotanClamped`].
     pub weights: WeightKind,
-    /// Starting shape used by callers that start from scratch; default [`Init::Rest`].
-    pub init: Init,
+    /// Stiffness `α` of the bending term of [`EnergyKind::SmoothRotations`] (finite,
+    /// ≥ 0; default [`DEFAULT_SMOOTHNESS`], CGAL's). Scale-free: the term is multiplied
+    /// by the rest surface area. Ignored by the other energies. Changing it
+    /// ([`crate::ArapSolver::set_smoothness`]) needs no new factorization.
+    pub smoothness: f64,
     /// Iteration method; default [`Method::Anderson`].
     pub method: Method,
     /// History length `m` of [`Method::Anderson`] and [`Method::Multilevel`] (1 to 16;
     /// default 6): the number of
     /// past iterates mixed. Memory: `2m + 2` vectors of 3 × (free vertices) `f64`.
     pub history: usize,
-    /// Iteration cap of a solve; default [`DEFAULT_MAX_ITERATIONS`].
-    pub max_iterations: usize,
-    /// Stopping rule; default [`StopKind::Gradient`].
-    pub stop: StopKind,
-    /// Tolerance of the stopping rule; default [`StopKind::default_tolerance`].
-    pub tolerance: f64,
-    /// Stiffness `α` of the bending term of [`EnergyKind::SmoothRotations`] (finite,
-    /// ≥ 0; default [`DEFAULT_SMOOTHNESS`], CGAL's). Scale-free: the term is multiplied
-    /// by the rest surface area. Ignored by the other energies. Changing it
-    /// ([`crate::ArapSolver::set_smoothness`]) needs no new factorization.
-    pub smoothness: f64,
 }
 
 impl SolverOptions {
-    /// Checks the ranges of the run options: `history` in 1..=16, `tolerance` finite and
-    /// not negative.
+    /// Checks the ranges: `history` in 1..=16, `smoothness` finite and not negative.
     pub fn validate(&self) -> Result<(), crate::ArapError> {
         if !(1..=crate::anderson::MAX_HISTORY).contains(&self.history) {
             return Err(crate::ArapError::InvalidOption {
@@ -171,13 +167,58 @@ impl SolverOptions {
                 ),
             });
         }
+        check_smoothness(self.smoothness)
+    }
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            energy: EnergyKind::default(),
+            weights: WeightKind::default(),
+            smoothness: DEFAULT_SMOOTHNESS,
+            method: Method::default(),
+            history: DEFAULT_HISTORY,
+        }
+    }
+}
+
+/// How a run of iterations starts and when it ends: read by the callers that run a
+/// solve (`cactus deform`, the live solver, [`crate::StopRule::for_run`]), never by
+/// [`crate::ArapSolver`] itself, and changed without a new setup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Starting shape of a run from scratch; default [`Init::Rest`].
+    pub init: Init,
+    /// Iteration cap (a safety limit); default [`DEFAULT_MAX_ITERATIONS`].
+    pub max_iterations: usize,
+    /// Stopping rule; default [`StopKind::Gradient`].
+    pub stop: StopKind,
+    /// Tolerance of the stopping rule; default [`StopKind::default_tolerance`].
+    pub tolerance: f64,
+}
+
+impl RunOptions {
+    /// Checks the ranges: `tolerance` finite and not negative.
+    pub fn validate(&self) -> Result<(), crate::ArapError> {
         if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
             return Err(crate::ArapError::InvalidOption {
                 option: "tolerance",
                 detail: format!("{} is not a finite number ≥ 0", self.tolerance),
             });
         }
-        check_smoothness(self.smoothness)
+        Ok(())
+    }
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            init: Init::default(),
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            stop: StopKind::default(),
+            tolerance: StopKind::default().default_tolerance(),
+        }
     }
 }
 
@@ -190,22 +231,6 @@ pub(crate) fn check_smoothness(smoothness: f64) -> Result<(), crate::ArapError> 
             option: "smoothness",
             detail: format!("{smoothness} is not a finite number ≥ 0"),
         })
-    }
-}
-
-impl Default for SolverOptions {
-    fn default() -> Self {
-        Self {
-            energy: EnergyKind::default(),
-            weights: WeightKind::default(),
-            init: Init::default(),
-            method: Method::default(),
-            history: DEFAULT_HISTORY,
-            max_iterations: DEFAULT_MAX_ITERATIONS,
-            stop: StopKind::default(),
-            tolerance: StopKind::default().default_tolerance(),
-            smoothness: DEFAULT_SMOOTHNESS,
-        }
     }
 }
 

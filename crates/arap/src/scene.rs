@@ -15,7 +15,8 @@
 //! ```
 //! Defaults: `static` and `handles` empty; a handle's `translation` is zero, `rotation`
 //! the identity, `pivot` the centroid of its rest positions; `solver` fields as in
-//! [`SolverOptions::default`] (spokes, 0.02, cotan-clamped, rest, anderson, 6, 10 000,
+//! [`SolverOptions::default`] and [`RunOptions::default`] (spokes, 0.02, cotan-clamped,
+//! rest, anderson, 6, 10 000,
 //! gradient, and the rule's default tolerance: 1e-3 for `gradient`, 1e-6 for
 //! `energy-change`). A rotation is
 //! `{"axis": [x, y, z], "degrees": d}` or `{"quaternion": [w, x, y, z]}` on input; it is
@@ -25,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::constraints::{ConstraintSet, Handle};
 use crate::error::ArapError;
-use crate::options::{EnergyKind, Init, Method, SolverOptions, StopKind, WeightKind};
+use crate::options::{EnergyKind, Init, Method, RunOptions, SolverOptions, StopKind, WeightKind};
 use crate::transform::RigidTransform;
 
 /// A handle rotation as written in SCENE.json.
@@ -232,22 +233,35 @@ impl Scene {
     pub fn solver_options(&self) -> SolverOptions {
         let d = SolverOptions::default();
         let s = &self.solver;
-        let stop = s.stop.unwrap_or(d.stop);
         SolverOptions {
             energy: s.energy.unwrap_or(d.energy),
             weights: s.weights.unwrap_or(d.weights),
-            init: s.init.unwrap_or(d.init),
+            smoothness: s.smoothness.unwrap_or(d.smoothness),
             method: s.method.unwrap_or(d.method),
             history: s.history.unwrap_or(d.history),
+        }
+    }
+
+    /// Run options with the scene's overrides applied to the defaults (the tolerance's
+    /// default is the chosen rule's).
+    pub fn run_options(&self) -> RunOptions {
+        let d = RunOptions::default();
+        let s = &self.solver;
+        let stop = s.stop.unwrap_or(d.stop);
+        RunOptions {
+            init: s.init.unwrap_or(d.init),
             max_iterations: s.max_iterations.unwrap_or(d.max_iterations),
             stop,
             tolerance: s.tolerance.unwrap_or(stop.default_tolerance()),
-            smoothness: s.smoothness.unwrap_or(d.smoothness),
         }
     }
 
     /// A scene from a constraint set and options (every solver field written out).
-    pub fn from_parts(constraints: &ConstraintSet, options: &SolverOptions) -> Self {
+    pub fn from_parts(
+        constraints: &ConstraintSet,
+        options: &SolverOptions,
+        run: &RunOptions,
+    ) -> Self {
         Self {
             static_vertices: constraints.static_vertices.clone(),
             handles: constraints
@@ -264,12 +278,12 @@ impl Scene {
                 energy: Some(options.energy),
                 smoothness: Some(options.smoothness),
                 weights: Some(options.weights),
-                init: Some(options.init),
+                init: Some(run.init),
                 method: Some(options.method),
                 history: Some(options.history),
-                max_iterations: Some(options.max_iterations),
-                stop: Some(options.stop),
-                tolerance: Some(options.tolerance),
+                max_iterations: Some(run.max_iterations),
+                stop: Some(run.stop),
+                tolerance: Some(run.tolerance),
             },
         }
     }

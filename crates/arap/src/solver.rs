@@ -7,11 +7,17 @@
 use crate::renumbering::Renumbering;
 
 mod accelerate;
+mod classes;
+mod coupling;
 mod setup;
 mod steps;
+mod validity;
 
 use accelerate::AndersonState;
+use classes::VertexClasses;
+use coupling::Coupling;
 pub(crate) use setup::Source;
+use validity::{RhsState, Validity};
 
 use crate::anderson::Anderson;
 use crate::constraints::{ConstraintSet, VertexRole};
@@ -126,28 +132,20 @@ pub struct ArapSolver {
     options: SolverOptions,
     /// The rest shape, internal numbering (n × 3).
     rest_int: Vec<[f64; 3]>,
-    /// Each vertex's role, internal numbering.
-    int_roles: Vec<VertexRole>,
-    /// Each vertex's role, input numbering.
-    roles: Vec<VertexRole>,
     /// Between the caller's vertex numbering and the internal one.
     numbering: Renumbering,
     /// The current shape, internal numbering (n × 3).
     cur_int: Vec<[f64; 3]>,
-    free_vertices: Vec<u32>,
-    constrained: Vec<u32>,
+    /// Free and constrained vertices, and each vertex's role.
+    classes: VertexClasses,
+    /// The target of each constrained vertex (`classes.constrained` order).
     targets: Vec<[f64; 3]>,
     handles: Vec<HandleData>,
     unconstrained: Vec<UnconstrainedComponent>,
     adj: Csr,
     w: Vec<f64>,
-    coupling: Csr,
-    coupling_w: Vec<f64>,
-    /// `Σ_c w_fc target_c` per free row (factor order): the constrained vertices' part
-    /// of the right-hand side, which changes only with the targets.
-    coupling_rhs: Vec<[f64; 3]>,
-    /// Whether `coupling_rhs` is stale (the targets changed since it was computed).
-    coupling_stale: bool,
+    /// The free rows' coupling to the constrained vertices.
+    coupling: Coupling,
     edges: EdgeLengths,
     energy: EnergyData,
     factor: Factor,
@@ -160,25 +158,17 @@ pub struct ArapSolver {
     x: Vec<crate::factor::Row>,
     fac_vertex: Vec<u32>,
     last_energy: f64,
-    rot_valid: bool,
-    /// What the free rows of `b` hold.
-    rhs: RhsState,
+    /// Which of the derived data above and below match the current inputs.
+    valid: Validity,
     /// Blocks whose cells hold only constrained vertices (see [`FixedBlocks`]).
     fixed: FixedBlocks,
-    /// Whether each vertex (internal numbering) is free.
-    free_mask: Vec<bool>,
-    /// Whether `fixed`'s cached rotations and energies belong to the current targets.
-    fixed_valid: bool,
-    /// Gradient norm of the current shape, valid with `rot_valid`.
+    /// Gradient norm of the current shape, valid with `valid.fitted`.
     last_gradient: f64,
     /// Anderson mixing over the free rows in factor order (3 values per row), with its
     /// work vectors: the accepted iterate, its plain step, the mixed point.
     anderson: Option<AndersonState>,
     /// The coarse level of [`Method::Multilevel`], when the problem has one.
     hierarchy: Option<Hierarchy>,
-    /// Whether the next iteration starts a new edit (targets or shape replaced), when the
-    /// coarse level offers its start.
-    coarse_pending: bool,
     /// Whether the local pass also stores the rotations in `rot` (a coarse level's, read
     /// by the finer level).
     store_rotations: bool,
@@ -198,29 +188,6 @@ pub struct ArapSolver {
     clock: Option<fn() -> f64>,
 }
 
-/// What the free rows of the right-hand side buffer `b` hold.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum RhsState {
-    /// Zeros: `global` zeroes the rows as it reads them, so that the next local pass
-    /// that feeds `b` need not clear it first.
-    Zeroed,
-    /// The right-hand side of the current rotations (fed by the local pass, see
-    /// [`local::FEEDS_SINK`], or assembled); `global` uses it as it is.
-    Fresh,
-    /// Anything else: `global` assembles the right-hand side first.
-    Stale,
-}
-
-impl RhsState {
-    /// After the rotations changed: a fresh right-hand side is stale now (zeros stay
-    /// known as zeros).
-    fn mark_outdated(&mut self) {
-        if *self == RhsState::Fresh {
-            *self = RhsState::Stale;
-        }
-    }
-}
-
 /// The identity rotation, row-major.
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
@@ -228,7 +195,7 @@ impl std::fmt::Debug for ArapSolver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ArapSolver")
             .field("vertices", &self.rest_int.len())
-            .field("free_vertices", &self.free_vertices.len())
+            .field("free_vertices", &self.classes.free.len())
             .field("factor_nnz", &self.factor.nnz())
             .finish()
     }
@@ -276,9 +243,7 @@ impl ArapSolver {
                     self.smooth.is_some(),
                 );
             }
-            self.rot_valid = false;
-            self.fixed_valid = false;
-            self.rhs.mark_outdated();
+            self.valid.rotations_replaced();
             self.reset_acceleration();
         }
         Ok(())
@@ -299,11 +264,11 @@ impl ArapSolver {
             &self.rest_int,
             &self.adj,
             &self.w,
-            &self.int_roles,
+            &self.classes.roles_int,
             &centroids,
             &self.options,
         );
-        self.coarse_pending = true;
+        self.valid.new_edit = true;
     }
 
     /// Rest surface area `A` (model units²), the scale of the smooth-rotations energy's
@@ -325,12 +290,12 @@ impl ArapSolver {
 
     /// Role of every vertex (input numbering), length n.
     pub fn roles(&self) -> &[VertexRole] {
-        &self.roles
+        &self.classes.roles_input
     }
 
     /// Number of unknowns of the global solve.
     pub fn free_vertex_count(&self) -> usize {
-        self.free_vertices.len()
+        self.classes.free.len()
     }
 
     /// Stored entries of the Cholesky factor.
@@ -385,7 +350,8 @@ impl ArapSolver {
     /// Target position of every constrained vertex: `(vertex, target)` pairs (input
     /// numbering).
     pub fn targets(&self) -> impl Iterator<Item = (u32, [f64; 3])> + '_ {
-        self.constrained
+        self.classes
+            .constrained
             .iter()
             .map(|&v| self.numbering.input_vertex(v))
             .zip(self.targets.iter().copied())
@@ -422,9 +388,9 @@ impl ArapSolver {
         for (h, t) in transforms.iter().enumerate() {
             self.handles[h].transform = *t;
         }
-        for (slot, &v) in self.constrained.iter().enumerate() {
+        for (slot, &v) in self.classes.constrained.iter().enumerate() {
             let rest = self.rest_int[v as usize];
-            self.targets[slot] = match self.int_roles[v as usize] {
+            self.targets[slot] = match self.classes.roles_int[v as usize] {
                 VertexRole::Handle(h) => {
                     let hd = &self.handles[h as usize];
                     hd.transform
@@ -433,9 +399,7 @@ impl ArapSolver {
                 _ => rest,
             };
         }
-        self.rot_valid = false;
-        self.fixed_valid = false;
-        self.coupling_stale = true;
+        self.valid.targets_moved();
         // A new fixed-point map: its history would mix in the old one's.
         self.reset_acceleration();
         if let Some(h) = self.hierarchy.as_mut()
@@ -445,7 +409,6 @@ impl ArapSolver {
             // level the solver still converges.
             self.hierarchy = None;
         }
-        self.coarse_pending = true;
         Ok(())
     }
 
@@ -453,18 +416,17 @@ impl ArapSolver {
     /// [`ArapSolver::fitted_rotations`]).
     pub(crate) fn keep_rotations(&mut self) {
         self.store_rotations = true;
-        self.rot_valid = false;
-        self.fixed_valid = false;
+        self.valid.forget_fits();
     }
 
     /// The rotations fitted to the current shape (internal numbering, row-major), for a
     /// solver with [`ArapSolver::keep_rotations`].
     pub(crate) fn fitted_rotations(&mut self) -> &[[f64; 9]] {
-        if !self.rot_valid {
+        if !self.valid.fitted {
             self.write_targets();
             self.last_energy = self.local_at_targets().energy;
             self.last_gradient = self.gradient_norm();
-            self.rot_valid = true;
+            self.valid.fitted = true;
         }
         &self.rot
     }
@@ -492,22 +454,12 @@ impl ArapSolver {
     /// Writes the constrained vertices' targets into the internal positions, and brings
     /// the constant part of the right-hand side up to date with them.
     fn write_targets(&mut self) {
-        for (&v, t) in self.constrained.iter().zip(&self.targets) {
+        for (&v, t) in self.classes.constrained.iter().zip(&self.targets) {
             self.cur_int[v as usize] = *t;
         }
-        if self.coupling_stale {
-            for (p, out) in self.coupling_rhs.iter_mut().enumerate() {
-                let mut acc = [0.0; 3];
-                for k in self.coupling.range(p) {
-                    let c = self.cur_int[self.coupling.items[k] as usize];
-                    let wk = self.coupling_w[k];
-                    for d in 0..3 {
-                        acc[d] += wk * c[d];
-                    }
-                }
-                *out = acc;
-            }
-            self.coupling_stale = false;
+        if !self.valid.coupling {
+            self.coupling.update(&self.cur_int);
+            self.valid.coupling = true;
         }
     }
 
@@ -538,9 +490,8 @@ impl ArapSolver {
         }
         if !same {
             self.cur_int = self.numbering.to_internal(cur_pos);
-            self.rot_valid = false;
+            self.valid.shape_replaced();
             self.reset_acceleration();
-            self.coarse_pending = true;
         }
         Ok(())
     }
@@ -574,17 +525,14 @@ impl ArapSolver {
         if self.smooth.is_some() {
             // A fresh start of the rotation state, as the shape's.
             self.rot.iter_mut().for_each(|r| *r = IDENTITY);
-            self.rhs.mark_outdated();
+            self.valid.rhs.mark_outdated();
         }
         self.write_targets();
-        self.rot_valid = false;
+        self.valid.shape_replaced();
         self.reset_acceleration();
-        self.coarse_pending = true;
         if init == Init::Laplacian {
             self.rot.iter_mut().for_each(|r| *r = IDENTITY);
-            self.rot_valid = false;
-            self.rhs.mark_outdated();
-            self.fixed_valid = false;
+            self.valid.rotations_replaced();
             if self.global().is_err() {
                 // Overflowed targets: start from rest with the targets written instead.
                 self.cur_int.copy_from_slice(&self.rest_int);
@@ -618,10 +566,9 @@ impl ArapSolver {
             ));
         }
         let kept = std::mem::replace(&mut self.cur_int, other);
-        self.rot_valid = false;
         // The constrained vertices may be anywhere: compute every cell, and forget the
         // cached fixed blocks (they now hold this shape's rotations).
-        self.fixed_valid = false;
+        self.valid.forget_fits();
         let energy = self.local(false).energy;
         self.cur_int = kept;
         Ok(energy)
@@ -641,7 +588,7 @@ impl ArapSolver {
         self.write_targets();
         // Rotations fitted to the current shape are reused when neither the shape nor
         // the targets changed since they were fitted.
-        let (energy_before, gradient_before) = if self.rot_valid {
+        let (energy_before, gradient_before) = if self.valid.fitted {
             (self.last_energy, self.last_gradient)
         } else {
             let energy = self.local_at_targets().energy;
@@ -650,7 +597,7 @@ impl ArapSolver {
         // The energy of the shape this iteration starts from (a coarse start may replace
         // the input shape).
         let mut energy_start = energy_before;
-        if std::mem::take(&mut self.coarse_pending)
+        if std::mem::take(&mut self.valid.new_edit)
             && let Some(energy) = self.coarse_start(energy_before)
         {
             energy_start = energy;
@@ -668,42 +615,22 @@ impl ArapSolver {
         } else {
             self.global_mixed()?
         };
-        let mut sums = match plain {
+        let sums = match plain {
             // Not mixed: the plain step is the iterate, its local step already done.
             Some(plain_sums) if !accelerated => plain_sums,
             _ => self.local_at_targets(),
         };
-        // The energy safeguard: a mixed shape must lower the energy, or the plain step
-        // (which cannot raise it) is taken instead.
-        // The history is cleared too: it modelled the map where it has just failed (fewer
-        // iterations to converge than keeping it, on armadillo_43k and arm_200k).
-        let lowered = sums
-            .energy
-            .partial_cmp(&energy_start)
-            .is_some_and(|o| o.is_le());
-        if accelerated && !lowered {
-            self.take_plain_step();
-            sums = match plain {
-                Some(plain_sums) => {
-                    // The plain step's rotations, kept by `global_local_mixed` (the
-                    // right-hand side is of the rejected ones).
-                    self.rot.copy_from_slice(&self.rot_saved);
-                    self.rhs.mark_outdated();
-                    plain_sums
-                }
-                None => self.local_at_targets(),
-            };
-            accelerated = false;
-            // With the rotations in the history, keeping it after a rejection converged
-            // in half the iterations or less (dino_14k, armadillo_43k).
-            if plain.is_none() {
-                self.reset_acceleration();
-            }
-        }
+        let sums = if accelerated {
+            let (sums, kept) = self.safeguard(sums, energy_start, plain);
+            accelerated = kept;
+            sums
+        } else {
+            sums
+        };
         let (energy, rms) = (sums.energy, self.edges.rms(sums.edge_error_sum));
         if !energy.is_finite() {
             // Finite positions whose energy overflows.
-            self.rot_valid = false;
+            self.valid.fitted = false;
             return Err(ArapError::NonFiniteResult {
                 what: "energy".into(),
             });
@@ -711,7 +638,7 @@ impl ArapSolver {
         let gradient_norm = self.gradient_norm();
         self.last_energy = energy;
         self.last_gradient = gradient_norm;
-        self.rot_valid = true;
+        self.valid.fitted = true;
         Ok(IterationStats {
             energy_before,
             energy,
@@ -721,6 +648,47 @@ impl ArapSolver {
             accelerated,
             ms: self.now() - t0,
         })
+    }
+
+    /// The energy safeguard of an accelerated iteration: the mixed shape (its local
+    /// step `sums`) must lower the energy from `energy_start`. Returns `sums` and `true`
+    /// when it does; otherwise takes the plain step instead (which cannot raise the
+    /// energy) and returns its local step and `false`. `plain`: the plain step's local
+    /// step when it was already done (smooth rotations).
+    fn safeguard(
+        &mut self,
+        sums: LocalSums,
+        energy_start: f64,
+        plain: Option<LocalSums>,
+    ) -> (LocalSums, bool) {
+        let lowered = sums
+            .energy
+            .partial_cmp(&energy_start)
+            .is_some_and(|o| o.is_le());
+        if lowered {
+            return (sums, true);
+        }
+        self.take_plain_step();
+        let sums = match plain {
+            Some(plain_sums) => {
+                // The plain step's rotations, kept by `global_local_mixed` (the
+                // right-hand side is of the rejected ones). With the rotations in the
+                // history, keeping it after a rejection converged in half the
+                // iterations or less (dino_14k, armadillo_43k).
+                self.rot.copy_from_slice(&self.rot_saved);
+                self.valid.rhs.mark_outdated();
+                plain_sums
+            }
+            None => {
+                let sums = self.local_at_targets();
+                // The history is cleared: it modelled the map where it has just failed
+                // (fewer iterations to converge than keeping it, on armadillo_43k and
+                // arm_200k).
+                self.reset_acceleration();
+                sums
+            }
+        };
+        (sums, false)
     }
 
     /// Replaces the solver's current shape with `cur_pos` (n × 3, input numbering), for
@@ -775,7 +743,7 @@ impl ArapSolver {
         if rule.max_iterations == 0 {
             self.write_targets();
             self.scatter(cur_pos);
-            self.rot_valid = false;
+            self.valid.fitted = false;
             let energy = self.local_at_targets().energy;
             let gradient = self.gradient_norm();
             report.energy.push(energy);

@@ -1,6 +1,6 @@
 //! The one stopping rule of [`crate::ArapSolver::solve`], the live solver and the tests.
 
-use crate::options::{SolverOptions, StopKind};
+use crate::options::{RunOptions, SolverOptions, StopKind};
 use crate::solver::IterationStats;
 
 /// The smallest relative energy change the rotations' guard asks for: below it, the
@@ -47,17 +47,23 @@ pub struct StopRule {
 }
 
 impl StopRule {
-    /// The rule of `options` (kind, tolerance, cap, and the rotations' guard for the
-    /// smooth-rotations energy at a smoothness above 0), with no energy floor.
-    pub fn from_options(options: &SolverOptions) -> Self {
+    /// The rule of `run` (kind, tolerance, cap) for a solver built with `options` (the
+    /// rotations' guard for the smooth-rotations energy at a smoothness above 0), with no
+    /// energy floor.
+    pub fn for_run(run: &RunOptions, options: &SolverOptions) -> Self {
         Self {
-            kind: options.stop,
-            tolerance: options.tolerance,
-            max_iterations: options.max_iterations,
+            kind: run.stop,
+            tolerance: run.tolerance,
+            max_iterations: run.max_iterations,
             energy_floor: 0.0,
-            rotations_guard: options.energy == crate::options::EnergyKind::SmoothRotations
-                && options.smoothness > 0.0,
+            rotations_guard: Self::needs_rotations_guard(options),
         }
+    }
+
+    /// Whether a solver built with `options` needs [`StopRule::rotations_guard`]: the
+    /// smooth-rotations energy at a smoothness above 0.
+    pub fn needs_rotations_guard(options: &SolverOptions) -> bool {
+        options.energy == crate::options::EnergyKind::SmoothRotations && options.smoothness > 0.0
     }
 
     /// The relative energy change rule ([`StopKind::EnergyChange`]): stop after

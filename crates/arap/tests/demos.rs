@@ -36,7 +36,10 @@ fn every_demo_settles_its_suggested_move_without_flips() {
             ArapSolver::new(rest, &demo.mesh.triangles, &constraints, &options).expect("solver");
         let mut cur = rest.clone();
         let report = solver
-            .solve(&mut cur, &StopRule::from_options(&options))
+            .solve(
+                &mut cur,
+                &StopRule::for_run(&cactus_arap::RunOptions::default(), &options),
+            )
             .expect("solve");
         let rms = report.rms_edge_error.last().copied().unwrap_or(f64::NAN);
         let flipped = cactus_mesh::flipped_triangles(rest, &cur, &demo.mesh.triangles);

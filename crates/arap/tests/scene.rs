@@ -3,8 +3,8 @@
 mod common;
 
 use cactus_arap::{
-    ArapError, ArapSolver, ConstraintSet, EnergyKind, Handle, Init, Method, RigidTransform, Scene,
-    SolverOptions, StopKind, WeightKind,
+    ArapError, ArapSolver, ConstraintSet, EnergyKind, Handle, Init, Method, RigidTransform,
+    RunOptions, Scene, SolverOptions, StopKind, WeightKind,
 };
 
 const ISSUE_EXAMPLE: &str = r#"{
@@ -40,12 +40,13 @@ fn parses_the_issue_example() {
     assert!((h.transform.rotation[1][0] - 0.5).abs() < 1e-12);
     // The example's cap and tolerance, everything else the defaults (its tolerance now
     // applies to the default gradient rule).
+    assert_eq!(scene.solver_options(), SolverOptions::default());
     assert_eq!(
-        scene.solver_options(),
-        SolverOptions {
+        scene.run_options(),
+        RunOptions {
             max_iterations: 100,
             tolerance: 1e-6,
-            ..SolverOptions::default()
+            ..RunOptions::default()
         }
     );
 }
@@ -56,23 +57,23 @@ fn optional_fields_take_documented_defaults() {
         Scene::from_json(r#"{"static": [3], "handles": [{"vertices": [1]}]}"#).expect("parse");
     let cons = scene.constraints().expect("constraints");
     assert_eq!(cons.handles[0].transform, RigidTransform::IDENTITY);
-    let o = scene.solver_options();
+    let (o, r) = (scene.solver_options(), scene.run_options());
     assert_eq!(o.energy, EnergyKind::Spokes);
     assert_eq!(o.weights, WeightKind::CotanClamped);
-    assert_eq!(o.init, Init::Rest);
+    assert_eq!(r.init, Init::Rest);
     assert_eq!(o.method, Method::Anderson);
     assert_eq!(o.history, 6);
-    assert_eq!(o.max_iterations, 10_000);
-    assert_eq!(o.stop, StopKind::Gradient);
-    assert_eq!(o.tolerance, 1e-3);
+    assert_eq!(r.max_iterations, 10_000);
+    assert_eq!(r.stop, StopKind::Gradient);
+    assert_eq!(r.tolerance, 1e-3);
     // The energy-change rule brings its own default tolerance; methods by name.
-    let o = Scene::from_json(
+    let scene = Scene::from_json(
         r#"{"static": [3], "solver": {"stop": "energy-change", "method": "local-global", "history": 3}}"#,
     )
-    .expect("parse")
-    .solver_options();
+    .expect("parse");
+    let (o, r) = (scene.solver_options(), scene.run_options());
     assert_eq!(
-        (o.stop, o.tolerance, o.method, o.history),
+        (r.stop, r.tolerance, o.method, o.history),
         (StopKind::EnergyChange, 1e-6, Method::LocalGlobal, 3)
     );
     assert!(
@@ -85,7 +86,7 @@ fn optional_fields_take_documented_defaults() {
     .expect("parse");
     let o = scene.solver_options();
     assert_eq!(
-        (o.energy, o.weights, o.init),
+        (o.energy, o.weights, scene.run_options().init),
         (
             EnergyKind::SpokesAndRims,
             WeightKind::Uniform,
@@ -122,12 +123,16 @@ fn round_trip_writes_axis_and_degrees() {
 
     let opts = SolverOptions {
         energy: EnergyKind::SpokesAndRims,
-        max_iterations: 7,
         ..SolverOptions::default()
     };
-    let s = Scene::from_parts(&cons, &opts);
+    let run = RunOptions {
+        max_iterations: 7,
+        ..RunOptions::default()
+    };
+    let s = Scene::from_parts(&cons, &opts, &run);
     let back = Scene::from_json(&s.to_json_pretty()).expect("parse");
     assert_eq!(back.solver_options(), opts);
+    assert_eq!(back.run_options(), run);
     let bc = back.constraints().expect("constraints");
     assert_eq!(bc.static_vertices, cons.static_vertices);
     assert!(close(
@@ -266,6 +271,7 @@ fn fuzzed_scene_json_parses_or_fails_but_never_panics() {
             ],
         },
         &SolverOptions::default(),
+        &RunOptions::default(),
     )
     .to_json_pretty();
     let rest: Vec<[f64; 3]> = (0..12).map(|i| [i as f64, (i * i) as f64, 1.0]).collect();
@@ -329,6 +335,7 @@ fn fuzzed_scene_json_parses_or_fails_but_never_panics() {
         };
         parsed += 1;
         let _ = scene.solver_options().validate();
+        let _ = scene.run_options().validate();
         let Ok(set) = scene.constraints() else {
             continue;
         };

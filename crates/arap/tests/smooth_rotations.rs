@@ -215,9 +215,11 @@ fn scene_json_reads_and_writes_the_energy_and_its_smoothness() {
     assert_eq!(o.energy, EnergyKind::SmoothRotations);
     assert_eq!(o.smoothness, 0.5);
     assert_eq!(o.weights, WeightKind::CotanAngleClamped);
-    let again =
-        Scene::from_json(&Scene::from_parts(&scene.constraints().expect("c"), &o).to_json_pretty())
-            .expect("round trip");
+    let again = Scene::from_json(
+        &Scene::from_parts(&scene.constraints().expect("c"), &o, &scene.run_options())
+            .to_json_pretty(),
+    )
+    .expect("round trip");
     assert_eq!(again.solver_options(), o);
     // The default is CGAL's α.
     let d = Scene::from_json(r#"{"solver": {"energy": "smooth-rotations"}}"#).expect("scene");

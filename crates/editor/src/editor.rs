@@ -481,7 +481,11 @@ impl Editor {
 
     /// The current constraints and solver settings as SCENE.json.
     pub fn scene(&self) -> Scene {
-        Scene::from_parts(&self.session.constraints, &self.session.options)
+        Scene::from_parts(
+            &self.session.constraints,
+            &self.session.options,
+            &self.session.run,
+        )
     }
 
     /// Replaces constraints and solver settings with `scene`, after checking it against
@@ -496,10 +500,14 @@ impl Editor {
         if !constraints.is_empty() {
             constraints.roles(n).map_err(|e| format!("scene: {e}"))?;
         }
+        let (options, run) = (scene.solver_options(), scene.run_options());
+        options.validate().map_err(|e| format!("scene: {e}"))?;
+        run.validate().map_err(|e| format!("scene: {e}"))?;
         if undoable {
             self.record_undo();
         }
-        self.session.options = scene.solver_options();
+        self.session.options = options;
+        self.session.run = run;
         self.session.active_handle = constraints.handles.len().checked_sub(1);
         self.session.constraints = constraints;
         Ok(())

@@ -315,6 +315,7 @@ impl Editor {
     fn solver_section(&mut self, ui: &mut egui::Ui) {
         ui.strong("Solver");
         let mut options = self.session.options;
+        let mut run = self.session.run;
         egui::Grid::new("solver_grid")
             .num_columns(2)
             .show(ui, |ui| {
@@ -384,13 +385,13 @@ impl Editor {
                 ui.end_row();
                 ui.label("Initialisation");
                 egui::ComboBox::from_id_salt("init")
-                    .selected_text(match options.init {
+                    .selected_text(match run.init {
                         Init::Rest => "rest",
                         Init::Laplacian => "laplacian",
                     })
                     .show_ui(ui, |ui| {
-                        ui.selectable_value(&mut options.init, Init::Rest, "rest");
-                        ui.selectable_value(&mut options.init, Init::Laplacian, "laplacian");
+                        ui.selectable_value(&mut run.init, Init::Rest, "rest");
+                        ui.selectable_value(&mut run.init, Init::Laplacian, "laplacian");
                     });
                 ui.end_row();
                 // The per-frame budget only matters on the UI thread; a worker iterates
@@ -421,29 +422,29 @@ impl Editor {
                 ui.end_row();
                 ui.label("Stop when");
                 egui::ComboBox::from_id_salt("stop")
-                    .selected_text(match options.stop {
+                    .selected_text(match run.stop {
                         StopKind::Gradient => "gradient ≤ tolerance",
                         StopKind::EnergyChange => "energy change ≤ tolerance",
                     })
                     .show_ui(ui, |ui| {
-                        let before = options.stop;
+                        let before = run.stop;
                         ui.selectable_value(
-                            &mut options.stop,
+                            &mut run.stop,
                             StopKind::Gradient,
                             "gradient ≤ tolerance",
                         );
                         ui.selectable_value(
-                            &mut options.stop,
+                            &mut run.stop,
                             StopKind::EnergyChange,
                             "energy change ≤ tolerance",
                         );
-                        if options.stop != before {
-                            options.tolerance = options.stop.default_tolerance();
+                        if run.stop != before {
+                            run.tolerance = run.stop.default_tolerance();
                         }
                     });
                 ui.end_row();
                 ui.label("Tolerance");
-                let mut exponent = options.tolerance.log10();
+                let mut exponent = run.tolerance.log10();
                 if ui
                     .add(
                         egui::DragValue::new(&mut exponent)
@@ -453,14 +454,15 @@ impl Editor {
                     )
                     .changed()
                 {
-                    options.tolerance = 10f64.powf(exponent);
+                    run.tolerance = 10f64.powf(exponent);
                 }
                 ui.end_row();
                 ui.label("Safety limit");
-                ui.add(egui::DragValue::new(&mut options.max_iterations).range(1..=100_000));
+                ui.add(egui::DragValue::new(&mut run.max_iterations).range(1..=100_000));
                 ui.end_row();
             });
         self.session.options = options;
+        self.session.run = run;
         ui.horizontal_wrapped(|ui| {
             if ui
                 .button("Re-initialise")

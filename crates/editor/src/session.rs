@@ -3,7 +3,7 @@
 //! status the panels show. The solver itself runs behind a [`SolveEngine`] (inline,
 //! a worker thread or a Web Worker) and is only talked to through messages.
 
-use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_arap::{ConstraintSet, Handle, RigidTransform, RunOptions, SolverOptions};
 use cactus_live::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup};
 
 use crate::document::Document;
@@ -107,8 +107,10 @@ impl SolveStatus {
 pub struct Session {
     /// Static anchors and handles with their current rigid transforms.
     pub constraints: ConstraintSet,
-    /// Solver options (energy, weights, init, iteration cap, tolerance).
+    /// Solver options (energy, smoothness, weights, method, history).
     pub options: SolverOptions,
+    /// Run options (init, stopping rule, tolerance, iteration cap).
+    pub run: RunOptions,
     /// Index into `constraints.handles` of the handle the gizmo is on.
     pub active_handle: Option<usize>,
     /// Per-frame budget for iterations when the solver runs inline, ms.
@@ -135,7 +137,7 @@ pub struct Session {
     problem_live: bool,
     /// Transforms and stopping rule last sent to the engine.
     applied: Vec<RigidTransform>,
-    limits: (usize, f64),
+    limits: (cactus_arap::StopKind, usize, f64),
     /// Smoothness of the smooth-rotations energy last sent (it changes without a new
     /// factorization).
     smoothness: f64,
@@ -159,6 +161,7 @@ impl Default for Session {
         Self {
             constraints: ConstraintSet::default(),
             options: SolverOptions::default(),
+            run: RunOptions::default(),
             active_handle: None,
             budget_ms: DEFAULT_BUDGET_MS,
             history: EnergyHistory::default(),
@@ -175,7 +178,7 @@ impl Default for Session {
             key: None,
             problem_live: false,
             applied: Vec::new(),
-            limits: (0, 0.0),
+            limits: (cactus_arap::StopKind::Gradient, 0, 0.0),
             smoothness: 0.0,
             pending_pose: None,
             epoch: 0,
@@ -324,8 +327,8 @@ impl Session {
         !same_transforms(&self.applied, &self.constraints)
     }
 
-    fn current_limits(&self) -> (usize, f64) {
-        (self.options.max_iterations, self.options.tolerance)
+    fn current_limits(&self) -> (cactus_arap::StopKind, usize, f64) {
+        (self.run.stop, self.run.max_iterations, self.run.tolerance)
     }
 
     /// The pivot of handle `h` in rest space: its own, or the centroid of its rest
@@ -341,6 +344,7 @@ impl Session {
         let notices = std::mem::take(&mut self.notices);
         *self = Self {
             options: self.options,
+            run: self.run,
             budget_ms: self.budget_ms,
             engine,
             epoch,
@@ -436,8 +440,9 @@ impl Session {
         let limits = self.current_limits();
         if limits != self.limits {
             self.send_edit(Command::Limits {
-                max_iterations: limits.0,
-                tolerance: limits.1,
+                stop: limits.0,
+                max_iterations: limits.1,
+                tolerance: limits.2,
             });
             self.limits = limits;
             if iterate {
@@ -474,6 +479,7 @@ impl Session {
             triangles: doc.triangles.to_vec(),
             constraints: self.constraints.clone(),
             options: self.solver_options(),
+            run: self.run,
             cur_pos: doc.cur_pos.clone(),
         })));
     }
@@ -638,7 +644,7 @@ impl Session {
         let epoch = self.new_epoch();
         self.send_edit(Command::Initialise {
             epoch,
-            init: self.options.init,
+            init: self.run.init,
         });
         self.expect_progress();
     }

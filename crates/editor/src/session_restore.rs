@@ -30,6 +30,7 @@ pub(crate) type SavedKey = (
     u64,
     cactus_arap::ConstraintSet,
     cactus_arap::SolverOptions,
+    cactus_arap::RunOptions,
 );
 
 impl Editor {
@@ -167,11 +168,12 @@ impl Editor {
             return;
         };
         // Compared in place every frame; cloned only when it is saved.
-        let unchanged = self.saved_key.as_ref().is_some_and(|(id, v, c, o)| {
+        let unchanged = self.saved_key.as_ref().is_some_and(|(id, v, c, o, r)| {
             *id == doc.mesh_id()
                 && *v == doc.positions_version()
                 && *c == self.session.constraints
                 && *o == self.session.options
+                && *r == self.session.run
         });
         if unchanged {
             return;
@@ -186,6 +188,7 @@ impl Editor {
             doc.positions_version(),
             self.session.constraints.clone(),
             self.session.options,
+            self.session.run,
         );
         if let Some(store) = &self.store {
             let scene_json = self.scene().to_json_pretty();

@@ -1606,7 +1606,7 @@ impl<'a> Monkey<'a> {
         let r = self.rng.below(6);
         let choice = self.rng.below(60) as usize;
         let line = with(&self.h, |e| {
-            let o = &mut e.session.options;
+            let (o, run) = (&mut e.session.options, &mut e.session.run);
             match r {
                 0 => {
                     o.weights = [
@@ -1627,17 +1627,17 @@ impl<'a> Monkey<'a> {
                     format!("method {:?}", o.method)
                 }
                 3 => {
-                    o.max_iterations = [1, 2, 5, 50, 10_000][choice % 5];
-                    format!("safety limit {}", o.max_iterations)
+                    run.max_iterations = [1, 2, 5, 50, 10_000][choice % 5];
+                    format!("safety limit {}", run.max_iterations)
                 }
                 4 => {
-                    o.stop = [StopKind::Gradient, StopKind::EnergyChange][choice % 2];
-                    o.tolerance = o.stop.default_tolerance();
-                    format!("stop {:?}", o.stop)
+                    run.stop = [StopKind::Gradient, StopKind::EnergyChange][choice % 2];
+                    run.tolerance = run.stop.default_tolerance();
+                    format!("stop {:?}", run.stop)
                 }
                 _ => {
-                    o.tolerance = [1e-12, 1e-6, 1e-3, 1e-1][choice % 4];
-                    format!("tolerance {}", o.tolerance)
+                    run.tolerance = [1e-12, 1e-6, 1e-3, 1e-1][choice % 4];
+                    format!("tolerance {}", run.tolerance)
                 }
             }
         });
@@ -1764,6 +1764,9 @@ impl<'a> Monkey<'a> {
                 )?;
                 ensure(e.session.options == scene.solver_options(), || {
                     "the loaded scene's solver options differ from the file's".into()
+                })?;
+                ensure(e.session.run == scene.run_options(), || {
+                    "the loaded scene's run options differ from the file's".into()
                 })?;
             }
             Ok(())

@@ -102,10 +102,12 @@ impl LiveSolver {
                 None
             }
             Command::Limits {
+                stop,
                 max_iterations,
                 tolerance,
             } => {
                 if let Some(p) = self.problem.as_mut() {
+                    p.rule.kind = stop;
                     p.rule.max_iterations = max_iterations;
                     p.rule.tolerance = tolerance;
                     p.stop = None;
@@ -121,7 +123,7 @@ impl LiveSolver {
                         message: format!("smoothness: {err}"),
                     });
                 }
-                p.rule.rotations_guard = StopRule::from_options(p.solver.options()).rotations_guard;
+                p.rule.rotations_guard = StopRule::needs_rotations_guard(p.solver.options());
                 p.start_episode(true);
                 None
             }
@@ -176,6 +178,7 @@ impl LiveSolver {
             triangles,
             constraints,
             options,
+            run,
             cur_pos,
         } = setup;
         // Checked before the (possibly long) factorization it would waste.
@@ -196,6 +199,12 @@ impl LiveSolver {
                     cur_pos.len(),
                     rest_pos.len()
                 ),
+            };
+        }
+        if let Err(err) = run.validate() {
+            return Event::Failed {
+                epoch,
+                message: format!("solver: {err}"),
             };
         }
         let started = (self.clock)();
@@ -227,7 +236,7 @@ impl LiveSolver {
                 .map(|c| (c.vertices.len(), c.vertices.first().copied().unwrap_or(0)))
                 .collect(),
         };
-        let rule = StopRule::from_options(&options).with_energy_floor(solver.energy_floor());
+        let rule = StopRule::for_run(&run, &options).with_energy_floor(solver.energy_floor());
         let mut problem = Problem {
             epoch,
             solver,

@@ -5,7 +5,9 @@
 //! shape they belong to, so the receiver can drop progress that was computed for a shape
 //! it has since replaced. Handle moves keep the epoch: they warm-start from the shape.
 
-use cactus_arap::{ConstraintSet, Init, IterationStats, RigidTransform, SolverOptions};
+use cactus_arap::{
+    ConstraintSet, Init, IterationStats, RigidTransform, RunOptions, SolverOptions, StopKind,
+};
 
 /// A new problem: mesh, constraints and options. Building it factorizes the system.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,9 +20,11 @@ pub struct Setup {
     pub triangles: Vec<[u32; 3]>,
     /// Static anchors and handles, with the handles' current transforms.
     pub constraints: ConstraintSet,
-    /// Energy (and its smoothness), weights, initialisation, method, stopping rule and
-    /// iteration cap.
+    /// Energy (and its smoothness), weights and method.
     pub options: SolverOptions,
+    /// The stopping rule and the iteration cap of each episode (its `init` is not read:
+    /// iterations start from `cur_pos`, and [`Command::Initialise`] names its own).
+    pub run: RunOptions,
     /// n × 3 starting shape (the editor's current shape: a warm start).
     pub cur_pos: Vec<[f64; 3]>,
 }
@@ -58,9 +62,11 @@ pub enum Command {
         /// Which starting shape.
         init: Init,
     },
-    /// New iteration cap and tolerance of the stopping rule (of the kind the setup's
-    /// options chose); iterations resume if the rule is stricter than the one met.
+    /// A new stopping rule and iteration cap (the run options but `init`); iterations
+    /// resume if the rule is stricter than the one met.
     Limits {
+        /// Which stopping rule.
+        stop: StopKind,
         /// Iterations per episode (an episode starts at every change of the problem): a
         /// safety limit.
         max_iterations: usize,

@@ -6,8 +6,8 @@
 //! over is an error too) and never panics.
 
 use cactus_arap::{
-    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, SolverOptions,
-    StopKind, WeightKind,
+    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, RunOptions,
+    SolverOptions, StopKind, WeightKind,
 };
 use serde_json::{Value, json};
 
@@ -40,7 +40,7 @@ impl Wire {
             Command::Setup(s) => {
                 put_points(&mut w.f64s, &s.rest_pos);
                 put_points(&mut w.f64s, &s.cur_pos);
-                w.f64s.push(s.options.tolerance);
+                w.f64s.push(s.run.tolerance);
                 w.f64s.push(s.options.smoothness);
                 for h in &s.constraints.handles {
                     put_transform(&mut w.f64s, &h.transform);
@@ -59,11 +59,11 @@ impl Wire {
                     "handles": s.constraints.handles.iter().map(|h| h.vertices.len()).collect::<Vec<_>>(),
                     "energy": s.options.energy,
                     "weights": s.options.weights,
-                    "init": s.options.init,
+                    "init": s.run.init,
                     "method": s.options.method,
                     "history": s.options.history,
-                    "stop": s.options.stop,
-                    "max_iterations": s.options.max_iterations,
+                    "stop": s.run.stop,
+                    "max_iterations": s.run.max_iterations,
                 })
             }
             Command::Transforms(ts) => {
@@ -96,11 +96,12 @@ impl Wire {
                 json!({"kind": "initialise", "epoch": epoch, "init": init})
             }
             Command::Limits {
+                stop,
                 max_iterations,
                 tolerance,
             } => {
                 w.f64s.push(*tolerance);
-                json!({"kind": "limits", "max_iterations": max_iterations})
+                json!({"kind": "limits", "stop": stop, "max_iterations": max_iterations})
             }
             Command::Smoothness(alpha) => {
                 w.f64s.push(*alpha);
@@ -152,13 +153,15 @@ impl Wire {
                 let options = SolverOptions {
                     energy: enum_field::<EnergyKind>(&meta, "energy")?,
                     weights: enum_field::<WeightKind>(&meta, "weights")?,
-                    init: enum_field::<Init>(&meta, "init")?,
+                    smoothness,
                     method: enum_field::<Method>(&meta, "method")?,
                     history: count(&meta, "history")?,
+                };
+                let run = RunOptions {
+                    init: enum_field::<Init>(&meta, "init")?,
                     stop: enum_field::<StopKind>(&meta, "stop")?,
                     max_iterations: count(&meta, "max_iterations")?,
                     tolerance,
-                    smoothness,
                 };
                 Command::Setup(Box::new(Setup {
                     epoch: epoch(&meta)?,
@@ -169,6 +172,7 @@ impl Wire {
                         handles,
                     },
                     options,
+                    run,
                     cur_pos,
                 }))
             }
@@ -203,6 +207,7 @@ impl Wire {
                 init: enum_field::<Init>(&meta, "init")?,
             },
             "limits" => Command::Limits {
+                stop: enum_field::<StopKind>(&meta, "stop")?,
                 max_iterations: count(&meta, "max_iterations")?,
                 tolerance: f.one()?,
             },

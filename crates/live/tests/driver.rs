@@ -11,8 +11,8 @@ mod common;
 /// to report.
 fn bar_setup(epoch: u64) -> Setup {
     let mut setup = common::bar_setup(epoch);
-    setup.options.tolerance = 0.0;
-    setup.options.max_iterations = 1_000_000;
+    setup.run.tolerance = 0.0;
+    setup.run.max_iterations = 1_000_000;
     setup
 }
 

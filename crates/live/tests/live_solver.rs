@@ -83,7 +83,8 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     .expect("solver");
     let mut cur = setup.cur_pos.clone();
     // The first episode (identity) ran until converged; replay it with the same rule.
-    let rule = StopRule::from_options(&setup.options).with_energy_floor(solver.energy_floor());
+    let rule =
+        StopRule::for_run(&setup.run, &setup.options).with_energy_floor(solver.energy_floor());
     let first = solver.solve(&mut cur, &rule).expect("solve");
     assert!(first.iterations >= 1 && first.converged, "{first:?}");
     solver.set_handle_transforms(&[moved()]).expect("move");
@@ -195,12 +196,13 @@ fn bad_setups_and_bad_transforms_fail_with_messages_and_stay_idle() {
 #[test]
 fn a_stricter_limit_resumes_a_converged_episode() {
     let mut setup = bar_setup(1);
-    setup.options.tolerance = 1e-2;
+    setup.run.tolerance = 1e-2;
     let mut live = LiveSolver::new();
     live.handle(Command::Setup(Box::new(setup)));
     live.handle(Command::Transforms(vec![moved()]));
     let loose = run_to_idle(&mut live);
     live.handle(Command::Limits {
+        stop: cactus_arap::StopKind::Gradient,
         max_iterations: 500,
         tolerance: 1e-10,
     });

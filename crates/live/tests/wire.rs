@@ -2,8 +2,8 @@
 //! are errors, not panics.
 
 use cactus_arap::{
-    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, SolverOptions,
-    StopKind, WeightKind,
+    ConstraintSet, EnergyKind, Handle, Init, IterationStats, Method, RigidTransform, RunOptions,
+    SolverOptions, StopKind, WeightKind,
 };
 use cactus_live::wire::Wire;
 use cactus_live::{Command, Event, Progress, Ready, Setup};
@@ -42,9 +42,11 @@ fn commands() -> Vec<Command> {
                 energy: EnergyKind::SmoothRotations,
                 smoothness: odd(12),
                 weights: WeightKind::CotanAngleClamped,
-                init: Init::Laplacian,
                 method: Method::Anderson,
                 history: 9,
+            },
+            run: RunOptions {
+                init: Init::Laplacian,
                 max_iterations: 77,
                 stop: StopKind::EnergyChange,
                 tolerance: odd(9),
@@ -66,6 +68,7 @@ fn commands() -> Vec<Command> {
             init: Init::Rest,
         },
         Command::Limits {
+            stop: StopKind::EnergyChange,
             max_iterations: 5,
             tolerance: odd(11),
         },

@@ -123,7 +123,7 @@ impl ArapSolver {
                 let o = &out[3 * p..3 * p + 3];
                 self.cur_int[v as usize] = [o[0], o[1], o[2]];
             }
-            self.rhs.mark_outdated();
+            self.valid.rhs.mark_outdated();
             let inv = 1.0 / scale;
             for (r, o) in self.rot.iter_mut().zip(out[nf3..].as_chunks::<9>().0) {
                 *r = o.map(|x| inv * x);
@@ -152,7 +152,7 @@ impl ArapSolver {
         self.hierarchy = Some(hierarchy);
         let kept = self.cur_int.clone();
         // The right-hand side from the prolonged rotations, not from the local pass.
-        self.rhs.mark_outdated();
+        self.valid.rhs.mark_outdated();
         let energy = match self.global() {
             Ok(()) => self.local_at_targets().energy,
             Err(_) => f64::INFINITY,

@@ -139,44 +139,6 @@ fn handle_data(constraints: &ConstraintSet, rest_pos: &[[f64; 3]]) -> Vec<Handle
         .collect()
 }
 
-/// The free vertices in order, each vertex's index among them (`u32::MAX` for the
-/// others) and the constrained vertices in order.
-fn partition_free(roles: &[VertexRole]) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
-    let mut free_vertices = Vec::new();
-    let mut free_index = vec![u32::MAX; roles.len()];
-    let mut constrained = Vec::new();
-    for (v, r) in roles.iter().enumerate() {
-        if r.is_free() {
-            free_index[v] = free_vertices.len() as u32;
-            free_vertices.push(v as u32);
-        } else {
-            constrained.push(v as u32);
-        }
-    }
-    (free_vertices, free_index, constrained)
-}
-
-/// The coupling of the free rows (factor order, `fac_vertex`) to their constrained
-/// neighbours, `rhs_f += Σ w_fc x_c`: the neighbours per row and their weights.
-fn coupling(fac_vertex: &[u32], adj: &Csr, w: &[f64], roles: &[VertexRole]) -> (Csr, Vec<f64>) {
-    let mut coupling = Csr {
-        offsets: vec![0],
-        items: Vec::new(),
-    };
-    let mut coupling_w = Vec::new();
-    for &v in fac_vertex {
-        for k in adj.range(v as usize) {
-            let j = adj.items[k];
-            if !roles[j as usize].is_free() {
-                coupling.items.push(j);
-                coupling_w.push(w[k]);
-            }
-        }
-        coupling.offsets.push(coupling.items.len());
-    }
-    (coupling, coupling_w)
-}
-
 /// The energy's rest data (internal numbering): the spokes' rest terms and right-hand
 /// side, or spokes-and-rims' folded rest edges.
 fn energy_data(
@@ -198,6 +160,66 @@ fn energy_data(
             EnergyData::Rims { folded, rhs }
         }
     }
+}
+
+/// A problem in the internal numbering, the one everything after the renumbering uses.
+struct Numbered {
+    numbering: Renumbering,
+    /// The adjacency in the caller's numbering (a graph's weights are given in it).
+    adj_input: Csr,
+    /// The adjacency, internal numbering.
+    adj: Csr,
+    /// The rest shape, internal numbering (n × 3).
+    rest_int: Vec<[f64; 3]>,
+    /// The triangles, internal numbering (empty for a graph).
+    tri_int: Vec<[u32; 3]>,
+    classes: VertexClasses,
+    /// The handles, internal numbering.
+    handles: Vec<HandleData>,
+    unconstrained: Vec<UnconstrainedComponent>,
+}
+
+/// Checks the input, finds the components and renumbers the problem: breadth-first for
+/// cache locality, with the constrained vertices whose neighbours are all constrained
+/// last (see `ordering`); the breadth-first pass also gives the components.
+fn numbered(
+    rest_pos: &[[f64; 3]],
+    source: Source<'_>,
+    constraints: &ConstraintSet,
+    options: &SolverOptions,
+) -> Result<Numbered, ArapError> {
+    let mut roles = validated_roles(rest_pos, source, constraints, options)?;
+    let adj_input = match source {
+        Source::Mesh(triangles) => topology::adjacency(rest_pos.len(), triangles),
+        Source::Graph { adj, .. } => adj.clone(),
+    };
+    let (bfs, comp_starts) = ordering::breadth_first(&adj_input);
+    let unconstrained = mark_components(source, &adj_input, &bfs, &comp_starts, &mut roles);
+    let mut handles = handle_data(constraints, rest_pos);
+    let numbering =
+        Renumbering::from_order(ordering::constrained_interior_last(bfs, &adj_input, |v| {
+            roles[v].is_free()
+        }));
+    let rank = numbering.internal_of();
+    let adj = adj_input.renumbered(numbering.input_of(), rank);
+    let tri_int = match source {
+        Source::Mesh(triangles) => topology::renumber_triangles(triangles, rank),
+        Source::Graph { .. } => Vec::new(),
+    };
+    for h in &mut handles {
+        h.vertices.iter_mut().for_each(|v| *v = rank[*v as usize]);
+        h.vertices.sort_unstable();
+    }
+    Ok(Numbered {
+        rest_int: numbering.to_internal(rest_pos),
+        classes: VertexClasses::new(roles, &numbering),
+        numbering,
+        adj_input,
+        adj,
+        tri_int,
+        handles,
+        unconstrained,
+    })
 }
 
 impl ArapSolver {
@@ -253,102 +275,69 @@ impl ArapSolver {
         clock: Option<fn() -> f64>,
     ) -> Result<Self, ArapError> {
         let t0 = clock.map(|c| c());
-        let mut roles = validated_roles(rest_pos, source, constraints, options)?;
-        let n = rest_pos.len();
-
-        // Internal, cache-friendly numbering (see `ordering`); everything below the
-        // renumbering uses it. The breadth-first pass also gives the components.
-        let adj0 = match source {
-            Source::Mesh(triangles) => topology::adjacency(n, triangles),
-            Source::Graph { adj, .. } => adj.clone(),
-        };
-        let (bfs, comp_starts) = ordering::breadth_first(&adj0);
-        let unconstrained = mark_components(source, &adj0, &bfs, &comp_starts, &mut roles);
-        let mut handles = handle_data(constraints, rest_pos);
-
-        let numbering =
-            Renumbering::from_order(ordering::constrained_interior_last(bfs, &adj0, |v| {
-                roles[v].is_free()
-            }));
-        let (order, rank) = (numbering.input_of(), numbering.internal_of());
-        let adj = adj0.renumbered(order, rank);
-        let roles_orig = roles;
-        let rest_int: Vec<[f64; 3]> = numbering.to_internal(rest_pos);
+        let Numbered {
+            numbering,
+            adj_input,
+            adj,
+            rest_int,
+            tri_int,
+            classes,
+            handles,
+            unconstrained,
+        } = numbered(rest_pos, source, constraints, options)?;
         let rest_pos = &rest_int[..];
-        let tri_int = match source {
-            Source::Mesh(triangles) => topology::renumber_triangles(triangles, rank),
-            Source::Graph { .. } => Vec::new(),
-        };
-        let roles: Vec<VertexRole> = numbering.to_internal(&roles_orig);
-        for h in &mut handles {
-            h.vertices.iter_mut().for_each(|v| *v = rank[*v as usize]);
-            h.vertices.sort_unstable();
-        }
-
-        let (free_vertices, free_index, constrained) = partition_free(&roles);
-
+        let n = rest_pos.len();
         let (w, triangle_weights) = match source {
             Source::Mesh(_) => {
                 let wts = weights::build(rest_pos, &tri_int, &adj, options.energy, options.weights);
                 (wts.adjacency, wts.triangle)
             }
-            Source::Graph { w: w0, .. } => (graph_weights(&adj0, w0, &adj, order), Vec::new()),
+            Source::Graph { w: w0, .. } => {
+                let order = numbering.input_of();
+                (graph_weights(&adj_input, w0, &adj, order), Vec::new())
+            }
         };
-        drop(adj0);
+        drop(adj_input);
 
         let t1 = clock.map(|c| c());
-        let factor = Factor::new(&free_vertices, &free_index, &adj, &w)?;
+        let factor = Factor::new(&classes.free, &classes.free_index(), &adj, &w)?;
         let t2 = clock.map(|c| c());
-        let nf = free_vertices.len();
+        let nf = classes.free.len();
         // Vertex of each factor row (fill-reducing order).
         let fac_vertex: Vec<u32> = factor
             .permutation()
             .iter()
-            .map(|&f| free_vertices[f])
+            .map(|&f| classes.free[f])
             .collect();
+        let coupling = Coupling::new(&fac_vertex, &adj, &w, &classes.roles_int);
 
-        let (coupling, coupling_w) = coupling(&fac_vertex, &adj, &w, &roles);
-
-        let edges = EdgeLengths::new(rest_pos, &adj);
-        let energy_kind = match source {
-            Source::Mesh(_) => options.energy,
-            Source::Graph { .. } => EnergyKind::Spokes,
-        };
-        let area = match source {
-            Source::Mesh(_) => weights::surface_area(rest_pos, &tri_int),
-            Source::Graph { .. } => 0.0,
+        let (energy_kind, area) = match source {
+            Source::Mesh(_) => (options.energy, weights::surface_area(rest_pos, &tri_int)),
+            Source::Graph { .. } => (EnergyKind::Spokes, 0.0),
         };
         let smooth =
             (energy_kind == EnergyKind::SmoothRotations && options.smoothness > 0.0 && area > 0.0)
                 .then(|| SmoothRotations::new(&adj, area, options.smoothness));
-        let has_smooth = smooth.is_some();
-        let rot_scale = mean_edge_length(rest_pos, &adj);
         let energy = energy_data(energy_kind, rest_pos, &adj, &w, &tri_int, &triangle_weights);
         drop(tri_int);
-
-        let fixed = FixedBlocks::new(&adj, |v| roles[v].is_free());
-        let free_mask: Vec<bool> = roles.iter().map(|r| r.is_free()).collect();
-        // Until a shape is set, iterations start from rest (as `Init::Rest`).
-        let cur = rest_int.clone();
+        let fixed = FixedBlocks::new(&adj, |v| classes.roles_int[v].is_free());
+        let elapsed = |a: Option<f64>, b: Option<f64>| a.zip(b).map_or(0.0, |(a, b)| b - a);
         let mut solver = Self {
+            anderson: AndersonState::for_problem(options, nf, n, smooth.is_some()),
             options: *options,
+            edges: EdgeLengths::new(rest_pos, &adj),
+            rot_scale: mean_edge_length(rest_pos, &adj),
+            // Until a shape is set, iterations start from rest (as `Init::Rest`).
+            cur_int: rest_int.clone(),
             rest_int,
-            int_roles: roles,
-            roles: roles_orig,
-            cur_int: cur,
             numbering,
-            free_vertices,
-            targets: vec![[0.0; 3]; constrained.len()],
-            constrained,
+            targets: vec![[0.0; 3]; classes.constrained.len()],
+            classes,
             handles,
             unconstrained,
             adj,
             w,
             coupling,
-            coupling_w,
-            coupling_rhs: vec![[0.0; 3]; nf],
-            coupling_stale: true,
-            edges,
             energy,
             factor,
             rot: vec![IDENTITY; n],
@@ -357,28 +346,16 @@ impl ArapSolver {
             x: vec![[0.0; 4]; nf],
             fac_vertex,
             last_energy: 0.0,
-            rot_valid: false,
-            rhs: RhsState::Zeroed,
+            valid: Validity::new(),
             fixed,
-            fixed_valid: false,
             last_gradient: 0.0,
             hierarchy: None,
-            coarse_pending: true,
             store_rotations: false,
-            anderson: AndersonState::for_problem(options, nf, n, has_smooth),
-            free_mask,
             smooth,
             area,
             rot_saved: Vec::new(),
-            rot_scale,
-            setup_ms: match (t0, t1) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            },
-            factor_ms: match (t1, t2) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            },
+            setup_ms: elapsed(t0, t1),
+            factor_ms: elapsed(t1, t2),
             clock,
         };
         solver.build_hierarchy();

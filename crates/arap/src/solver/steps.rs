@@ -38,7 +38,7 @@ impl ArapSolver {
             // The rotations are coupled: all are fitted before `global` gathers the
             // right-hand side from them (feeding it vertex by vertex as the sweep goes
             // took 19 % of an iteration on armadillo_43k, the gather 7 %).
-            self.rhs.mark_outdated();
+            self.valid.rhs.mark_outdated();
             return smooth.local(
                 &self.rest_int,
                 cur_pos,
@@ -52,10 +52,10 @@ impl ArapSolver {
         // Serially, each block's rotations go straight into the right-hand side while its
         // rows are in cache, instead of a separate pass in `global` (which rewrites every
         // row it reads when the sink is not fed).
-        if local::FEEDS_SINK && self.rhs != RhsState::Zeroed {
+        if local::FEEDS_SINK && self.valid.rhs != RhsState::Zeroed {
             self.b.iter_mut().for_each(|r| *r = [0.0; 3]);
         }
-        self.rhs = if local::FEEDS_SINK {
+        self.valid.rhs = if local::FEEDS_SINK {
             RhsState::Fresh
         } else {
             RhsState::Stale
@@ -68,7 +68,7 @@ impl ArapSolver {
                     rhs,
                     adj,
                     sent: Sent::Spokes { rest_pos, w },
-                    free: &self.free_mask,
+                    free: &self.classes.free_mask,
                     b: &mut self.b,
                     store_rot: self.store_rotations,
                 };
@@ -91,7 +91,7 @@ impl ArapSolver {
                     rhs,
                     adj,
                     sent: Sent::Folded(&folded.edge),
-                    free: &self.free_mask,
+                    free: &self.classes.free_mask,
                     b: &mut self.b,
                     store_rot: self.store_rotations,
                 };
@@ -114,9 +114,9 @@ impl ArapSolver {
     /// [`ArapSolver::local`] when the constrained vertices are at their targets: uses the
     /// fixed blocks' cache when valid, and leaves it valid.
     pub(super) fn local_at_targets(&mut self) -> LocalSums {
-        let sums = self.local(self.fixed_valid);
+        let sums = self.local(self.valid.fixed_blocks);
         // The smooth-rotations pass neither reads nor fills the fixed blocks' cache.
-        self.fixed_valid = self.smooth.is_none();
+        self.valid.fixed_blocks = self.smooth.is_none();
         sums
     }
 
@@ -130,13 +130,13 @@ impl ArapSolver {
             .x
             .iter_mut()
             .zip(&self.fac_vertex)
-            .zip(&self.coupling_rhs);
+            .zip(self.coupling.rhs());
         for ((x, &v), k) in rows {
             let b = std::mem::replace(&mut self.b[v as usize], [0.0; 3]);
             *x = [b[0] + k[0], b[1] + k[1], b[2] + k[2], 0.0];
         }
         // The free rows were read (and zeroed) just above; the others are never written.
-        self.rhs = RhsState::Zeroed;
+        self.valid.rhs = RhsState::Zeroed;
         self.factor.solve3_permuted(&mut self.x);
         // Checked before anything is written: an overflow keeps the previous shape.
         if let Some(p) = self
@@ -160,24 +160,24 @@ impl ArapSolver {
     /// already fed it.
     pub(super) fn assemble_rhs(&mut self) {
         match &self.energy {
-            _ if self.rhs == RhsState::Fresh => {}
+            _ if self.valid.rhs == RhsState::Fresh => {}
             EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
                 &self.rest_int,
                 &self.adj,
                 &self.w,
                 &self.rot,
-                &self.free_mask,
+                &self.classes.free_mask,
                 &mut self.b,
             ),
             EnergyData::Rims { folded, rhs } => rhs.scatter_all(
                 &self.adj,
                 Sent::Folded(&folded.edge),
                 &self.rot,
-                &self.free_mask,
+                &self.classes.free_mask,
                 &mut self.b,
             ),
         }
-        self.rhs = RhsState::Fresh;
+        self.valid.rhs = RhsState::Fresh;
     }
 
     /// Norm of the energy's gradient over the free vertices at the current shape with
@@ -187,7 +187,7 @@ impl ArapSolver {
         self.assemble_rhs();
         let (cur, adj, w) = (&self.cur_int, &self.adj, &self.w);
         let mut sum = [0.0; 3];
-        for (v, (&free, b)) in self.free_mask.iter().zip(&self.b).enumerate() {
+        for (v, (&free, b)) in self.classes.free_mask.iter().zip(&self.b).enumerate() {
             if !free {
                 continue;
             }

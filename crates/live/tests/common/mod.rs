@@ -1,7 +1,7 @@
 //! Shared test helpers: the bar demo as a live-solver setup.
 #![allow(dead_code)]
 
-use cactus_arap::{ConstraintSet, Handle, RigidTransform, SolverOptions};
+use cactus_arap::{ConstraintSet, Handle, RigidTransform, RunOptions, SolverOptions};
 use cactus_live::Setup;
 
 /// The bar demo with its default anchors and handle (at rest), a cap of 500 iterations
@@ -20,10 +20,11 @@ pub fn bar_setup(epoch: u64) -> Setup {
                 transform: RigidTransform::IDENTITY,
             }],
         },
-        options: SolverOptions {
+        options: SolverOptions::default(),
+        run: RunOptions {
             max_iterations: 500,
             tolerance: 1e-9,
-            ..SolverOptions::default()
+            ..RunOptions::default()
         },
     }
 }

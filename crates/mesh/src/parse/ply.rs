@@ -426,6 +426,135 @@ impl Strip {
     }
 }
 
+/// Where the fields of one record come from: ASCII tokens or binary data. Each read
+/// fails as truncation of the record's element when the data ends.
+trait Fields {
+    /// The next scalar of type `s`, as a vertex coordinate.
+    fn coordinate(&mut self, s: Scalar) -> Result<f64, MeshError>;
+    /// Skips the next scalar of type `s`.
+    fn skip_scalar(&mut self, s: Scalar) -> Result<(), MeshError>;
+    /// The next integer of type `s` (`what` names it: a list length, an index).
+    fn int(&mut self, s: Scalar, what: &str) -> Result<i64, MeshError>;
+    /// Skips `n` list items of type `s`.
+    fn skip_items(&mut self, s: Scalar, n: u64) -> Result<(), MeshError>;
+    /// Where a list length of type `len` just read is (for a negative one).
+    fn list_len_at(&self, len: Scalar) -> Location;
+    /// Where the record is, for a face, a strip triangle or a vertex it pushes.
+    fn at(&self) -> Location;
+}
+
+/// Reads one record of `el` (its role `role`) from `f`, pushing its vertex or faces.
+/// `list` and `corners` are scratch buffers.
+fn read_record(
+    el: &Element,
+    role: &Role,
+    f: &mut impl Fields,
+    nv: u64,
+    out: &mut Parsed,
+    list: &mut Vec<i64>,
+    corners: &mut Vec<u32>,
+) -> Result<(), MeshError> {
+    let mut xyz = [0.0f64; 3];
+    for (pi, prop) in el.props.iter().enumerate() {
+        match prop.kind {
+            Kind::Scalar(s) => {
+                if let Role::Vertex(ix) = role
+                    && let Some(k) = ix.iter().position(|&i| i == pi)
+                {
+                    xyz[k] = f.coordinate(s)?;
+                } else {
+                    f.skip_scalar(s)?;
+                }
+            }
+            Kind::List(cs, is) => {
+                let n = f.int(cs, "a list length")?;
+                if n < 0 {
+                    return Err(MeshError::syntax(
+                        f.list_len_at(cs),
+                        format!("negative list length {n}"),
+                    ));
+                }
+                match role {
+                    Role::Faces(i) if *i == pi => {
+                        if n as u64 > out.limits.max_face_corners {
+                            return Err(out.too_many_corners(f.at(), n as u64));
+                        }
+                        list.clear();
+                        for _ in 0..n {
+                            list.push(f.int(is, "a face vertex index")?);
+                        }
+                        push_face(list, nv, f.at(), corners, out)?;
+                    }
+                    Role::Strips(i) if *i == pi => {
+                        let mut strip = Strip::new();
+                        for _ in 0..n {
+                            let v = f.int(is, "a face vertex index")?;
+                            strip.push(v, nv, f.at(), out)?;
+                        }
+                    }
+                    _ => f.skip_items(is, n as u64)?,
+                }
+            }
+        }
+    }
+    if let Role::Vertex(_) = role {
+        out.push_vertex(xyz, f.at())?;
+    }
+    Ok(())
+}
+
+/// The fields of record `r` of an ASCII element: whitespace-separated tokens; messages
+/// at the current line.
+struct AsciiFields<'t, 'a> {
+    ts: &'t mut TokenStream<'a>,
+    elname: &'t str,
+    count: u64,
+    r: u64,
+}
+
+impl<'t> AsciiFields<'t, '_> {
+    /// The error at the end of the data (formatted only then).
+    fn need(&self) -> impl FnOnce(Location) -> MeshError + use<'t> {
+        let (count, elname, r) = (self.count, self.elname, self.r);
+        move |at| {
+            MeshError::truncated(
+                at,
+                format!(
+                    "header claims {count} `{elname}` elements but the data ends in element {r}"
+                ),
+            )
+        }
+    }
+}
+
+impl Fields for AsciiFields<'_, '_> {
+    fn coordinate(&mut self, _: Scalar) -> Result<f64, MeshError> {
+        let need = self.need();
+        self.ts.f64("a vertex coordinate", need)
+    }
+    fn skip_scalar(&mut self, _: Scalar) -> Result<(), MeshError> {
+        let need = self.need();
+        self.ts.expect(need).map(drop)
+    }
+    fn int(&mut self, _: Scalar, what: &str) -> Result<i64, MeshError> {
+        let need = self.need();
+        self.ts.i64(what, need)
+    }
+    fn skip_items(&mut self, _: Scalar, n: u64) -> Result<(), MeshError> {
+        for _ in 0..n {
+            let need = self.need();
+            self.ts.expect(need)?;
+        }
+        Ok(())
+    }
+    fn list_len_at(&self, _: Scalar) -> Location {
+        self.ts.at()
+    }
+    fn at(&self) -> Location {
+        self.ts.at()
+    }
+}
+
 fn read_ascii(
     header: &Header,
     roles: &[Role],
@@ -442,70 +571,13 @@ fn read_ascii(
             continue;
         }
         for r in 0..el.count {
-            let need = |at: Location| {
-                MeshError::truncated(
-                    at,
-                    format!(
-                        "header claims {} `{elname}` elements but the data ends in element {r}",
-                        el.count
-                    ),
-                )
+            let mut fields = AsciiFields {
+                ts: &mut ts,
+                elname: &elname,
+                count: el.count,
+                r,
             };
-            let mut xyz = [0.0f64; 3];
-            for (pi, prop) in el.props.iter().enumerate() {
-                match prop.kind {
-                    Kind::Scalar(_) => {
-                        if let Role::Vertex(ix) = role
-                            && let Some(k) = ix.iter().position(|&i| i == pi)
-                        {
-                            xyz[k] = ts.f64("a vertex coordinate", need)?;
-                        } else {
-                            ts.expect(need)?;
-                        }
-                    }
-                    Kind::List(..) => {
-                        let n = ts.i64("a list length", need)?;
-                        if n < 0 {
-                            return Err(MeshError::syntax(
-                                ts.at(),
-                                format!("negative list length {n}"),
-                            ));
-                        }
-                        match role {
-                            Role::Faces(i) if *i == pi => {
-                                if n as u64 > out.limits.max_face_corners {
-                                    return Err(out.too_many_corners(ts.at(), n as u64));
-                                }
-                                list.clear();
-                                for _ in 0..n {
-                                    list.push(ts.i64("a face vertex index", need)?);
-                                }
-                                let at = ts.at();
-                                corners.clear();
-                                for &v in &list {
-                                    corners.push(check_index(v, nv, at)?);
-                                }
-                                out.push_polygon(&corners, at)?;
-                            }
-                            Role::Strips(i) if *i == pi => {
-                                let mut strip = Strip::new();
-                                for _ in 0..n {
-                                    let v = ts.i64("a face vertex index", need)?;
-                                    strip.push(v, nv, ts.at(), out)?;
-                                }
-                            }
-                            _ => {
-                                for _ in 0..n {
-                                    ts.expect(need)?;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            if let Role::Vertex(_) = role {
-                out.push_vertex(xyz, ts.at())?;
-            }
+            read_record(el, role, &mut fields, nv, out, &mut list, &mut corners)?;
         }
     }
     if let Some(tok) = ts.next_token()? {
@@ -753,6 +825,48 @@ fn push_face(
     out.push_polygon(corners, at)
 }
 
+/// The fields of record `r` of a binary element, which starts at byte `rec_at`;
+/// messages at the record (a negative list length at itself).
+struct BinaryFields<'c, 'a> {
+    cur: &'c mut Cursor<'a>,
+    rec_at: usize,
+    elname: &'c str,
+    count: u64,
+    r: u64,
+}
+
+impl<'c> BinaryFields<'c, '_> {
+    /// The message at the end of the data (formatted only then).
+    fn what(&self) -> impl Fn() -> String + use<'c> {
+        let (count, elname, r) = (self.count, self.elname, self.r);
+        move || {
+            format!("header claims {count} `{elname}` elements but the data ends in element {r}")
+        }
+    }
+}
+
+impl Fields for BinaryFields<'_, '_> {
+    fn coordinate(&mut self, s: Scalar) -> Result<f64, MeshError> {
+        self.cur.float(s, &self.what())
+    }
+    fn skip_scalar(&mut self, s: Scalar) -> Result<(), MeshError> {
+        self.cur.take(s.size(), &self.what()).map(drop)
+    }
+    fn int(&mut self, s: Scalar, _: &str) -> Result<i64, MeshError> {
+        self.cur.int(s, &self.what())
+    }
+    fn skip_items(&mut self, s: Scalar, n: u64) -> Result<(), MeshError> {
+        self.cur
+            .skip(n.saturating_mul(s.size() as u64), &self.what())
+    }
+    fn list_len_at(&self, len: Scalar) -> Location {
+        Location::Byte(self.cur.offset() - len.size())
+    }
+    fn at(&self) -> Location {
+        Location::Byte(self.rec_at)
+    }
+}
+
 fn read_binary(
     header: &Header,
     roles: &[Role],
@@ -799,59 +913,14 @@ fn read_binary(
                 }
                 continue;
             }
-            let what = || {
-                format!(
-                    "header claims {} `{elname}` elements but the data ends in element {r}",
-                    el.count
-                )
+            let mut fields = BinaryFields {
+                cur: &mut *cur,
+                rec_at,
+                elname: &elname,
+                count: el.count,
+                r,
             };
-            let mut xyz = [0.0f64; 3];
-            for (pi, prop) in el.props.iter().enumerate() {
-                match prop.kind {
-                    Kind::Scalar(s) => {
-                        if let Role::Vertex(ix) = role
-                            && let Some(k) = ix.iter().position(|&i| i == pi)
-                        {
-                            xyz[k] = cur.float(s, &what)?;
-                        } else {
-                            cur.take(s.size(), &what)?;
-                        }
-                    }
-                    Kind::List(cs, is) => {
-                        let n = cur.int(cs, &what)?;
-                        if n < 0 {
-                            return Err(MeshError::syntax(
-                                Location::Byte(cur.offset() - cs.size()),
-                                format!("negative list length {n}"),
-                            ));
-                        }
-                        let at = Location::Byte(rec_at);
-                        match role {
-                            Role::Faces(i) if *i == pi => {
-                                if n as u64 > out.limits.max_face_corners {
-                                    return Err(out.too_many_corners(at, n as u64));
-                                }
-                                list.clear();
-                                for _ in 0..n {
-                                    list.push(cur.int(is, &what)?);
-                                }
-                                push_face(&list, nv, at, &mut corners, out)?;
-                            }
-                            Role::Strips(i) if *i == pi => {
-                                let mut strip = Strip::new();
-                                for _ in 0..n {
-                                    let v = cur.int(is, &what)?;
-                                    strip.push(v, nv, at, out)?;
-                                }
-                            }
-                            _ => cur.skip((n as u64).saturating_mul(is.size() as u64), &what)?,
-                        }
-                    }
-                }
-            }
-            if let Role::Vertex(_) = role {
-                out.push_vertex(xyz, Location::Byte(rec_at))?;
-            }
+            read_record(el, role, &mut fields, nv, out, &mut list, &mut corners)?;
         }
     }
     let at = cur.offset();
