@@ -19,6 +19,7 @@
 //!     triangles: vec![[0, 1, 7]],
 //!     constraints: Default::default(),
 //!     options: Default::default(),
+//!     run: Default::default(),
 //!     cur_pos: vec![[0.0; 3]; 3],
 //! };
 //! assert!(driver.receive(Command::Setup(Box::new(setup))).is_empty());

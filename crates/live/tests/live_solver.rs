@@ -212,6 +212,32 @@ fn a_stricter_limit_resumes_a_converged_episode() {
     assert!(b.last.energy <= a.last.energy);
 }
 
+/// `Command::Limits` carries the rule's kind: an episode that the energy-change rule
+/// ended early (a loose tolerance, the gradient still large) resumes under the gradient
+/// rule until the gradient rule holds. Before the kind was sent, the editor's "Stop
+/// when" choice reached the solver only with the next factorization.
+#[test]
+fn limits_switch_the_stopping_rule() {
+    let mut setup = bar_setup(1);
+    setup.run.stop = cactus_arap::StopKind::EnergyChange;
+    setup.run.tolerance = 1e-1;
+    let mut live = LiveSolver::new();
+    live.handle(Command::Setup(Box::new(setup)));
+    live.handle(Command::Transforms(vec![moved()]));
+    let loose = run_to_idle(&mut live);
+    let a = loose.last().expect("progress");
+    assert!(a.converged && a.relative_gradient > 1e-3, "{a:?}");
+    live.handle(Command::Limits {
+        stop: cactus_arap::StopKind::Gradient,
+        max_iterations: 500,
+        tolerance: 1e-3,
+    });
+    let resumed = run_to_idle(&mut live);
+    let b = resumed.last().expect("progress");
+    assert!(b.converged && b.relative_gradient <= 1e-3, "{b:?}");
+    assert!(b.episode_iterations > a.episode_iterations);
+}
+
 #[test]
 fn queued_commands_before_the_last_setup_or_clear_are_dropped_but_acks_kept() {
     use cactus_live::coalesce;
