@@ -17,7 +17,7 @@ impl Editor {
     /// move, or `None` when no demo is loaded, it has no handle, or the move is bad.
     pub fn try_suggested_move(&mut self) -> Option<SuggestedMove> {
         let m = self.suggested?;
-        if self.session.constraints.handles.is_empty() {
+        if self.session.constraints().handles.is_empty() {
             self.messages.push((
                 Level::Error,
                 "the suggested move needs the demo's handle: reload the demo".into(),
@@ -26,7 +26,7 @@ impl Editor {
         }
         let rotation = RigidTransform::rotation_from_axis_degrees(m.axis, m.degrees)?;
         self.record_undo();
-        let t = &mut self.session.constraints.handles[0].transform;
+        let t = self.session.transform_mut(0)?;
         t.rotation = rotation;
         t.translation = m.translation;
         self.session.active_handle = Some(0);
@@ -48,7 +48,7 @@ impl Editor {
             return;
         };
         let s = &self.session.status;
-        let settled = s.done() && !s.preparing && !self.session.constraints.is_empty();
+        let settled = s.done() && !s.preparing && !self.session.constraints().is_empty();
         let version = doc.positions_version();
         if !settled || self.flips.is_some_and(|(v, _)| v == version) {
             return;

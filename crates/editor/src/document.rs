@@ -95,6 +95,12 @@ impl Document {
         self.colors_version
     }
 
+    /// Makes the current shape the rest shape (apply as rest): what the solver deforms
+    /// from now on.
+    pub fn make_current_the_rest(&mut self) {
+        self.rest_pos.clone_from(&self.cur_pos);
+    }
+
     /// Call after writing `cur_pos`: refreshes the f32 copy and bumps the version.
     pub fn positions_changed(&mut self) {
         let f32s = Arc::make_mut(&mut self.cur_pos_f32);

@@ -4,7 +4,7 @@
 
 use std::sync::atomic::Ordering;
 
-use cactus_arap::{ConstraintSet, Scene, VertexRole};
+use cactus_arap::{Scene, VertexRole};
 
 use crate::backend::BackendInfo;
 use crate::document::{Document, FREE_COLOR};
@@ -53,25 +53,25 @@ pub struct Editor {
     pub(crate) ctx: egui::Context,
     backend: BackendInfo,
     /// The mesh being edited, if one loaded.
-    pub doc: Option<Document>,
+    pub(crate) doc: Option<Document>,
     /// Camera and display settings.
-    pub view: ViewState,
+    pub(crate) view: ViewState,
     /// Constraints and the live solver.
-    pub session: Session,
+    pub(crate) session: Session,
     /// The tool a left-drag on the mesh uses.
-    pub tool: Tool,
+    pub(crate) tool: Tool,
     /// Brush radius as a fraction of the mesh's bounding-box diagonal.
-    pub brush_radius_frac: f32,
+    pub(crate) brush_radius_frac: f32,
     /// The gizmo on the active handle.
-    pub gizmo: GizmoState,
+    pub(crate) gizmo: GizmoState,
     /// Undo and redo of selection and handle edits.
-    pub undo: UndoStack,
+    pub(crate) undo: UndoStack,
     /// Messages for the user, oldest first, grouped by mesh.
-    pub messages: crate::messages::Messages,
+    pub(crate) messages: crate::messages::Messages,
     /// What the energy plot shows.
-    pub plot_settings: crate::energy_plot::PlotSettings,
+    pub(crate) plot_settings: crate::energy_plot::PlotSettings,
     /// Frame counters.
-    pub stats: FrameStats,
+    pub(crate) stats: FrameStats,
     pub(crate) pointer: PointerTool,
     pub(crate) platform: Option<Box<dyn Platform>>,
     pub(crate) path_dialog: Option<PathDialog>,
@@ -79,7 +79,8 @@ pub struct Editor {
     pub(crate) confirm_apply_rest: bool,
     pub(crate) pending_open: Option<PendingOpen>,
     pub(crate) gizmo_points: Option<GizmoPoints>,
-    colored: Option<(u64, ConstraintSet, Option<usize>)>,
+    /// The mesh, constraint-lists version and active handle the colours were made for.
+    colored: Option<(u64, u64, Option<usize>)>,
     /// The loaded demo's suggested first move (`None` for other meshes).
     pub(crate) suggested: Option<cactus_mesh::demo::SuggestedMove>,
     /// Flipped triangles of the settled shape, with the positions version counted.
@@ -310,9 +311,9 @@ impl Editor {
         let h = self
             .session
             .active_handle
-            .filter(|&h| h < self.session.constraints.handles.len())?;
+            .filter(|&h| h < self.session.constraints().handles.len())?;
         let pivot = self.session.pivot_rest(doc, h)?;
-        let t = self.session.constraints.handles[h].transform;
+        let t = self.session.constraints().handles[h].transform;
         let c = glam::DVec3::from_array(pivot) + glam::DVec3::from_array(t.translation);
         // The view works in f32: a centre beyond it has no gizmo to frame.
         (c.is_finite() && c.as_vec3().is_finite()).then_some(c)
@@ -339,7 +340,7 @@ impl Editor {
             return;
         };
         let pos = doc.cur_pos_f32();
-        let points: Vec<glam::Vec3> = self.session.constraints.handles[h]
+        let points: Vec<glam::Vec3> = self.session.constraints().handles[h]
             .vertices
             .iter()
             .filter_map(|&v| pos.get(v as usize))
@@ -387,7 +388,7 @@ impl Editor {
     pub fn edit_state(&mut self) -> EditState {
         let status = self.session.status_for_undo();
         EditState {
-            constraints: self.session.constraints.clone(),
+            constraints: self.session.constraints().clone(),
             active_handle: self.session.active_handle,
             pose: self.doc.as_mut().map(|doc| Pose {
                 cur_pos: doc.cur_pos_shared(),
@@ -399,7 +400,7 @@ impl Editor {
     /// Restores an undo state: the constraints, and the shape exactly as it was shown
     /// (the solver holds it until the next change).
     fn restore(&mut self, state: EditState) {
-        self.session.constraints = state.constraints;
+        self.session.set_constraints(state.constraints);
         self.session.active_handle = state.active_handle;
         if let (Some(pose), Some(doc)) = (state.pose, self.doc.as_mut()) {
             self.session.restore_pose(doc, pose);
@@ -423,7 +424,7 @@ impl Editor {
     /// Forgets the step recorded before an edit if the edit changed nothing.
     pub fn drop_undo_if_unchanged(&mut self) {
         self.undo
-            .drop_if_unchanged(&self.session.constraints, self.session.active_handle);
+            .drop_if_unchanged(self.session.constraints(), self.session.active_handle);
     }
 
     /// Takes back the edit in progress (Esc during a drag): its recorded step is restored
@@ -479,10 +480,26 @@ impl Editor {
         }
     }
 
+    /// Makes the current shape the rest shape. Handle poses reset to identity; the undo
+    /// history is cleared because its poses refer to the old rest shape.
+    pub fn apply_as_rest(&mut self) {
+        let Some(doc) = self.doc.as_mut() else { return };
+        doc.make_current_the_rest();
+        for t in self.session.transforms_mut() {
+            *t = cactus_arap::RigidTransform::IDENTITY;
+        }
+        self.session.rest_changed();
+        self.undo.clear();
+        self.messages.push((
+            Level::Info,
+            "Applied the current shape as the new rest shape (undo history cleared).".into(),
+        ));
+    }
+
     /// The current constraints and solver settings as SCENE.json.
     pub fn scene(&self) -> Scene {
         Scene::from_parts(
-            &self.session.constraints,
+            self.session.constraints(),
             &self.session.options,
             &self.session.run,
         )
@@ -509,7 +526,7 @@ impl Editor {
         self.session.options = options;
         self.session.run = run;
         self.session.active_handle = constraints.handles.len().checked_sub(1);
-        self.session.constraints = constraints;
+        self.session.set_constraints(constraints);
         Ok(())
     }
 
@@ -530,23 +547,19 @@ impl Editor {
     /// Recomputes vertex colours when the constraints or the active handle changed.
     fn update_colors(&mut self) {
         let Some(doc) = self.doc.as_mut() else { return };
-        // Compared in place every frame; cloned only when the colours change.
-        let unchanged = self.colored.as_ref().is_some_and(|(id, c, a)| {
-            *id == doc.mesh_id()
-                && *a == self.session.active_handle
-                && *c == self.session.constraints
-        });
-        if unchanged {
-            return;
-        }
+        // The colours depend on the vertex lists (not the transforms) and the active
+        // handle.
         let key = (
             doc.mesh_id(),
-            self.session.constraints.clone(),
+            self.session.constraints_version(),
             self.session.active_handle,
         );
+        if self.colored == Some(key) {
+            return;
+        }
         let n = doc.vertex_count();
         let mut colors = vec![FREE_COLOR; n];
-        let roles = self.session.constraints.roles_lenient(n);
+        let roles = self.session.constraints().roles_lenient(n);
         for (v, role) in roles.into_iter().enumerate() {
             colors[v] = match role {
                 VertexRole::Static => STATIC_COLOR,

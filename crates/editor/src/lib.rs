@@ -40,6 +40,7 @@ pub mod backend;
 pub mod demo_move;
 pub mod document;
 pub mod editor;
+mod editor_access;
 pub mod energy_history;
 pub mod energy_plot;
 pub mod engine;
@@ -67,6 +68,7 @@ pub mod viewport;
 pub use app::{CactusApp, EditorHandle};
 pub use backend::BackendInfo;
 pub use editor::Editor;
+pub use editor_access::BRUSH_RADIUS_RANGE;
 pub use files::{FileKind, Platform};
 
 /// Opens the editor in a native window and runs until it is closed.

@@ -165,8 +165,8 @@ impl Editor {
                 ui.separator();
                 ui.label(format!(
                     "{} static · {} handle(s)",
-                    self.session.constraints.static_vertices.len(),
-                    self.session.constraints.handles.len()
+                    self.session.constraints().static_vertices.len(),
+                    self.session.constraints().handles.len()
                 ));
             });
         });
@@ -219,7 +219,7 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.label("Brush");
             ui.add(
-                egui::Slider::new(&mut self.brush_radius_frac, 0.002..=0.5)
+                egui::Slider::new(&mut self.brush_radius_frac, crate::BRUSH_RADIUS_RANGE)
                     .logarithmic(true)
                     .custom_formatter(|v, _| format!("{:.1}%", v * 100.0)),
             )
@@ -235,8 +235,8 @@ impl Editor {
             }
             if ui.button("Clear").clicked() {
                 self.record_undo();
-                let s = &mut self.session;
-                selection::clear(&mut s.constraints, &mut s.active_handle, self.tool);
+                let (constraints, active) = self.session.constraints_mut();
+                selection::clear(constraints, active, self.tool);
                 self.drop_undo_if_unchanged();
             }
             if ui.button("Invert").clicked()
@@ -251,8 +251,8 @@ impl Editor {
                     }
                 }
                 self.record_undo();
-                let s = &mut self.session;
-                selection::invert(&mut s.constraints, &mut s.active_handle, self.tool, &mask);
+                let (constraints, active) = self.session.constraints_mut();
+                selection::invert(constraints, active, self.tool, &mask);
                 self.drop_undo_if_unchanged();
             }
         });
@@ -287,7 +287,7 @@ impl Editor {
                 .on_hover_text("Rotation step, degrees");
             });
         }
-        let handles = self.session.constraints.handles.len();
+        let handles = self.session.constraints().handles.len();
         if handles > 0 {
             ui.horizontal_wrapped(|ui| {
                 ui.label("Active handle:");
@@ -560,22 +560,6 @@ impl Editor {
         if apply || cancel || modal.should_close() {
             self.confirm_apply_rest = false;
         }
-    }
-
-    /// Makes the current shape the rest shape. Handle poses reset to identity; the undo
-    /// history is cleared because its poses refer to the old rest shape.
-    pub fn apply_as_rest(&mut self) {
-        let Some(doc) = self.doc.as_mut() else { return };
-        doc.rest_pos.clone_from(&doc.cur_pos);
-        for h in &mut self.session.constraints.handles {
-            h.transform = cactus_arap::RigidTransform::IDENTITY;
-        }
-        self.session.rest_changed();
-        self.undo.clear();
-        self.messages.push((
-            Level::Info,
-            "Applied the current shape as the new rest shape (undo history cleared).".into(),
-        ));
     }
 
     fn info_section(&mut self, ui: &mut egui::Ui) {

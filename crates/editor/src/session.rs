@@ -105,22 +105,27 @@ impl SolveStatus {
 
 /// The constraints being edited and the live solver.
 pub struct Session {
-    /// Static anchors and handles with their current rigid transforms.
-    pub constraints: ConstraintSet,
+    /// Static anchors and handles with their current rigid transforms: read with
+    /// [`Session::constraints`]; vertex lists change through
+    /// [`Session::constraints_mut`] (which counts the change), transforms through
+    /// [`Session::transform_mut`].
+    constraints: ConstraintSet,
+    /// Counts the borrows that may have changed a vertex list of `constraints`.
+    constraints_version: u64,
     /// Solver options (energy, smoothness, weights, method, history).
-    pub options: SolverOptions,
+    pub(crate) options: SolverOptions,
     /// Run options (init, stopping rule, tolerance, iteration cap).
-    pub run: RunOptions,
+    pub(crate) run: RunOptions,
     /// Index into `constraints.handles` of the handle the gizmo is on.
-    pub active_handle: Option<usize>,
+    pub(crate) active_handle: Option<usize>,
     /// Per-frame budget for iterations when the solver runs inline, ms.
-    pub budget_ms: f64,
+    pub(crate) budget_ms: f64,
     /// Energy history for the plot.
-    pub history: EnergyHistory,
+    pub(crate) history: EnergyHistory,
     /// Status for the panels.
-    pub status: SolveStatus,
+    pub(crate) status: SolveStatus,
     /// While true (a brush stroke is in progress) the solver is not refactorized.
-    pub hold: bool,
+    pub(crate) hold: bool,
     /// A gizmo drag is in progress (its iterations are one edit in the plot).
     dragging: bool,
     /// The problem changed and its setup waits one frame (showing "preparing").
@@ -160,6 +165,7 @@ impl Default for Session {
     fn default() -> Self {
         Self {
             constraints: ConstraintSet::default(),
+            constraints_version: 0,
             options: SolverOptions::default(),
             run: RunOptions::default(),
             active_handle: None,
@@ -191,6 +197,83 @@ impl Default for Session {
 }
 
 impl Session {
+    /// Static anchors and handles with their current rigid transforms.
+    pub fn constraints(&self) -> &ConstraintSet {
+        &self.constraints
+    }
+
+    /// A counter that changes whenever the vertex lists may have changed (not with the
+    /// handles' transforms): a cache key for what depends on the lists only, such as
+    /// the vertex colours.
+    pub fn constraints_version(&self) -> u64 {
+        self.constraints_version
+    }
+
+    /// The constraint set and the active handle, to edit the vertex lists (counted in
+    /// [`Session::constraints_version`]). The caller keeps the lists sorted and unique.
+    pub(crate) fn constraints_mut(&mut self) -> (&mut ConstraintSet, &mut Option<usize>) {
+        self.constraints_version += 1;
+        (&mut self.constraints, &mut self.active_handle)
+    }
+
+    /// Replaces the constraint set (a loaded scene, an undo step); `constraints` must
+    /// have sorted, unique lists.
+    pub(crate) fn set_constraints(&mut self, constraints: ConstraintSet) {
+        self.constraints_version += 1;
+        self.constraints = constraints;
+    }
+
+    /// Handle `h`'s rigid transform, to change (a gizmo drag, the transform panel).
+    pub(crate) fn transform_mut(&mut self, h: usize) -> Option<&mut RigidTransform> {
+        self.constraints
+            .handles
+            .get_mut(h)
+            .map(|hd| &mut hd.transform)
+    }
+
+    /// Every handle's rigid transform, to change.
+    pub(crate) fn transforms_mut(&mut self) -> impl Iterator<Item = &mut RigidTransform> {
+        self.constraints
+            .handles
+            .iter_mut()
+            .map(|hd| &mut hd.transform)
+    }
+
+    /// Solver options (energy, smoothness, weights, method, history).
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Run options (initialisation, stopping rule, tolerance, safety limit).
+    pub fn run(&self) -> &RunOptions {
+        &self.run
+    }
+
+    /// Index into the handles of the one the gizmo is on.
+    pub fn active_handle(&self) -> Option<usize> {
+        self.active_handle
+    }
+
+    /// Per-frame budget of an inline solver, ms.
+    pub fn budget_ms(&self) -> f64 {
+        self.budget_ms
+    }
+
+    /// The energy history the plot shows.
+    pub fn history(&self) -> &EnergyHistory {
+        &self.history
+    }
+
+    /// What the panels show of the solve.
+    pub fn status(&self) -> &SolveStatus {
+        &self.status
+    }
+
+    /// A brush stroke is in progress: the solver is not refactorized until it ends.
+    pub fn hold(&self) -> bool {
+        self.hold
+    }
+
     fn current_key(&self) -> FactorKey {
         FactorKey {
             static_vertices: self.constraints.static_vertices.clone(),
@@ -660,6 +743,7 @@ impl Session {
 
     /// Adds a handle over `vertices` and makes it active; returns its index.
     pub fn add_handle(&mut self, vertices: Vec<u32>) -> usize {
+        self.constraints_version += 1;
         self.constraints.handles.push(Handle {
             vertices,
             transform: RigidTransform::IDENTITY,

@@ -171,7 +171,7 @@ impl Editor {
         let unchanged = self.saved_key.as_ref().is_some_and(|(id, v, c, o, r)| {
             *id == doc.mesh_id()
                 && *v == doc.positions_version()
-                && *c == self.session.constraints
+                && c == self.session.constraints()
                 && *o == self.session.options
                 && *r == self.session.run
         });
@@ -186,7 +186,7 @@ impl Editor {
         let key = (
             doc.mesh_id(),
             doc.positions_version(),
-            self.session.constraints.clone(),
+            self.session.constraints().clone(),
             self.session.options,
             self.session.run,
         );

@@ -84,15 +84,8 @@ impl Editor {
 
     /// Applies a selection edit with the current tool; returns whether anything changed.
     fn select(&mut self, op: SelectOp, vertices: &[u32], target: &mut Option<usize>) -> bool {
-        let s = &mut self.session;
-        selection::apply(
-            &mut s.constraints,
-            &mut s.active_handle,
-            target,
-            self.tool,
-            op,
-            vertices,
-        )
+        let (constraints, active) = self.session.constraints_mut();
+        selection::apply(constraints, active, target, self.tool, op, vertices)
     }
 
     /// Handles pointer input in the view, draws the view, the gizmo and the overlays.
@@ -126,7 +119,7 @@ impl Editor {
         let has_active = self
             .session
             .active_handle
-            .is_some_and(|h| h < self.session.constraints.handles.len());
+            .is_some_and(|h| h < self.session.constraints().handles.len());
         let on_gizmo = has_active
             && (self.gizmo.dragging() || press_pos.is_some_and(|p| pressed && self.gizmo.hit(p)));
 
@@ -170,7 +163,7 @@ impl Editor {
         if input.response.hovered() && modifiers.ctrl {
             let zoom = ui.input(|i| i.zoom_delta());
             if zoom != 1.0 {
-                self.brush_radius_frac = (self.brush_radius_frac * zoom).clamp(0.002, 0.5);
+                self.set_brush_radius_frac(self.brush_radius_frac * zoom);
             }
         }
         self.pointer.hover = if self.tool.selects() && in_rect(hover) && !self.gizmo.dragging() {
@@ -227,7 +220,7 @@ impl Editor {
             let v = hit.nearest_vertex;
             let on_handle = self
                 .session
-                .constraints
+                .constraints()
                 .handles
                 .iter()
                 .position(|h| h.vertices.binary_search(&v).is_ok());
@@ -249,9 +242,13 @@ impl Editor {
     /// additions do not move the gizmo.
     fn freeze_pivots(&mut self) {
         let Some(doc) = &self.doc else { return };
-        for h in &mut self.session.constraints.handles {
-            if h.transform.pivot.is_none() {
-                h.transform.pivot = cactus_arap::handle_centroid(&doc.rest_pos, &h.vertices);
+        for h in 0..self.session.constraints().handles.len() {
+            let handle = &self.session.constraints().handles[h];
+            if handle.transform.pivot.is_none() {
+                let centroid = cactus_arap::handle_centroid(&doc.rest_pos, &handle.vertices);
+                if let Some(t) = self.session.transform_mut(h) {
+                    t.pivot = centroid;
+                }
             }
         }
     }
@@ -346,7 +343,7 @@ impl Editor {
         let Some(pivot) = self.session.pivot_rest(doc, h) else {
             return;
         };
-        let current = self.session.constraints.handles[h].transform;
+        let current = self.session.constraints().handles[h].transform;
         let finite = pivot
             .iter()
             .chain(&current.translation)
@@ -375,18 +372,24 @@ impl Editor {
             .frame(ui, &self.view, h, pivot, &current, pointer_free);
         match outcome {
             GizmoOutcome::DragStarted => self.record_undo(),
-            GizmoOutcome::Moved(t) => self.session.constraints.handles[h].transform = t,
+            GizmoOutcome::Moved(t) => {
+                if let Some(current) = self.session.transform_mut(h) {
+                    *current = t;
+                }
+            }
             // A drag that did not move the handle leaves no step.
             GizmoOutcome::DragEnded => self.drop_undo_if_unchanged(),
             GizmoOutcome::Cancelled(t) => {
                 // Back to the pose before the drag, exactly (not a re-solve from the
                 // dragged shape, which ARAP's path dependence would not bring back).
-                self.session.constraints.handles[h].transform = t;
+                if let Some(current) = self.session.transform_mut(h) {
+                    *current = t;
+                }
                 self.revert_open_edit();
             }
             GizmoOutcome::Hovered | GizmoOutcome::Idle => {}
         }
-        let t = self.session.constraints.handles[h].transform;
+        let t = self.session.constraints().handles[h].transform;
         let pivot_world = (DVec3::from_array(pivot) + DVec3::from_array(t.translation)).to_array();
         self.gizmo_points = self.gizmo.part_points(&self.view, pivot_world, &t.rotation);
     }
@@ -396,16 +399,17 @@ impl Editor {
         let Some(h) = self
             .session
             .active_handle
-            .filter(|&h| h < self.session.constraints.handles.len())
+            .filter(|&h| h < self.session.constraints().handles.len())
         else {
             return;
         };
         self.record_undo();
-        let t = &mut self.session.constraints.handles[h].transform;
-        for k in 0..3 {
-            t.translation[k] += delta[k];
+        if let Some(t) = self.session.transform_mut(h) {
+            for k in 0..3 {
+                t.translation[k] += delta[k];
+            }
         }
-        if self.session.constraints.handles[h]
+        if self.session.constraints().handles[h]
             .transform
             .pivot
             .is_none()

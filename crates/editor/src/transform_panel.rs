@@ -50,12 +50,12 @@ impl Editor {
         let Some(h) = self
             .session
             .active_handle
-            .filter(|&h| h < self.session.constraints.handles.len())
+            .filter(|&h| h < self.session.constraints().handles.len())
         else {
             self.pointer.numeric_edit_open = false;
             return;
         };
-        let before = self.session.constraints.handles[h].transform;
+        let before = self.session.constraints().handles[h].transform;
         let mut translation = before.translation;
         let mut angles = euler_xyz_degrees(&before.rotation);
         let shown_angles = angles;
@@ -122,7 +122,9 @@ impl Editor {
                     self.record_undo();
                     self.pointer.numeric_edit_open = true;
                 }
-                self.session.constraints.handles[h].transform = t;
+                if let Some(current) = self.session.transform_mut(h) {
+                    *current = t;
+                }
             }
         }
         if !editing {
@@ -135,9 +137,10 @@ impl Editor {
             && before != RigidTransform::IDENTITY
         {
             self.record_undo();
-            let t = &mut self.session.constraints.handles[h].transform;
-            t.rotation = RigidTransform::IDENTITY.rotation;
-            t.translation = [0.0; 3];
+            if let Some(t) = self.session.transform_mut(h) {
+                t.rotation = RigidTransform::IDENTITY.rotation;
+                t.translation = [0.0; 3];
+            }
         }
     }
 }

@@ -20,12 +20,12 @@ fn harness() -> Harness<'static, CactusApp> {
 fn settle(harness: &mut Harness<'static, CactusApp>) {
     for _ in 0..2000 {
         harness.step();
-        if !harness.state().handle().with(|e| e.session.busy()) {
+        if !harness.state().handle().with(|e| e.session().busy()) {
             break;
         }
     }
     assert!(
-        !harness.state().handle().with(|e| e.session.busy()),
+        !harness.state().handle().with(|e| e.session().busy()),
         "solver never went idle"
     );
     harness.run();
@@ -33,7 +33,7 @@ fn settle(harness: &mut Harness<'static, CactusApp>) {
 
 /// The view's rectangle in image pixels (pixels_per_point is 1 in the harness).
 fn view_rect(harness: &Harness<'static, CactusApp>) -> egui::Rect {
-    harness.state().handle().with(|e| e.view.rect)
+    harness.state().handle().with(|e| e.view().rect)
 }
 
 fn rgb(img: &image::RgbaImage, x: f32, y: f32) -> [u8; 3] {
@@ -88,7 +88,7 @@ fn per_vertex_colours_reach_the_screen() {
     let rect = view_rect(&harness);
     let before = harness.render().expect("render");
     harness.state().handle().with(|e| {
-        let doc = e.doc.as_mut().expect("demo loaded");
+        let doc = e.doc_mut().expect("demo loaded");
         let n = doc.vertex_count();
         doc.set_colors(vec![RED; n]);
     });
@@ -118,7 +118,7 @@ fn wireframe_toggle_changes_the_mesh_pixels() {
     harness
         .state()
         .handle()
-        .with(|e| e.view.settings.wireframe = true);
+        .with(|e| e.view_mut().settings.wireframe = true);
     harness.run();
     let wired = harness.render().expect("render");
     let mut changed = 0;
@@ -142,9 +142,7 @@ fn editor_ui_snapshot() {
     // Timings and rounding-level energies differ between runs: pin them so the snapshot
     // shows the layout, the colours and the 3D view.
     harness.state().handle().with(|e| {
-        e.session.status.last_iteration_ms = 1.0;
-        e.session.status.factor_ms = 10.0;
-        e.session.history = Default::default();
+        e.pin_timings_for_snapshots();
     });
     harness.run();
     // Tolerant: software rasterisers may differ in anti-aliased edges.

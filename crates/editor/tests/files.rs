@@ -16,7 +16,7 @@ fn exported_mesh_reloads_with_the_current_positions_in_input_order() {
     let h = harness();
     with(&h, |e| {
         // Move the shape so that export must write current, not rest, positions.
-        let doc = e.doc.as_mut().unwrap();
+        let doc = e.doc_mut().unwrap();
         for p in &mut doc.cur_pos {
             p[1] += 0.25;
         }
@@ -28,7 +28,7 @@ fn exported_mesh_reloads_with_the_current_positions_in_input_order() {
         ] {
             let (name, bytes) = e.export_bytes(format).unwrap();
             let loaded = cactus_mesh::load_bytes(&name, &bytes).unwrap();
-            let doc = e.doc.as_ref().unwrap();
+            let doc = e.doc().unwrap();
             assert_eq!(
                 loaded.mesh.triangles, *doc.triangles,
                 "{name}: triangle order"
@@ -62,18 +62,18 @@ fn scene_json_round_trips_through_save_and_load() {
         // Loading a scene is undoable.
         assert!(e.undo());
         assert_eq!(
-            e.session.constraints.handles[0].transform.translation,
+            e.session().constraints().handles[0].transform.translation,
             [0.0; 3]
         );
         // A scene whose handle sits far off is framed: its gizmo is in view.
         scene.handles[0].translation = [6.0, 4.0, 0.0];
         e.open_bytes("far.json", scene.to_json_pretty().as_bytes());
         let centre = e.active_gizmo_centre().expect("gizmo").as_vec3();
-        let on_screen = e.view.screen_from_world(centre).expect("in front");
+        let on_screen = e.view().screen_from_world(centre).expect("in front");
         assert!(
-            e.view.rect.contains(on_screen),
+            e.view().rect.contains(on_screen),
             "{on_screen:?} in {:?}",
-            e.view.rect
+            e.view().rect
         );
     });
 }
@@ -82,10 +82,10 @@ fn scene_json_round_trips_through_save_and_load() {
 fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
     let h = harness();
     with(&h, |e| {
-        let before_mesh = e.doc.as_ref().unwrap().cur_pos.clone();
+        let before_mesh = e.doc().unwrap().cur_pos.clone();
         let before_scene = e.scene();
         let errors_before = e
-            .messages
+            .messages()
             .iter()
             .filter(|(l, _)| *l == Level::Error)
             .count();
@@ -98,7 +98,7 @@ fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
         e.open_bytes("typo.json", br#"{"statik": [0]}"#);
 
         let errors: Vec<&String> = e
-            .messages
+            .messages()
             .iter()
             .filter(|(l, _)| *l == Level::Error)
             .map(|(_, m)| m)
@@ -113,22 +113,22 @@ fn bad_files_keep_the_mesh_and_edits_and_show_the_error() {
             "{errors:?}"
         );
         assert!(errors.iter().any(|m| m.contains("statik")), "{errors:?}");
-        assert_eq!(e.doc.as_ref().unwrap().cur_pos, before_mesh);
+        assert_eq!(e.doc().unwrap().cur_pos, before_mesh);
         assert_eq!(e.scene(), before_scene);
         // The latest error also shows over the view, and fades.
         let now = cactus_editor::session::now_ms();
-        let (text, alpha) = e.messages.notification(now).expect("a notification");
+        let (text, alpha) = e.messages().notification(now).expect("a notification");
         assert_eq!(Some(&text.to_string()), errors.last().copied());
         assert_eq!(alpha, 1.0);
         assert!(
-            e.messages
+            e.messages()
                 .notification(now + cactus_editor::messages::NOTIFICATION_MS)
                 .is_none()
         );
         // The lines are grouped under the mesh they concern, in order.
-        let groups = e.messages.groups();
+        let groups = e.messages().groups();
         let (mesh, lines) = groups.last().expect("a group");
-        assert_eq!(*mesh, e.doc.as_ref().unwrap().name);
+        assert_eq!(*mesh, e.doc().unwrap().name);
         assert_eq!(lines.last().map(|l| &l.1), errors.last().copied());
     });
 }
@@ -182,11 +182,11 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     ]);
     h.run_steps(2);
     with(&h, |e| {
-        let doc = e.doc.as_ref().expect("a mesh");
+        let doc = e.doc().expect("a mesh");
         assert_eq!(doc.name, "tetra.off");
         assert_eq!(doc.vertex_count(), 4);
         assert!(
-            e.messages
+            e.messages()
                 .iter()
                 .any(|(_, m)| m == "Saved /somewhere/x.obj"),
             "the dialog's message is shown"
@@ -194,7 +194,7 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     });
 
     // Export hands the bytes to the shell's save dialog (no "Saved" until it answers).
-    let messages_before = with(&h, |e| e.messages.len());
+    let messages_before = with(&h, |e| e.messages().len());
     with(&h, |e| e.export_mesh(cactus_mesh::Format::Obj)).expect("export");
     let saved = platform.saved.borrow().clone();
     assert_eq!(saved.len(), 1);
@@ -209,7 +209,7 @@ fn file_menu_goes_through_the_shells_dialogs_and_their_answers_arrive_later() {
     );
     let reloaded = cactus_mesh::load_bytes(&saved[0].0, &saved[0].1).expect("valid OBJ");
     assert_eq!(reloaded.mesh.positions.len(), 4);
-    assert_eq!(with(&h, |e| e.messages.len()), messages_before);
+    assert_eq!(with(&h, |e| e.messages().len()), messages_before);
 }
 
 #[test]
@@ -224,7 +224,7 @@ fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
     h.step();
     with(&h, |e| {
         assert_eq!(e.pending_open(), Some("big.off"));
-        assert_ne!(e.doc.as_ref().map(|d| d.name.as_str()), Some("big.off"));
+        assert_ne!(e.doc().map(|d| d.name.as_str()), Some("big.off"));
     });
     assert!(
         h.query_by_label_contains("Loading big.off").is_some(),
@@ -233,7 +233,7 @@ fn a_big_file_shows_a_loading_notice_for_a_frame_before_it_is_parsed() {
     h.run_steps(3);
     with(&h, |e| {
         assert_eq!(e.pending_open(), None);
-        let doc = e.doc.as_ref().expect("a mesh");
+        let doc = e.doc().expect("a mesh");
         assert_eq!((doc.name.as_str(), doc.vertex_count()), ("big.off", 4));
     });
     assert!(h.query_by_label_contains("Loading big.off").is_none());

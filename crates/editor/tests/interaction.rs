@@ -19,10 +19,10 @@ fn harness() -> H {
 fn click_in_static_mode_selects_the_vertex_under_the_cursor() {
     let mut h = harness();
     clear_scene(&mut h);
-    with(&h, |e| e.tool = Tool::Static);
+    with(&h, |e| e.set_tool(Tool::Static));
     let (v, at) = visible_vertex_near_centre(&h);
     click(&mut h, at);
-    let statics = with(&h, |e| e.session.constraints.static_vertices.clone());
+    let statics = with(&h, |e| e.session().constraints().static_vertices.clone());
     assert_eq!(
         statics,
         vec![v],
@@ -35,15 +35,15 @@ fn brush_stroke_selects_a_connected_patch() {
     let mut h = harness();
     clear_scene(&mut h);
     with(&h, |e| {
-        e.tool = Tool::Static;
-        e.brush_radius_frac = 0.05;
+        e.set_tool(Tool::Static);
+        e.set_brush_radius_frac(0.05);
     });
     let (_, at) = visible_vertex_near_centre(&h);
     drag(&mut h, at, at + egui::vec2(25.0, 0.0), 5);
     h.run_steps(2);
     let (statics, connected) = with(&h, |e| {
-        let doc = e.doc.as_ref().unwrap();
-        let s = e.session.constraints.static_vertices.clone();
+        let doc = e.doc().unwrap();
+        let s = e.session().constraints().static_vertices.clone();
         // Connectedness: flood fill inside the selection from its first vertex.
         let set: std::collections::HashSet<u32> = s.iter().copied().collect();
         let mut seen = std::collections::HashSet::new();
@@ -78,9 +78,9 @@ fn bar_with_handle() -> H {
     with(&h, |e| {
         e.load_demo("bar").unwrap();
         // Look at the handle, as a user would, so the whole gizmo is in view.
-        let doc = e.doc.as_ref().unwrap();
-        let p = e.session.pivot_rest(doc, 0).unwrap();
-        e.view.camera.pivot_world = glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        let doc = e.doc().unwrap();
+        let p = e.session().pivot_rest(doc, 0).unwrap();
+        e.view_mut().camera.pivot_world = glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
     });
     common::wait_converged(&mut h, 200);
     h.run_steps(2);
@@ -90,22 +90,22 @@ fn bar_with_handle() -> H {
 #[test]
 fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     let mut h = bar_with_handle();
-    let before_pos = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let before_pos = with(&h, |e| e.doc().unwrap().cur_pos.clone());
     let points = with(&h, |e| e.gizmo_points()).expect("the active handle has a gizmo");
     let tip = pos(points.translate[0]);
     let origin_screen = with(&h, |e| {
-        let t = e.session.constraints.handles[0].transform;
-        let doc = e.doc.as_ref().unwrap();
-        let p = e.session.pivot_rest(doc, 0).unwrap();
+        let t = e.session().constraints().handles[0].transform;
+        let doc = e.doc().unwrap();
+        let p = e.session().pivot_rest(doc, 0).unwrap();
         let w = glam::Vec3::new(
             (p[0] + t.translation[0]) as f32,
             (p[1] + t.translation[1]) as f32,
             (p[2] + t.translation[2]) as f32,
         );
-        e.view.screen_from_world(w).unwrap()
+        e.view().screen_from_world(w).unwrap()
     });
     let edits_before = with(&h, |e| {
-        e.session.history.current().map_or(0, |ep| ep.number)
+        e.session().history().current().map_or(0, |ep| ep.number)
     });
     let along = (tip - origin_screen).normalized();
     drag(&mut h, tip, tip + along * 60.0, 12);
@@ -119,14 +119,14 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
     // Let the solve finish, then check the result.
     for _ in 0..300 {
         h.step();
-        if with(&h, |e| e.session.status.converged) {
+        if with(&h, |e| e.session().status().converged) {
             break;
         }
     }
     with(&h, |e| {
         assert_handle_meets_its_targets(e);
-        let doc = e.doc.as_ref().unwrap();
-        let handle = &e.session.constraints.handles[0];
+        let doc = e.doc().unwrap();
+        let handle = &e.session().constraints().handles[0];
         // Free vertices moved.
         let moved = doc
             .cur_pos
@@ -137,7 +137,7 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
         assert!(moved > handle.vertices.len(), "{moved} vertices moved");
         // The whole drag is one edit of the plot, with its drag span; once the drag
         // ended, the energy never increases.
-        let ep = e.session.history.current().expect("an edit");
+        let ep = e.session().history().current().expect("an edit");
         assert_eq!(ep.number, edits_before + 1, "one edit for the drag");
         let [_, drag_end] = ep.drag.expect("the drag's span");
         assert!(ep.settled && !ep.capped, "the edit converged");
@@ -158,16 +158,16 @@ fn demo_in_view(demo: &str, view: cactus_render::camera::StandardView) -> H {
     let mut h = harness();
     with(&h, |e| {
         e.load_demo(demo).unwrap();
-        e.view.camera.set_standard_view(view);
+        e.view_mut().camera.set_standard_view(view);
     });
     h.run_steps(3);
     h
 }
 
 fn gizmo_centre_world(e: &cactus_editor::Editor) -> glam::DVec3 {
-    let doc = e.doc.as_ref().unwrap();
-    let t = e.session.constraints.handles[0].transform;
-    glam::DVec3::from_array(e.session.pivot_rest(doc, 0).unwrap())
+    let doc = e.doc().unwrap();
+    let t = e.session().constraints().handles[0].transform;
+    glam::DVec3::from_array(e.session().pivot_rest(doc, 0).unwrap())
         + glam::DVec3::from_array(t.translation)
 }
 
@@ -186,14 +186,14 @@ fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
         (pos(p.center), gizmo_centre_world(e))
     });
     // The handle is well off the view's centre: its y arrow is drawn and pickable.
-    let view_centre = with(&h, |e| e.view.rect.center());
+    let view_centre = with(&h, |e| e.view().rect.center());
     assert!(
         (centre - view_centre).length() > 100.0,
         "{demo} {view:?}: the handle is off centre: {centre:?} vs {view_centre:?}"
     );
     // The centre circle wins over the arrow drawn as a stub over it.
     assert_eq!(
-        with(&h, |e| e.gizmo.pick(centre)),
+        with(&h, |e| e.gizmo().pick(centre)),
         Some(transform_gizmo_egui::GizmoMode::TranslateView),
         "{demo} {view:?}"
     );
@@ -203,10 +203,16 @@ fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
     let (after_screen, after, depth_axis) = with(&h, |e| {
         let w = gizmo_centre_world(e);
         let s = e
-            .view
+            .view()
             .screen_from_world(w.as_vec3())
             .expect("the handle is in view");
-        let back = e.view.camera.world_from_view().z_axis.truncate().as_dvec3();
+        let back = e
+            .view()
+            .camera
+            .world_from_view()
+            .z_axis
+            .truncate()
+            .as_dvec3();
         (s, w, back)
     });
     let moved = after - before;
@@ -224,26 +230,28 @@ fn view_plane_drag(demo: &str, view: cactus_render::camera::StandardView) {
 #[test]
 fn dragging_a_ring_rotates_the_handle() {
     let mut h = bar_with_handle();
-    with(&h, |e| e.gizmo.kind = GizmoKind::Rotate);
+    with(&h, |e| e.set_gizmo_kind(GizmoKind::Rotate));
     h.run_steps(3);
     let points = with(&h, |e| e.gizmo_points()).expect("gizmo");
     // Drag along the ring tangent: the ring point, moved perpendicular to its radius.
     let centre = with(&h, |e| {
-        let doc = e.doc.as_ref().unwrap();
-        let p = e.session.pivot_rest(doc, 0).unwrap();
-        e.view
+        let doc = e.doc().unwrap();
+        let p = e.session().pivot_rest(doc, 0).unwrap();
+        e.view()
             .screen_from_world(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
             .unwrap()
     });
     let ring = pos(points.rotate[2]);
     assert!(
-        with(&h, |e| e.gizmo.hit(ring)),
+        with(&h, |e| e.gizmo().hit(ring)),
         "the ring point grabs the ring"
     );
     let radial = (ring - centre).normalized();
     let tangent = egui::vec2(-radial.y, radial.x);
     drag(&mut h, ring, ring + tangent * 40.0, 10);
-    let r = with(&h, |e| e.session.constraints.handles[0].transform.rotation);
+    let r = with(&h, |e| {
+        e.session().constraints().handles[0].transform.rotation
+    });
     let off_identity: f64 = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
         .map(|(i, j)| (r[i][j] - if i == j { 1.0 } else { 0.0 }).abs())
@@ -255,7 +263,7 @@ fn dragging_a_ring_rotates_the_handle() {
 fn undo_restores_the_exact_previous_scene() {
     let mut h = harness();
     clear_scene(&mut h);
-    with(&h, |e| e.tool = Tool::Static);
+    with(&h, |e| e.set_tool(Tool::Static));
     let before = with(&h, |e| e.scene());
     let (_, at) = visible_vertex_near_centre(&h);
     click(&mut h, at);
@@ -276,8 +284,8 @@ fn undo_restores_the_exact_previous_scene() {
 fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     let mut h = bar_with_handle();
     let before = handle_translation(&h);
-    let undo_before = with(&h, |e| e.undo.undo_len());
-    let shape_before = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let undo_before = with(&h, |e| e.undo_stack().undo_len());
+    let shape_before = with(&h, |e| e.doc().unwrap().cur_pos.clone());
     let tip = pos(with(&h, |e| e.gizmo_points()).expect("gizmo").translate[0]);
     h.hover_at(tip);
     h.step();
@@ -297,11 +305,11 @@ fn escape_during_a_gizmo_drag_restores_the_pose_from_before() {
     h.drop_at(tip + egui::vec2(80.0, 0.0));
     h.run_steps(3);
     assert_eq!(handle_translation(&h), before);
-    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before);
+    assert_eq!(with(&h, |e| e.undo_stack().undo_len()), undo_before);
     // The shape is the one from before the drag, bit for bit (not a re-solve from the
     // dragged shape).
     h.run_steps(10);
-    let shape = with(&h, |e| e.doc.as_ref().unwrap().cur_pos.clone());
+    let shape = with(&h, |e| e.doc().unwrap().cur_pos.clone());
     assert_eq!(shape, shape_before);
 }
 
@@ -311,7 +319,7 @@ fn arrow_keys_move_the_active_handle_in_the_view_plane() {
     let before = handle_translation(&h);
     // The step is 1 % of the mesh diagonal at the time of the key press.
     let (right, step) = with(&h, |e| {
-        let r = e.view.camera.world_from_view().x_axis.truncate();
+        let r = e.view().camera.world_from_view().x_axis.truncate();
         (r, e.mesh_diagonal() * 0.01)
     });
     h.key_press(egui::Key::ArrowRight);
@@ -345,24 +353,25 @@ fn a_worker_thread_solves_to_the_same_shape_as_the_inline_solver() {
         if threaded {
             let engine =
                 cactus_editor::thread_engine::ThreadEngine::spawn(|| {}).expect("a solver thread");
-            with(&h, |e| e.session.set_engine(Box::new(engine)));
+            with(&h, |e| e.set_engine(Box::new(engine)));
         }
         with(&h, |e| e.load_demo("bar").unwrap());
         wait_idle(&mut h);
         with(&h, |e| {
-            let t = &mut e.session.constraints.handles[0].transform;
+            let mut t = e.session().constraints().handles[0].transform;
             t.translation = [0.2, 0.1, -0.05];
             t.rotation =
                 cactus_arap::RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 20.0)
                     .unwrap();
+            e.move_handle(0, t);
         });
         wait_idle(&mut h);
         with(&h, |e| {
             let expected = if threaded { "worker thread" } else { "inline" };
-            assert_eq!(e.session.engine_name(), expected);
-            let edit = e.session.history.current().expect("an edit");
+            assert_eq!(e.session().engine_name(), expected);
+            let edit = e.session().history().current().expect("an edit");
             assert!(edit.energy.len() > 2, "iterations ran");
-            (e.doc.as_ref().unwrap().cur_pos.clone(), edit.energy.clone())
+            (e.doc().unwrap().cur_pos.clone(), edit.energy.clone())
         })
     };
     let (inline_pos, inline_energy) = run(false);
@@ -393,23 +402,27 @@ impl cactus_editor::engine::SolveEngine for DeadEngine {
 #[test]
 fn a_dead_worker_falls_back_to_solving_on_the_ui_thread() {
     let mut h = harness();
-    with(&h, |e| e.session.set_engine(Box::new(DeadEngine)));
+    with(&h, |e| e.set_engine(Box::new(DeadEngine)));
     with(&h, |e| {
         e.load_demo("bar").unwrap();
-        e.session.constraints.handles[0].transform.translation = [0.1, 0.2, 0.0];
+        {
+            let mut t = e.session().constraints().handles[0].transform;
+            t.translation = [0.1, 0.2, 0.0];
+            e.move_handle(0, t);
+        }
     });
     wait_idle(&mut h);
     with(&h, |e| {
-        assert_eq!(e.session.engine_name(), "inline");
+        assert_eq!(e.session().engine_name(), "inline");
         assert!(
-            e.messages
+            e.messages()
                 .iter()
                 .any(|(_, m)| m.contains("the dead worker failed")),
             "the fallback is announced: {:?}",
-            e.messages
+            e.messages()
         );
         assert!(
-            e.session.status.total_iterations > 0,
+            e.session().status().total_iterations > 0,
             "the inline solver ran"
         );
         assert_handle_meets_its_targets(e);
@@ -421,17 +434,20 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     let mut h = harness();
     with(&h, |e| {
         e.load_demo("bar").unwrap();
-        e.session.constraints.handles[0].transform.translation = [f64::NAN, 0.0, 0.0];
+        {
+            let mut t = e.session().constraints().handles[0].transform;
+            t.translation = [f64::NAN, 0.0, 0.0];
+            e.move_handle(0, t);
+        }
     });
     wait_idle(&mut h);
     with(&h, |e| {
-        let message = e.session.status.message.clone().unwrap_or_default();
+        let message = e.session().status().message.clone().unwrap_or_default();
         assert!(message.starts_with("solver:"), "{message}");
-        assert!(e.session.status.failed && !e.session.status.converged);
-        assert_eq!(e.session.status.word(), "failed");
+        assert!(e.session().status().failed && !e.session().status().converged);
+        assert_eq!(e.session().status().word(), "failed");
         assert!(
-            e.doc
-                .as_ref()
+            e.doc()
                 .unwrap()
                 .cur_pos
                 .iter()
@@ -442,16 +458,18 @@ fn a_failed_setup_idles_with_a_message_and_recovers_when_the_handle_moves() {
     });
     // Idle means idle: no more frames are asked for.
     h.run_steps(3);
-    assert!(!with(&h, |e| e.session.busy()));
+    assert!(!with(&h, |e| e.session().busy()));
 
     with(&h, |e| {
-        e.session.constraints.handles[0].transform.translation = [0.0, 0.3, 0.0];
+        let mut t = e.session().constraints().handles[0].transform;
+        t.translation = [0.0, 0.3, 0.0];
+        e.move_handle(0, t);
     });
     wait_idle(&mut h);
     with(&h, |e| {
-        assert!(e.session.status.iterations > 0, "the solve ran again");
+        assert!(e.session().status().iterations > 0, "the solve ran again");
         assert!(
-            e.session.status.converged,
+            e.session().status().converged,
             "the rule held after the recovery"
         );
         assert_handle_meets_its_targets(e);
@@ -475,17 +493,17 @@ fn the_energy_menu_offers_smooth_rotations_with_a_smoothness_slider() {
         h.query_by_label("Smoothness").is_some(),
         "the slider appears"
     );
-    let options = with(&h, |e| e.session.options);
+    let options = with(&h, |e| *e.session().options());
     assert_eq!(options.energy, cactus_arap::EnergyKind::SmoothRotations);
     assert_eq!(options.smoothness, cactus_arap::DEFAULT_SMOOTHNESS);
     // The blob demo's default scene uses it; the bar's does not.
     with(&h, |e| e.load_demo("blob").unwrap());
     h.run_steps(2);
-    let energy = with(&h, |e| e.session.options.energy);
+    let energy = with(&h, |e| e.session().options().energy);
     assert_eq!(energy, cactus_arap::EnergyKind::SmoothRotations);
     with(&h, |e| e.load_demo("bar").unwrap());
     h.run_steps(2);
-    let energy = with(&h, |e| e.session.options.energy);
+    let energy = with(&h, |e| e.session().options().energy);
     assert_eq!(energy, cactus_arap::EnergyKind::Spokes);
 }
 
@@ -518,8 +536,8 @@ fn a_scene_with_unsorted_repeated_lists_is_stored_normalised_with_the_solvers_pi
         unique.dedup();
         assert_eq!(stored.handles[0].vertices, unique);
         // The gizmo's pivot is the solver's: the centroid of the distinct vertices.
-        let doc = e.doc.as_ref().expect("document");
-        let pivot = e.session.pivot_rest(doc, 0).expect("pivot");
+        let doc = e.doc().expect("document");
+        let pivot = e.session().pivot_rest(doc, 0).expect("pivot");
         let solver = cactus_arap::handle_centroid(&doc.rest_pos, &unique).expect("centroid");
         assert_eq!(pivot.map(f64::to_bits), solver.map(f64::to_bits));
     });
@@ -536,7 +554,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
         e.apply_scene(scene, true).unwrap();
     });
     h.run_steps(20);
-    let rest_before = with(&h, |e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    let rest_before = with(&h, |e| e.doc().expect("doc").rest_pos.clone());
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
     assert!(
@@ -546,7 +564,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
     h.get_by_label("Cancel").click();
     h.run_steps(3);
     assert!(h.query_by_label("Apply as rest?").is_none());
-    let rest = with(&h, |e| e.doc.as_ref().expect("doc").rest_pos.clone());
+    let rest = with(&h, |e| e.doc().expect("doc").rest_pos.clone());
     assert!(rest == rest_before, "cancel keeps the rest shape");
 
     h.get_by_label("Apply as rest").click();
@@ -554,7 +572,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
     h.get_by_label("Apply").click();
     h.run_steps(3);
     let (rest, moved) = with(&h, |e| {
-        let doc = e.doc.as_ref().expect("doc");
+        let doc = e.doc().expect("doc");
         (doc.rest_pos.clone(), doc.cur_pos.clone())
     });
     assert!(rest != rest_before, "applied");
@@ -567,7 +585,7 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
         off < 1e-9,
         "the shown shape is the new rest shape ({off} off)"
     );
-    assert_eq!(with(&h, |e| e.undo.undo_len()), 0);
+    assert_eq!(with(&h, |e| e.undo_stack().undo_len()), 0);
     // Now there is no history to lose: the next one applies at once.
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
@@ -578,22 +596,22 @@ fn apply_as_rest_asks_first_when_it_would_clear_the_undo_history() {
 fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_modes() {
     let mut h = harness();
     clear_scene(&mut h);
-    with(&h, |e| e.tool = Tool::Static);
+    with(&h, |e| e.set_tool(Tool::Static));
     h.run_steps(2);
     let (_, on_mesh) = visible_vertex_near_centre(&h);
-    let corner = with(&h, |e| e.view.rect.min) + egui::vec2(12.0, 12.0);
+    let corner = with(&h, |e| e.view().rect.min) + egui::vec2(12.0, 12.0);
     let off_mesh = with(&h, |e| {
-        let ray = e.view.ray_at(corner);
-        e.doc.as_mut().expect("doc").raycast(&ray).is_none()
+        let ray = e.view().ray_at(corner);
+        e.doc_mut().expect("doc").raycast(&ray).is_none()
     });
     assert!(off_mesh, "the corner of the view is off the mesh");
-    let yaw = with(&h, |e| e.view.camera.yaw);
+    let yaw = with(&h, |e| e.view().camera.yaw);
     // A click off the mesh selects nothing and keeps the history.
     click(&mut h, corner);
     let (anchors, undo) = with(&h, |e| {
         (
-            e.session.constraints.static_vertices.len(),
-            e.undo.undo_len(),
+            e.session().constraints().static_vertices.len(),
+            e.undo_stack().undo_len(),
         )
     });
     assert_eq!((anchors, undo), (0, 0));
@@ -602,9 +620,9 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
     h.run_steps(2);
     let (anchors, undo, yaw_after) = with(&h, |e| {
         (
-            e.session.constraints.static_vertices.len(),
-            e.undo.undo_len(),
-            e.view.camera.yaw,
+            e.session().constraints().static_vertices.len(),
+            e.undo_stack().undo_len(),
+            e.view().camera.yaw,
         )
     });
     assert!(anchors > 0, "the stroke painted once it reached the mesh");
@@ -637,8 +655,8 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
     h.run_steps(2);
     let (orbited, anchors_after) = with(&h, |e| {
         (
-            e.view.camera.yaw,
-            e.session.constraints.static_vertices.len(),
+            e.view().camera.yaw,
+            e.session().constraints().static_vertices.len(),
         )
     });
     assert!(
@@ -651,7 +669,7 @@ fn a_paint_stroke_may_start_off_the_mesh_and_the_middle_button_orbits_in_paint_m
 #[test]
 fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_each() {
     let mut h = bar_with_handle();
-    let undo_before = with(&h, |e| e.undo.undo_len());
+    let undo_before = with(&h, |e| e.undo_stack().undo_len());
     // The Move row's X field comes first, then the Rotate row's.
     h.get_all_by_label("X")
         .next()
@@ -665,7 +683,7 @@ fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_eac
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0]);
-    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before + 1);
+    assert_eq!(with(&h, |e| e.undo_stack().undo_len()), undo_before + 1);
 
     h.get_all_by_label("Z")
         .nth(1)
@@ -678,14 +696,16 @@ fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_eac
         .type_text("30");
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
-    let rotation = with(&h, |e| e.session.constraints.handles[0].transform.rotation);
+    let rotation = with(&h, |e| {
+        e.session().constraints().handles[0].transform.rotation
+    });
     let expected =
         cactus_arap::RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0).unwrap();
     for (a, b) in rotation.iter().flatten().zip(expected.iter().flatten()) {
         assert!((a - b).abs() < 1e-12, "{rotation:?}");
     }
     assert_eq!(handle_translation(&h), [0.25, 0.0, 0.0], "the move stays");
-    assert_eq!(with(&h, |e| e.undo.undo_len()), undo_before + 2);
+    assert_eq!(with(&h, |e| e.undo_stack().undo_len()), undo_before + 2);
     // The solver follows the typed pose.
     wait_idle(&mut h);
     with(&h, |e| assert_handle_meets_its_targets(e));
@@ -700,7 +720,7 @@ fn typing_in_the_handle_transform_fields_moves_and_turns_the_handle_one_step_eac
 fn snapping_steps_are_round_model_units_near_two_percent_of_the_mesh() {
     let h = bar_with_handle();
     with(&h, |e| {
-        let step = e.gizmo.snapping.distance;
+        let step = e.gizmo().snapping.distance;
         let frac = step / e.mesh_diagonal();
         assert!(
             (0.01..=0.05).contains(&frac),
@@ -716,22 +736,26 @@ fn every_demo_offers_a_suggested_move_that_settles_without_flips() {
     for name in cactus_mesh::demo::names() {
         with(&h, |e| e.load_demo(name).expect("demo"));
         wait_idle(&mut h);
-        let undo_before = with(&h, |e| e.undo.undo_len());
+        let undo_before = with(&h, |e| e.undo_stack().undo_len());
         h.get_by_label("Try the suggested move").click();
         h.run_steps(2);
         wait_idle(&mut h);
         with(&h, |e| {
             let m = e.suggested_move().expect("a demo's move");
-            assert_eq!(e.undo.undo_len(), undo_before + 1, "{name}: one undo step");
-            let t = e.session.constraints.handles[0].transform;
+            assert_eq!(
+                e.undo_stack().undo_len(),
+                undo_before + 1,
+                "{name}: one undo step"
+            );
+            let t = e.session().constraints().handles[0].transform;
             assert_eq!(t.translation, m.translation, "{name}");
-            assert_eq!(e.session.status.word(), "converged", "{name}");
+            assert_eq!(e.session().status().word(), "converged", "{name}");
             assert_eq!(e.flipped_triangles(), Some(0), "{name}: flipped triangles");
-            let rms = e.session.status.rms_edge_error;
+            let rms = e.session().status().rms_edge_error;
             assert!(rms < m.max_rms_edge_error, "{name}: RMS edge error {rms}");
             assert!(rms > 1e-3, "{name}: the move deformed the mesh ({rms})");
             assert!(
-                e.messages.iter().any(|(_, l)| l.starts_with("Try: ")),
+                e.messages().iter().any(|(_, l)| l.starts_with("Try: ")),
                 "{name}: the move is announced"
             );
         });
@@ -753,7 +777,7 @@ fn a_click_on_a_dialog_over_the_view_does_not_reach_the_tools_under_it() {
     let mut h = common::harness(1600.0, 800.0, 3);
     with(&h, |e| {
         e.load_demo("bar").expect("bar");
-        e.tool = Tool::Static;
+        e.set_tool(Tool::Static);
     });
     h.run_steps(3);
     // An undo step: Apply as rest asks first.
@@ -761,18 +785,18 @@ fn a_click_on_a_dialog_over_the_view_does_not_reach_the_tools_under_it() {
     h.run_steps(2);
     h.get_by_label("Box select").click();
     h.run_steps(2);
-    let before = with(&h, |e| e.session.constraints.clone());
+    let before = with(&h, |e| e.session().constraints().clone());
     h.get_by_label("Apply as rest").click();
     h.run_steps(3);
     let at = h.get_by_label("Cancel").rect().center();
     assert!(
-        with(&h, |e| e.view.rect.contains(at)),
+        with(&h, |e| e.view().rect.contains(at)),
         "the dialog's button at {at:?} is over the view {:?}",
-        with(&h, |e| e.view.rect)
+        with(&h, |e| e.view().rect)
     );
     h.get_by_label("Cancel").click();
     h.run_steps(3);
     assert!(h.query_by_label("Apply as rest?").is_none(), "cancelled");
-    assert_eq!(with(&h, |e| e.session.constraints.clone()), before);
-    assert!(!with(&h, |e| e.session.hold), "no stroke is open");
+    assert_eq!(with(&h, |e| e.session().constraints().clone()), before);
+    assert!(!with(&h, |e| e.session().hold()), "no stroke is open");
 }

@@ -139,7 +139,7 @@ fn run_seed(
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let mut monkey = Monkey::new(device, seed, &log, verbose);
         monkey.run(steps)?;
-        Ok(with(&monkey.h, |e| e.stats.ui_frames))
+        Ok(with(&monkey.h, |e| e.stats().ui_frames))
     }));
     let failure = match outcome {
         Ok(Ok(frames)) => return Ok(frames),
@@ -541,12 +541,11 @@ struct Snapshot {
 fn snapshot(e: &Editor) -> Snapshot {
     Snapshot {
         positions: e
-            .doc
-            .as_ref()
+            .doc()
             .map(|d| d.cur_pos.iter().map(|p| p.map(f64::to_bits)).collect())
             .unwrap_or_default(),
-        constraints: constraint_bits(&e.session.constraints),
-        active: e.session.active_handle,
+        constraints: constraint_bits(e.session().constraints()),
+        active: e.session().active_handle(),
     }
 }
 
@@ -565,22 +564,22 @@ struct LoadState {
 fn load_state(e: &Editor, settled: bool) -> LoadState {
     let s = snapshot(e);
     LoadState {
-        mesh_id: e.doc.as_ref().map(|d| d.mesh_id()),
+        mesh_id: e.doc().map(|d| d.mesh_id()),
         constraints: s.constraints,
         active: s.active,
         positions: settled.then_some(s.positions),
-        options: format!("{:?}", e.session.options),
-        undo: (e.undo.undo_len(), e.undo.redo_len()),
+        options: format!("{:?}", e.session().options()),
+        undo: (e.undo_stack().undo_len(), e.undo_stack().redo_len()),
     }
 }
 
 /// Lines ever added to Messages (the log drops old ones) and the latest.
 fn message_count(e: &Editor) -> usize {
-    e.messages.len() + e.messages.dropped()
+    e.messages().len() + e.messages().dropped()
 }
 
 fn last_message(e: &Editor) -> Option<(Level, String)> {
-    e.messages.iter().next_back().cloned()
+    e.messages().iter().next_back().cloned()
 }
 
 // ---- Invariants ----
@@ -588,7 +587,7 @@ fn last_message(e: &Editor) -> Option<(Level, String)> {
 /// The invariants that hold after every step; the first one broken, if any.
 fn check_invariants(e: &mut Editor) -> Result<(), String> {
     let n = e.vertex_count();
-    let c = &e.session.constraints;
+    let c = e.session().constraints();
     let sorted = |v: &[u32]| v.windows(2).all(|w| w[0] < w[1]);
     if !sorted(&c.static_vertices) || !c.handles.iter().all(|h| sorted(&h.vertices)) {
         return Err(format!("constraint lists not sorted and unique: {c:?}"));
@@ -606,12 +605,12 @@ fn check_invariants(e: &mut Editor) -> Result<(), String> {
     {
         return Err(format!("the constraints conflict: {err}"));
     }
-    if let Some(a) = e.session.active_handle
+    if let Some(a) = e.session().active_handle()
         && a >= c.handles.len()
     {
         return Err(format!("active handle {a} of {} handles", c.handles.len()));
     }
-    let Some(doc) = e.doc.as_ref() else {
+    let Some(doc) = e.doc() else {
         return Err("no mesh".into());
     };
     if doc.rest_pos.len() != n || doc.cur_pos.len() != n {
@@ -639,9 +638,9 @@ fn check_invariants(e: &mut Editor) -> Result<(), String> {
     {
         return Err("the renderer's copy of the shape is stale".into());
     }
-    let s = &e.session.status;
-    let settled = !e.session.hold
-        && !e.session.busy()
+    let s = &e.session().status();
+    let settled = !e.session().hold()
+        && !e.session().busy()
         && (s.converged || s.capped)
         && !s.preparing
         && !s.failed;
@@ -649,8 +648,8 @@ fn check_invariants(e: &mut Editor) -> Result<(), String> {
         if let Some(off) = common::handle_off_target(e) {
             return Err(format!("settled ({}), but {off}", s.word()));
         }
-        let doc = e.doc.as_ref().expect("mesh");
-        for &v in &e.session.constraints.static_vertices {
+        let doc = e.doc().expect("mesh");
+        for &v in &e.session().constraints().static_vertices {
             let (at, rest) = (doc.cur_pos[v as usize], doc.rest_pos[v as usize]);
             if at.map(f64::to_bits) != rest.map(f64::to_bits) {
                 return Err(format!(
@@ -660,13 +659,13 @@ fn check_invariants(e: &mut Editor) -> Result<(), String> {
             }
         }
     }
-    if e.session.constraints.is_empty() && !e.session.hold && s.word() != "idle" {
+    if e.session().constraints().is_empty() && !e.session().hold() && s.word() != "idle" {
         return Err(format!("no constraints, but the status is {}", s.word()));
     }
-    if e.messages.len() > cactus_editor::messages::MAX_LINES {
-        return Err(format!("{} lines in Messages", e.messages.len()));
+    if e.messages().len() > cactus_editor::messages::MAX_LINES {
+        return Err(format!("{} lines in Messages", e.messages().len()));
     }
-    let history = &e.session.history;
+    let history = &e.session().history();
     let points: usize = history.episodes().map(|ep| ep.energy.len()).sum();
     if history.episodes().len() > cactus_editor::energy_history::MAX_EPISODES
         || history.len() > cactus_editor::energy_history::MAX_POINTS
@@ -678,16 +677,16 @@ fn check_invariants(e: &mut Editor) -> Result<(), String> {
             history.len()
         ));
     }
-    if e.undo.undo_len() > cactus_editor::undo::MAX_STEPS
-        || (e.undo.undo_len() > 1 && e.undo.bytes() > e.undo.budget_bytes())
+    if e.undo_stack().undo_len() > cactus_editor::undo::MAX_STEPS
+        || (e.undo_stack().undo_len() > 1 && e.undo_stack().bytes() > e.undo_stack().budget_bytes())
     {
         return Err(format!(
             "undo history of {} steps, {} bytes",
-            e.undo.undo_len(),
-            e.undo.bytes()
+            e.undo_stack().undo_len(),
+            e.undo_stack().bytes()
         ));
     }
-    let cam = &e.view.camera;
+    let cam = &e.view().camera;
     if !(cam.yaw.is_finite() && cam.pitch.is_finite() && cam.distance.is_finite())
         || !cam.pivot_world.is_finite()
     {
@@ -730,13 +729,13 @@ impl<'a> Monkey<'a> {
         let undo_budget = pick(&mut Rng(seed ^ 0x756e_646f), &[None, None, Some(160_000)]);
         let h = common::build_on(device, 1100.0, 1000.0);
         with(&h, |e| {
-            e.session.set_engine(Box::new(CountedEngine {
+            e.set_engine(Box::new(CountedEngine {
                 live: LiveSolver::new(),
                 events: Vec::new(),
                 per_frame,
             }));
             if let Some(bytes) = undo_budget {
-                e.undo = cactus_editor::undo::UndoStack::with_budget(bytes);
+                e.reset_undo_with_budget(bytes);
             }
         });
         // No frame yet: the first action loads a small mesh, so the start-up demo is
@@ -793,7 +792,7 @@ impl<'a> Monkey<'a> {
                 self.seed,
                 s.positions.len(),
                 s.constraints.1.len(),
-                e.stats.ui_frames
+                e.stats().ui_frames
             )
         });
         self.note(end);
@@ -873,7 +872,7 @@ impl<'a> Monkey<'a> {
     // ---- Input helpers ----
 
     fn view_rect(&self) -> egui::Rect {
-        with(&self.h, |e| e.view.rect)
+        with(&self.h, |e| e.view().rect)
     }
 
     /// A random point in the view.
@@ -939,7 +938,7 @@ impl<'a> Monkey<'a> {
             &mut self.h,
             [common::button(start, button, true, modifiers)],
         );
-        let grabbed = with(&self.h, |e| e.gizmo.dragging());
+        let grabbed = with(&self.h, |e| e.gizmo().dragging());
         for (i, &p) in path.iter().enumerate().skip(1) {
             let mut events = vec![egui::Event::PointerMoved(p)];
             if escape_at == Some(i) {
@@ -985,7 +984,7 @@ impl<'a> Monkey<'a> {
         );
         self.note(format!("{:3} key {k:?} (tool {tool:?})", self.step));
         self.tap(Modifiers::NONE, k);
-        let now = with(&self.h, |e| e.tool);
+        let now = with(&self.h, |e| e.tool());
         ensure(now == tool, || format!("key {k:?} gave the tool {now:?}"))
     }
 
@@ -1001,7 +1000,7 @@ impl<'a> Monkey<'a> {
         );
         self.note(format!("{:3} key {k:?} (gizmo {kind:?})", self.step));
         self.tap(Modifiers::NONE, k);
-        let now = with(&self.h, |e| e.gizmo.kind);
+        let now = with(&self.h, |e| e.gizmo().kind);
         ensure(now == kind, || format!("key {k:?} gave the gizmo {now:?}"))
     }
 
@@ -1024,9 +1023,9 @@ impl<'a> Monkey<'a> {
             ],
         );
         self.note(format!("{:3} key {m:?} {k:?} (view)", self.step));
-        let tool = with(&self.h, |e| e.tool);
+        let tool = with(&self.h, |e| e.tool());
         self.tap(m, k);
-        let now = with(&self.h, |e| e.tool);
+        let now = with(&self.h, |e| e.tool());
         ensure(now == tool, || {
             format!("view key {k:?} changed the tool to {now:?}")
         })
@@ -1052,13 +1051,13 @@ impl<'a> Monkey<'a> {
         self.note(format!("{:3} key {m:?} {k:?} (nudge)", self.step));
         let (undo_before, active) = with(&self.h, |e| {
             let active = e
-                .session
-                .active_handle
-                .filter(|&a| a < e.session.constraints.handles.len());
-            (e.undo.undo_len(), active)
+                .session()
+                .active_handle()
+                .filter(|&a| a < e.session().constraints().handles.len());
+            (e.undo_stack().undo_len(), active)
         });
         self.tap(m, k);
-        let undo_after = with(&self.h, |e| e.undo.undo_len());
+        let undo_after = with(&self.h, |e| e.undo_stack().undo_len());
         // One step more, unless the history's limits dropped old ones.
         let ok = match active {
             Some(_) => (1..=undo_before + 1).contains(&undo_after),
@@ -1075,7 +1074,7 @@ impl<'a> Monkey<'a> {
         let k = pick(&mut self.rng, &[Key::OpenBracket, Key::CloseBracket]);
         self.note(format!("{:3} key {k:?} (brush)", self.step));
         self.tap(Modifiers::NONE, k);
-        let r = with(&self.h, |e| e.brush_radius_frac);
+        let r = with(&self.h, |e| e.brush_radius_frac());
         ensure((0.002..=0.5).contains(&r), || format!("brush radius {r}"))
     }
 
@@ -1088,7 +1087,9 @@ impl<'a> Monkey<'a> {
     /// Ctrl+Z: one step back, and the restored shape is held.
     fn undo_key(&mut self) -> Outcome {
         self.note(format!("{:3} key Ctrl+Z", self.step));
-        let (undo, redo) = with(&self.h, |e| (e.undo.undo_len(), e.undo.redo_len()));
+        let (undo, redo) = with(&self.h, |e| {
+            (e.undo_stack().undo_len(), e.undo_stack().redo_len())
+        });
         self.tap(CTRL, Key::Z);
         self.expect_history_step(undo, redo, true)
     }
@@ -1101,13 +1102,17 @@ impl<'a> Monkey<'a> {
             (CTRL, Key::Y)
         };
         self.note(format!("{:3} key {m:?} {k:?} (redo)", self.step));
-        let (undo, redo) = with(&self.h, |e| (e.undo.undo_len(), e.undo.redo_len()));
+        let (undo, redo) = with(&self.h, |e| {
+            (e.undo_stack().undo_len(), e.undo_stack().redo_len())
+        });
         self.tap(m, k);
         self.expect_history_step(undo, redo, false)
     }
 
     fn expect_history_step(&mut self, undo: usize, redo: usize, back: bool) -> Outcome {
-        let (undo_now, redo_now) = with(&self.h, |e| (e.undo.undo_len(), e.undo.redo_len()));
+        let (undo_now, redo_now) = with(&self.h, |e| {
+            (e.undo_stack().undo_len(), e.undo_stack().redo_len())
+        });
         let possible = if back { undo > 0 } else { redo > 0 };
         let expected = match (possible, back) {
             (false, _) => (undo, redo),
@@ -1152,12 +1157,12 @@ impl<'a> Monkey<'a> {
             self.step,
             if y { "Ctrl+Y" } else { "Ctrl+Shift+Z" }
         ));
-        let (before, undo) = with(&self.h, |e| (snapshot(e), e.undo.undo_len()));
+        let (before, undo) = with(&self.h, |e| (snapshot(e), e.undo_stack().undo_len()));
         if undo == 0 {
             return Ok(());
         }
         self.tap(CTRL, Key::Z);
-        let undone = with(&self.h, |e| e.undo.undo_len());
+        let undone = with(&self.h, |e| e.undo_stack().undo_len());
         // One step back (the byte limit may drop old ones as well).
         ensure(undone < undo, || {
             format!("Ctrl+Z left {undone} undo steps of {undo}")
@@ -1196,7 +1201,7 @@ impl<'a> Monkey<'a> {
     fn click(&mut self) -> Outcome {
         let at = self.target_point();
         let m = self.modifiers();
-        let tool = with(&self.h, |e| e.tool);
+        let tool = with(&self.h, |e| e.tool());
         self.note(format!(
             "{:3} click at ({:.1}, {:.1}) {m:?}, tool {tool:?}",
             self.step, at.x, at.y
@@ -1218,7 +1223,7 @@ impl<'a> Monkey<'a> {
 
     /// After a release no stroke holds the solver.
     fn expect_released(&self) -> Outcome {
-        let hold = with(&self.h, |e| e.session.hold);
+        let hold = with(&self.h, |e| e.session().hold());
         ensure(!hold, || {
             "the solver is still held after the release".into()
         })
@@ -1246,7 +1251,7 @@ impl<'a> Monkey<'a> {
         let tool = if k.is_some() {
             tool
         } else {
-            with(&self.h, |e| e.tool)
+            with(&self.h, |e| e.tool())
         };
         let start = self.target_point();
         let moves = 1 + self.rng.below(3) as usize;
@@ -1350,7 +1355,7 @@ impl<'a> Monkey<'a> {
     /// cancelled with Esc.
     fn gizmo_drag(&mut self) -> Outcome {
         let Some((points_now, kind)) =
-            with(&self.h, |e| e.gizmo_points().map(|p| (p, e.gizmo.kind)))
+            with(&self.h, |e| e.gizmo_points().map(|p| (p, e.gizmo().kind)))
         else {
             self.note(format!(
                 "{:3} gizmo drag: no gizmo, a stroke instead",
@@ -1382,17 +1387,21 @@ impl<'a> Monkey<'a> {
             }
         ));
         let (before, undo_before, settled) = with(&self.h, |e| {
-            (snapshot(e), e.undo.undo_len(), common::is_settled(e))
+            (
+                snapshot(e),
+                e.undo_stack().undo_len(),
+                common::is_settled(e),
+            )
         });
         let grabbed = self.pointer_drag(PointerButton::Primary, Modifiers::NONE, &path, escape_at);
         self.expect_released()?;
-        let dragging = with(&self.h, |e| e.gizmo.dragging());
+        let dragging = with(&self.h, |e| e.gizmo().dragging());
         ensure(!dragging, || "the gizmo drags on after the release".into())?;
         if !grabbed {
             // The point missed the gizmo (a part hidden edge-on, say): a stroke or an orbit.
             self.note(format!("{:3}   (the press missed the gizmo)", self.step));
         } else if escape_at.is_some() {
-            let (after, undo_after) = with(&self.h, |e| (snapshot(e), e.undo.undo_len()));
+            let (after, undo_after) = with(&self.h, |e| (snapshot(e), e.undo_stack().undo_len()));
             ensure(after.constraints == before.constraints, || {
                 "Esc in a gizmo drag did not restore the pose from before it".into()
             })?;
@@ -1432,7 +1441,7 @@ impl<'a> Monkey<'a> {
             .push(egui::Event::ModifiersChanged(Modifiers::NONE));
         // The side panel's visible part, at least: left of the view, as tall as the view.
         let shown = |h: &H| {
-            let view = with(h, |e| e.view.rect);
+            let view = with(h, |e| e.view().rect);
             let panel = egui::Rect::from_min_max(
                 egui::pos2(0.0, view.min.y),
                 egui::pos2(view.min.x, view.max.y),
@@ -1488,8 +1497,8 @@ impl<'a> Monkey<'a> {
         let clicked = self.button_click(label);
         if clicked && label == "Reset pose" {
             let t = with(&self.h, |e| {
-                e.session
-                    .constraints
+                e.session()
+                    .constraints()
                     .handles
                     .iter()
                     .map(|h| h.transform)
@@ -1509,11 +1518,11 @@ impl<'a> Monkey<'a> {
         self.note(format!("{:3} button Try the suggested move", self.step));
         let offered = with(&self.h, |e| {
             e.suggested_move()
-                .filter(|_| !e.session.constraints.handles.is_empty())
+                .filter(|_| !e.session().constraints().handles.is_empty())
         });
         let clicked = self.button_click("Try the suggested move");
         if let (Some(m), true) = (offered, clicked) {
-            let t = with(&self.h, |e| e.session.constraints.handles[0].transform);
+            let t = with(&self.h, |e| e.session().constraints().handles[0].transform);
             ensure(t.translation == m.translation, || {
                 format!("the suggested move left the handle at {t:?}")
             })?;
@@ -1522,14 +1531,14 @@ impl<'a> Monkey<'a> {
     }
 
     fn active_handle(&mut self) -> Outcome {
-        let handles = with(&self.h, |e| e.session.constraints.handles.len());
+        let handles = with(&self.h, |e| e.session().constraints().handles.len());
         if handles == 0 {
             return self.click();
         }
         let k = self.rng.below(handles as u64) as usize;
         self.note(format!("{:3} button #{}", self.step, k + 1));
         if self.button_click(&format!("#{}", k + 1)) {
-            let active = with(&self.h, |e| e.session.active_handle);
+            let active = with(&self.h, |e| e.session().active_handle());
             ensure(active == Some(k), || {
                 format!("the button #{} made {active:?} active", k + 1)
             })?;
@@ -1555,11 +1564,15 @@ impl<'a> Monkey<'a> {
             ensure(!open, || format!("{answer} left the confirmation open"))?;
         }
         let (after, undo, identity) = with(&self.h, |e| {
-            let identity = e.session.constraints.handles.iter().all(|h| {
+            let identity = e.session().constraints().handles.iter().all(|h| {
                 h.transform.translation == [0.0; 3]
                     && h.transform.rotation == cactus_arap::RigidTransform::IDENTITY.rotation
             });
-            (snapshot(e), e.undo.undo_len() + e.undo.redo_len(), identity)
+            (
+                snapshot(e),
+                e.undo_stack().undo_len() + e.undo_stack().redo_len(),
+                identity,
+            )
         });
         if !asked || answer == "Apply" {
             ensure(undo == 0 && identity, || {
@@ -1577,7 +1590,7 @@ impl<'a> Monkey<'a> {
     fn energy_menu(&mut self) -> Outcome {
         let names = ["spokes", "spokes-and-rims", "smooth-rotations"];
         let target = pick(&mut self.rng, &names);
-        let current = with(&self.h, |e| match e.session.options.energy {
+        let current = with(&self.h, |e| match e.session().options().energy {
             EnergyKind::Spokes => "spokes",
             EnergyKind::SpokesAndRims => "spokes-and-rims",
             EnergyKind::SmoothRotations => "smooth-rotations",
@@ -1589,7 +1602,7 @@ impl<'a> Monkey<'a> {
         if !self.click_node(target, false, false) {
             return Err(format!("the energy menu has no {target}"));
         }
-        let now = with(&self.h, |e| e.session.options.energy);
+        let now = with(&self.h, |e| e.session().options().energy);
         let expected = match target {
             "spokes" => EnergyKind::Spokes,
             "spokes-and-rims" => EnergyKind::SpokesAndRims,
@@ -1606,8 +1619,9 @@ impl<'a> Monkey<'a> {
         let r = self.rng.below(6);
         let choice = self.rng.below(60) as usize;
         let line = with(&self.h, |e| {
-            let (o, run) = (&mut e.session.options, &mut e.session.run);
-            match r {
+            let (mut options, mut run) = (*e.session().options(), *e.session().run());
+            let o = &mut options;
+            let line = match r {
                 0 => {
                     o.weights = [
                         WeightKind::Cotan,
@@ -1639,7 +1653,10 @@ impl<'a> Monkey<'a> {
                     run.tolerance = [1e-12, 1e-6, 1e-3, 1e-1][choice % 4];
                     format!("tolerance {}", run.tolerance)
                 }
-            }
+            };
+            e.set_solver_options(options);
+            e.set_run_options(run);
+            line
         });
         self.note(format!("{:3} setting: {line}", self.step));
         self.h.step();
@@ -1707,7 +1724,7 @@ impl<'a> Monkey<'a> {
         });
         self.drop_file(&name, bytes);
         self.expect_drop(&name, expect, &before, messages_before, |e| {
-            let doc = e.doc.as_ref().expect("mesh");
+            let doc = e.doc().expect("mesh");
             ensure(doc.name == name, || {
                 format!("dropped {name}, the mesh is {}", doc.name)
             })?;
@@ -1717,7 +1734,7 @@ impl<'a> Monkey<'a> {
                 })?;
             }
             ensure(
-                e.session.constraints.is_empty() && e.undo.undo_len() == 0,
+                e.session().constraints().is_empty() && e.undo_stack().undo_len() == 0,
                 || format!("{name} opened with constraints or undo steps"),
             )
         })
@@ -1759,13 +1776,13 @@ impl<'a> Monkey<'a> {
                     .map_err(|err| format!("the valid scene is not: {err}"))?
                     .normalized();
                 ensure(
-                    constraint_bits(&e.session.constraints) == constraint_bits(&expected),
+                    constraint_bits(e.session().constraints()) == constraint_bits(&expected),
                     || "the loaded scene's constraints differ from the file's".into(),
                 )?;
-                ensure(e.session.options == scene.solver_options(), || {
+                ensure(*e.session().options() == scene.solver_options(), || {
                     "the loaded scene's solver options differ from the file's".into()
                 })?;
-                ensure(e.session.run == scene.run_options(), || {
+                ensure(*e.session().run() == scene.run_options(), || {
                     "the loaded scene's run options differ from the file's".into()
                 })?;
             }

@@ -49,7 +49,7 @@ fn settle_and_save(h: &mut H, store: &MemoryStore) {
                     cactus_editor::session_store::decode(store.0.borrow().as_ref().expect("saved"))
                         .expect("decodes")
                         .cur_pos,
-                    e.doc.as_ref().expect("mesh").cur_pos.clone(),
+                    e.doc().expect("mesh").cur_pos.clone(),
                 )
             });
             if saved == now {
@@ -74,17 +74,18 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
     with(&h, |e| {
         e.load_demo("bar").expect("bar");
         e.record_undo();
-        e.session.constraints.handles[0].transform = RigidTransform {
-            rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0)
-                .expect("axis"),
-            translation: [0.6, -0.2, 0.1],
-            pivot: None,
-        };
+        e.move_handle(
+            0,
+            RigidTransform {
+                rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], 30.0)
+                    .expect("axis"),
+                translation: [0.6, -0.2, 0.1],
+                pivot: None,
+            },
+        );
     });
     settle_and_save(&mut h, &store);
-    let (pos, scene) = with(&h, |e| {
-        (e.doc.as_ref().expect("mesh").cur_pos.clone(), e.scene())
-    });
+    let (pos, scene) = with(&h, |e| (e.doc().expect("mesh").cur_pos.clone(), e.scene()));
 
     // A new editor (the next start) asks; Restore brings it all back.
     let mut again = editor_with(&store);
@@ -92,7 +93,7 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
     again.get_by_label("Restore").click();
     again.run_steps(3);
     with(&again, |e| {
-        let doc = e.doc.as_ref().expect("mesh");
+        let doc = e.doc().expect("mesh");
         assert_eq!(doc.name, "bar");
         let bits = |p: &[[f64; 3]]| p.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&doc.cur_pos), bits(&pos), "the shape, bit for bit");
@@ -100,7 +101,7 @@ fn an_edited_session_comes_back_exactly_in_a_new_editor() {
     });
     // The solver holds the restored shape.
     again.run_steps(20);
-    let held = with(&again, |e| e.doc.as_ref().expect("mesh").cur_pos.clone());
+    let held = with(&again, |e| e.doc().expect("mesh").cur_pos.clone());
     assert_eq!(held, pos);
 
     // Start clean forgets it.
@@ -118,7 +119,11 @@ fn a_damaged_store_gives_a_clean_start_and_a_message() {
             let mut h = editor_with(&store);
             with(&h, |e| {
                 e.record_undo();
-                e.session.constraints.handles[0].transform.translation = [0.0, 0.1, 0.0];
+                {
+                    let mut t = e.session().constraints().handles[0].transform;
+                    t.translation = [0.0, 0.1, 0.0];
+                    e.move_handle(0, t);
+                }
             });
             settle_and_save(&mut h, &store);
         }
@@ -137,16 +142,12 @@ fn a_damaged_store_gives_a_clean_start_and_a_message() {
         let h = editor_with(&store);
         with(&h, |e| {
             assert!(
-                e.messages
+                e.messages()
                     .iter()
                     .any(|(_, m)| m.starts_with("The saved session was discarded")),
                 "damage {damage}: a message"
             );
-            assert_eq!(
-                e.doc.as_ref().expect("mesh").name,
-                "cactus",
-                "a clean start"
-            );
+            assert_eq!(e.doc().expect("mesh").name, "cactus", "a clean start");
         });
         assert!(
             store.0.borrow().is_none(),

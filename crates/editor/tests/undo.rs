@@ -5,6 +5,7 @@
 mod common;
 
 use cactus_arap::RigidTransform;
+use cactus_editor::selection::{SelectOp, Tool};
 use common::{H, Positions, Rng, cur_pos, same_bits, settle, status_word, transform, with};
 
 /// The bar demo with its default anchors and handle, settled.
@@ -19,7 +20,7 @@ fn bar() -> H {
 fn move_handle(h: &mut H, t: RigidTransform) {
     with(h, |e| {
         e.record_undo();
-        e.session.constraints.handles[0].transform = t;
+        e.move_handle(0, t);
     });
 }
 
@@ -59,14 +60,14 @@ fn undo_after_a_drag_and_a_rotation_restores_the_shapes_bit_for_bit() {
     settle(&mut h);
     assert_eq!(status_word(&h), "converged");
     assert!(!same_bits(&cur_pos(&h), &dragged));
-    assert_eq!(with(&h, |e| e.undo.redo_len()), 0);
+    assert_eq!(with(&h, |e| e.undo_stack().redo_len()), 0);
 }
 
 #[test]
 fn a_shape_recorded_mid_solve_comes_back_as_it_was_and_says_so() {
     let mut h = bar();
     // One iteration per frame.
-    with(&h, |e| e.session.budget_ms = 0.0);
+    with(&h, |e| e.set_budget_ms(0.0));
     move_handle(&mut h, transform([0.0, 0.0, 1.0], 40.0, [0.0, 0.3, 0.3]));
     // A few frames only: the next drag starts before the solver has settled.
     h.run_steps(2);
@@ -109,19 +110,17 @@ fn any_sequence_of_edits_undos_and_redos_shows_the_stored_shapes_bit_for_bit() {
                 2 => {
                     let v = rng.below(n) as u32;
                     let edited = with(&h, |e| {
-                        let c = &e.session.constraints;
+                        let c = e.session().constraints();
                         if c.handles.iter().any(|hd| hd.vertices.contains(&v)) {
                             return false;
                         }
+                        let op = if c.static_vertices.binary_search(&v).is_ok() {
+                            SelectOp::Subtract
+                        } else {
+                            SelectOp::Add
+                        };
                         e.record_undo();
-                        let s = &mut e.session.constraints.static_vertices;
-                        match s.binary_search(&v) {
-                            Ok(i) => {
-                                s.remove(i);
-                            }
-                            Err(i) => s.insert(i, v),
-                        }
-                        true
+                        e.select_with(Tool::Static, op, &[v])
                     });
                     if edited {
                         undo.push(before);
@@ -183,7 +182,7 @@ fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
     let bytes = with(&h, |e| e.vertex_count()) * 24;
     // Room for three distinct shapes.
     with(&h, |e| {
-        e.undo = cactus_editor::undo::UndoStack::with_budget(3 * bytes);
+        e.reset_undo_with_budget(3 * bytes);
     });
     for i in 1..=6 {
         move_handle(
@@ -193,27 +192,28 @@ fn the_history_is_bounded_in_bytes_and_says_when_it_drops_steps() {
         settle(&mut h);
     }
     with(&h, |e| {
-        assert!(e.undo.bytes() <= 3 * bytes, "{} bytes", e.undo.bytes());
-        assert_eq!(e.undo.undo_len(), 3);
         assert!(
-            e.messages
+            e.undo_stack().bytes() <= 3 * bytes,
+            "{} bytes",
+            e.undo_stack().bytes()
+        );
+        assert_eq!(e.undo_stack().undo_len(), 3);
+        assert!(
+            e.messages()
                 .iter()
                 .any(|(_, m)| m.contains("Undo history: dropped the")),
             "a message says old steps were dropped"
         );
     });
     // Selection-only edits share the shape: they cost no bytes.
-    let before = with(&h, |e| e.undo.bytes());
+    let before = with(&h, |e| e.undo_stack().bytes());
     with(&h, |e| {
         for v in [0u32, 1, 2] {
             e.record_undo();
-            let s = &mut e.session.constraints.static_vertices;
-            if let Err(i) = s.binary_search(&v) {
-                s.insert(i, v);
-            }
+            e.select_with(Tool::Static, SelectOp::Add, &[v]);
         }
     });
-    assert!(with(&h, |e| e.undo.bytes()) <= before);
+    assert!(with(&h, |e| e.undo_stack().bytes()) <= before);
 }
 
 #[test]
@@ -226,8 +226,8 @@ fn a_step_recorded_before_the_solver_saw_the_edit_does_not_come_back_as_converge
         move_handle(&mut h, transform([0.0, 0.0, 1.0], 30.0, [0.0, 0.3, 0.3]));
         settle(&mut h);
         let v = with(&h, |e| {
-            let doc = e.doc.as_ref().expect("mesh");
-            let c = &e.session.constraints;
+            let doc = e.doc().expect("mesh");
+            let c = e.session().constraints();
             let v = (0..doc.vertex_count() as u32)
                 .filter(|v| c.static_vertices.binary_search(v).is_err())
                 .filter(|v| {
@@ -244,10 +244,7 @@ fn a_step_recorded_before_the_solver_saw_the_edit_does_not_come_back_as_converge
                 })
                 .expect("a free vertex");
             e.record_undo();
-            let s = &mut e.session.constraints.static_vertices;
-            if let Err(i) = s.binary_search(&v) {
-                s.insert(i, v);
-            }
+            e.select_with(Tool::Static, SelectOp::Add, &[v]);
             v
         });
         h.run_steps(frames);
@@ -256,7 +253,7 @@ fn a_step_recorded_before_the_solver_saw_the_edit_does_not_come_back_as_converge
         assert!(with(&h, |e| e.redo()));
         h.run_steps(10);
         let (at, rest) = with(&h, |e| {
-            let doc = e.doc.as_ref().expect("mesh");
+            let doc = e.doc().expect("mesh");
             (doc.cur_pos[v as usize], doc.rest_pos[v as usize])
         });
         assert_ne!(

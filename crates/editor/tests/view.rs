@@ -20,7 +20,7 @@ fn harness() -> H {
 /// ring) lie inside the view with `margin` points to spare.
 fn assert_gizmo_in_view(h: &H, what: &str, margin: f32) {
     with(h, |e| {
-        let rect = e.view.rect;
+        let rect = e.view().rect;
         let inner = rect.shrink(margin);
         let points = e
             .gizmo_points()
@@ -35,7 +35,7 @@ fn assert_gizmo_in_view(h: &H, what: &str, margin: f32) {
             );
         }
         let c = egui::pos2(points.center[0], points.center[1]);
-        let r = e.gizmo.screen_radius();
+        let r = e.gizmo().screen_radius();
         assert!(
             inner.shrink(r).contains(c),
             "{what}: the gizmo (radius {r}) around {c:?} leaves {inner:?}"
@@ -46,11 +46,11 @@ fn assert_gizmo_in_view(h: &H, what: &str, margin: f32) {
 /// Every vertex of the current shape projects inside the view.
 fn assert_mesh_in_view(h: &H, what: &str) {
     with(h, |e| {
-        let rect = e.view.rect;
-        let doc = e.doc.as_ref().unwrap();
+        let rect = e.view().rect;
+        let doc = e.doc().unwrap();
         for (i, p) in doc.cur_pos_f32().iter().enumerate().step_by(3) {
             let s = e
-                .view
+                .view()
                 .screen_from_world(Vec3::from_array(*p))
                 .unwrap_or_else(|| panic!("{what}: vertex {i} behind the eye"));
             assert!(
@@ -62,7 +62,7 @@ fn assert_mesh_in_view(h: &H, what: &str) {
 }
 
 fn forward(h: &H) -> Vec3 {
-    with(h, |e| -e.view.camera.world_from_view().z_axis.truncate())
+    with(h, |e| -e.view().camera.world_from_view().z_axis.truncate())
 }
 
 #[test]
@@ -74,7 +74,7 @@ fn every_demo_opens_and_frames_with_the_whole_gizmo_in_view() {
     for demo in cactus_mesh::demo::names() {
         for kind in [GizmoKind::Translate, GizmoKind::Rotate] {
             with(&h, |e| {
-                e.gizmo.kind = kind;
+                e.set_gizmo_kind(kind);
                 e.load_demo(demo).unwrap();
             });
             h.run_steps(2);
@@ -82,9 +82,9 @@ fn every_demo_opens_and_frames_with_the_whole_gizmo_in_view() {
             assert_mesh_in_view(&h, &format!("{demo} on load"));
             // Look from somewhere else, move the pivot off, zoom in; then F.
             with(&h, |e| {
-                e.view.camera.orbit(2.0, -0.9);
-                e.view.camera.pivot_world += Vec3::new(0.3, -0.2, 0.1);
-                e.view.camera.distance *= 0.3;
+                e.view_mut().camera.orbit(2.0, -0.9);
+                e.view_mut().camera.pivot_world += Vec3::new(0.3, -0.2, 0.1);
+                e.view_mut().camera.distance *= 0.3;
             });
             h.key_press(Key::F);
             h.run_steps(2);
@@ -101,12 +101,16 @@ fn frame_handle_brings_a_far_moved_gizmo_back_into_view() {
         e.load_demo("bar").unwrap();
         // A large edit: the handle five mesh diagonals away, behind the camera's side.
         let d = e.mesh_diagonal() * 5.0;
-        e.session.constraints.handles[0].transform.translation = [d, -d, d];
+        {
+            let mut t = e.session().constraints().handles[0].transform;
+            t.translation = [d, -d, d];
+            e.move_handle(0, t);
+        }
     });
     h.run_steps(2);
     let off = with(&h, |e| {
         e.gizmo_points()
-            .is_none_or(|p| !e.view.rect.contains(egui::pos2(p.center[0], p.center[1])))
+            .is_none_or(|p| !e.view().rect.contains(egui::pos2(p.center[0], p.center[1])))
     });
     assert!(off, "the edit took the gizmo out of view");
     h.key_press(Key::Period);
@@ -114,7 +118,7 @@ fn frame_handle_brings_a_far_moved_gizmo_back_into_view() {
     assert_gizmo_in_view(&h, "after Frame handle (.)", 8.0);
     // The menu entry does the same.
     with(&h, |e| {
-        e.view.camera.pivot_world = Vec3::splat(-50.0);
+        e.view_mut().camera.pivot_world = Vec3::splat(-50.0);
     });
     h.run_steps(1);
     h.get_by_label("View").click();
@@ -127,9 +131,9 @@ fn frame_handle_brings_a_far_moved_gizmo_back_into_view() {
 #[test]
 fn a_100_point_orbit_drag_turns_the_camera_by_40_degrees() {
     let mut h = harness();
-    with(&h, |e| e.tool = Tool::Navigate);
+    with(&h, |e| e.set_tool(Tool::Navigate));
     let (rect, yaw0, pitch0) = with(&h, |e| {
-        (e.view.rect, e.view.camera.yaw, e.view.camera.pitch)
+        (e.view().rect, e.view().camera.yaw, e.view().camera.pitch)
     });
     // Empty space near the view's top-left corner (the mesh and gizmo are centred).
     let from = rect.min + egui::vec2(40.0, 40.0);
@@ -137,10 +141,10 @@ fn a_100_point_orbit_drag_turns_the_camera_by_40_degrees() {
         (egui::vec2(100.0, 0.0), true),
         (egui::vec2(0.0, 100.0), false),
     ] {
-        let (yaw_before, pitch_before) = with(&h, |e| (e.view.camera.yaw, e.view.camera.pitch));
+        let (yaw_before, pitch_before) = with(&h, |e| (e.view().camera.yaw, e.view().camera.pitch));
         common::drag(&mut h, from, from + delta, 20);
         h.run_steps(1);
-        let (yaw, pitch) = with(&h, |e| (e.view.camera.yaw, e.view.camera.pitch));
+        let (yaw, pitch) = with(&h, |e| (e.view().camera.yaw, e.view().camera.pitch));
         let turned = if horizontal {
             let d = (yaw_before - yaw).rem_euclid(std::f32::consts::TAU);
             d.to_degrees()
@@ -157,7 +161,7 @@ fn a_100_point_orbit_drag_turns_the_camera_by_40_degrees() {
 #[test]
 fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
     let mut h = harness();
-    with(&h, |e| e.tool = Tool::Navigate);
+    with(&h, |e| e.set_tool(Tool::Navigate));
     let shift = Modifiers::SHIFT;
     let ctrl_shift = Modifiers::SHIFT | Modifiers::CTRL;
     for (mods, key, view) in [
@@ -175,7 +179,7 @@ fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
             (f - view.forward_world()).length() < 1e-5,
             "{mods:?}+{key:?}: looks along {f}, not {view:?}"
         );
-        assert_eq!(with(&h, |e| e.tool), Tool::Navigate, "{key:?}");
+        assert_eq!(with(&h, |e| e.tool()), Tool::Navigate, "{key:?}");
         assert_gizmo_in_view(&h, &format!("{view:?}"), 8.0);
     }
     // The View menu has them too.
@@ -187,7 +191,7 @@ fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
     // Shift+F resets to the canonical three-quarter view.
     h.key_press_modifiers(shift, Key::F);
     h.run_steps(2);
-    let (yaw, pitch) = with(&h, |e| (e.view.camera.yaw, e.view.camera.pitch));
+    let (yaw, pitch) = with(&h, |e| (e.view().camera.yaw, e.view().camera.pitch));
     assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH));
     // A quick Shift+3 whose Shift is already up when the frame reads the modifiers is
     // still a view key, not the Erase tool.
@@ -201,12 +205,12 @@ fn the_view_keys_give_the_standard_views_without_touching_the_tools() {
         });
     }
     h.run_steps(2);
-    assert_eq!(with(&h, |e| e.tool), Tool::Navigate);
+    assert_eq!(with(&h, |e| e.tool()), Tool::Navigate);
     assert!((forward(&h) - StandardView::Right.forward_world()).length() < 1e-5);
     // The plain digits are still the tools.
     h.key_press(Key::Num1);
     h.run_steps(1);
-    assert_eq!(with(&h, |e| e.tool), Tool::Static);
+    assert_eq!(with(&h, |e| e.tool()), Tool::Static);
 }
 
 #[test]
@@ -219,12 +223,12 @@ fn a_new_mesh_opens_at_the_canonical_view_whatever_the_last_view_was() {
     ] {
         with(&h, |e| {
             e.standard_view(view);
-            e.view.camera.orbit(0.4, -0.3);
+            e.view_mut().camera.orbit(0.4, -0.3);
         });
         h.run_steps(1);
         with(&h, |e| e.load_demo(demo).unwrap());
         h.run_steps(2);
-        let (yaw, pitch) = with(&h, |e| (e.view.camera.yaw, e.view.camera.pitch));
+        let (yaw, pitch) = with(&h, |e| (e.view().camera.yaw, e.view().camera.pitch));
         assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH), "{demo}");
     }
     // A mesh file too.
@@ -234,7 +238,7 @@ fn a_new_mesh_opens_at_the_canonical_view_whatever_the_last_view_was() {
         e.load_mesh_bytes("tet.obj", obj.as_bytes()).unwrap();
     });
     h.run_steps(2);
-    let (yaw, pitch) = with(&h, |e| (e.view.camera.yaw, e.view.camera.pitch));
+    let (yaw, pitch) = with(&h, |e| (e.view().camera.yaw, e.view().camera.pitch));
     assert_eq!((yaw, pitch), (CANONICAL_YAW, CANONICAL_PITCH), "tet.obj");
     assert_mesh_in_view(&h, "tet.obj");
 }
@@ -250,18 +254,12 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     h.get_by_label("Z up").click();
     h.run_steps(3);
     with(&h, |e| {
-        let cam = &e.view.camera;
+        let cam = &e.view().camera;
         assert_eq!(cam.up, cactus_render::UpAxis::Z);
         assert_eq!((cam.yaw, cam.pitch), (CANONICAL_YAW, CANONICAL_PITCH));
         // The grid lies across z, under the mesh.
-        let lo = e
-            .doc
-            .as_ref()
-            .expect("mesh")
-            .cur_bounds()
-            .expect("bounds")
-            .0;
-        assert_eq!(e.view.settings.ground_height, lo.z);
+        let lo = e.doc().expect("mesh").cur_bounds().expect("bounds").0;
+        assert_eq!(e.view().settings.ground_height, lo.z);
     });
     assert_gizmo_in_view(&h, "z up", 8.0);
     // The front view looks along +y now.
@@ -275,23 +273,23 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     // 5: orthographic; the view keeps its size, the gizmo stays in view, and a click still
     // picks the vertex under the cursor.
     let size_before = with(&h, |e| {
-        let cam = &e.view.camera;
+        let cam = &e.view().camera;
         let up = cam.world_from_view().y_axis.truncate();
-        e.view.screen_from_world(cam.pivot_world + up * 0.5)
+        e.view().screen_from_world(cam.pivot_world + up * 0.5)
     });
     h.key_press(Key::Num5);
     h.run_steps(2);
     with(&h, |e| {
         assert_eq!(
-            e.view.camera.projection,
+            e.view().camera.projection,
             cactus_render::Projection::Orthographic
         );
-        assert_eq!(e.tool, Tool::Navigate, "5 is no tool key");
+        assert_eq!(e.tool(), Tool::Navigate, "5 is no tool key");
     });
     let size_after = with(&h, |e| {
-        let cam = &e.view.camera;
+        let cam = &e.view().camera;
         let up = cam.world_from_view().y_axis.truncate();
-        e.view.screen_from_world(cam.pivot_world + up * 0.5)
+        e.view().screen_from_world(cam.pivot_world + up * 0.5)
     });
     let (a, b) = (size_before.expect("in view"), size_after.expect("in view"));
     assert!(
@@ -300,7 +298,7 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     );
     assert_gizmo_in_view(&h, "orthographic", 8.0);
     with(&h, |e| {
-        e.tool = Tool::Static;
+        e.set_tool(Tool::Static);
         let mut scene = e.scene();
         scene.static_vertices.clear();
         e.apply_scene(scene, false).expect("scene");
@@ -325,12 +323,12 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     });
     common::click(&mut h, at);
     let picked = with(&h, |e| {
-        let doc = e.doc.as_ref().expect("mesh");
-        let s = &e.session.constraints.static_vertices;
+        let doc = e.doc().expect("mesh");
+        let s = &e.session().constraints().static_vertices;
         // The clicked vertex, or one at the same screen point (the bar's far side lines up
         // with its near side in a parallel view).
         s.len() == 1 && {
-            let p = e.view.screen_from_world(Vec3::from_array(
+            let p = e.view().screen_from_world(Vec3::from_array(
                 doc.cur_pos[s[0] as usize].map(|c| c as f32),
             ));
             p.is_some_and(|p| p.distance(at) < 3.0)
@@ -338,9 +336,9 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     });
     let state = with(&h, |e| {
         (
-            e.session.constraints.static_vertices.clone(),
-            e.tool,
-            e.view.ray_at(at),
+            e.session().constraints().static_vertices.clone(),
+            e.tool(),
+            e.view().ray_at(at),
         )
     });
     assert!(
@@ -352,7 +350,7 @@ fn z_up_and_orthographic_views_still_frame_pick_and_drive_the_gizmo() {
     h.run_steps(2);
     with(&h, |e| {
         assert_eq!(
-            e.view.camera.projection,
+            e.view().camera.projection,
             cactus_render::Projection::Perspective
         )
     });
@@ -372,7 +370,7 @@ fn a_scene_handle_too_far_for_f32_keeps_the_view_finite_and_the_gizmo_drawable()
         );
         with(&h, |e| e.open_bytes("far.json", json.as_bytes()));
         for kind in [GizmoKind::Translate, GizmoKind::Rotate] {
-            with(&h, |e| e.gizmo.kind = kind);
+            with(&h, |e| e.set_gizmo_kind(kind));
             h.run_steps(3);
             h.key_press(Key::Period);
             h.run_steps(3);
@@ -380,13 +378,13 @@ fn a_scene_handle_too_far_for_f32_keeps_the_view_finite_and_the_gizmo_drawable()
             h.run_steps(3);
         }
         with(&h, |e| {
-            let c = &e.view.camera;
+            let c = &e.view().camera;
             assert!(
                 c.pivot_world.is_finite() && c.distance.is_finite() && c.scene_radius.is_finite(),
                 "{far:e}: {c:?}"
             );
             assert_eq!(
-                e.session.constraints.handles[0].transform.translation[0],
+                e.session().constraints().handles[0].transform.translation[0],
                 far
             );
         });
@@ -404,7 +402,7 @@ fn a_wide_field_in_the_side_panel_leaves_the_view_at_least_half_the_window() {
     let json = r#"{"static": [46, 47, 48], "handles": [{"vertices": [125], "translation": [1e150, 0, 0]}]}"#;
     with(&h, |e| e.open_bytes("far.json", json.as_bytes()));
     h.run_steps(5);
-    let (view, window) = with(&h, |e| (e.view.rect, e.ctx().content_rect()));
+    let (view, window) = with(&h, |e| (e.view().rect, e.ctx().content_rect()));
     assert!(
         view.width() >= window.width() * 0.5 - 1.0,
         "the view is {view:?} of the window {window:?}"

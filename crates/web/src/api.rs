@@ -100,8 +100,7 @@ impl CactusApi {
     /// Current positions, xyz per vertex (model units).
     pub fn positions(&self) -> js_sys::Float32Array {
         let flat: Vec<f32> = self.handle.with(|e| {
-            e.doc
-                .as_ref()
+            e.doc()
                 .map(|d| d.cur_pos_f32().iter().flatten().copied().collect())
                 .unwrap_or_default()
         });
@@ -113,8 +112,7 @@ impl CactusApi {
     #[wasm_bindgen(js_name = positions64)]
     pub fn positions64(&self) -> js_sys::Float64Array {
         let flat: Vec<f64> = self.handle.with(|e| {
-            e.doc
-                .as_ref()
+            e.doc()
                 .map(|d| d.cur_pos.iter().flatten().copied().collect())
                 .unwrap_or_default()
         });
@@ -194,7 +192,7 @@ impl CactusApi {
     /// `cactus_editor::energy_history`), edits concatenated in order.
     #[wasm_bindgen(js_name = energyHistory)]
     pub fn energy_history(&self) -> js_sys::Float64Array {
-        let e = self.handle.with(|e| e.session.history.all_energies());
+        let e = self.handle.with(|e| e.session().history().all_energies());
         js_sys::Float64Array::from(&e[..])
     }
 
@@ -231,7 +229,7 @@ impl CactusApi {
     pub fn messages(&self) -> Result<JsValue, JsValue> {
         json(&self.handle.with(|e| {
             serde_json::Value::Array(
-                e.messages
+                e.messages()
                     .iter()
                     .map(|(level, text)| {
                         serde_json::json!({

@@ -35,10 +35,10 @@ impl Platform for WebPlatform {
             match bytes {
                 Ok(bytes) => handle.with(|e| e.open_bytes(&name, &bytes)),
                 Err(err) => handle.with(|e| {
-                    e.messages.push((
+                    e.push_message(
                         cactus_editor::editor::Level::Error,
                         format!("could not read the dropped file {name}: {err}"),
-                    ))
+                    )
                 }),
             }
         });

@@ -95,7 +95,7 @@ fn install_worker(handle: &EditorHandle, ctx: &egui::Context) {
     }
     let ctx = ctx.clone();
     match WorkerEngine::start(move || ctx.request_repaint()) {
-        Ok(engine) => handle.with(|e| e.session.set_engine(Box::new(engine))),
+        Ok(engine) => handle.with(|e| e.set_engine(Box::new(engine))),
         Err(err) => log::warn!("no solver worker ({err:?}); solving on the main thread"),
     }
 }

@@ -62,8 +62,8 @@ pub fn with<R>(h: &H, f: impl FnOnce(&mut Editor) -> R) -> R {
 
 /// Whether the solver has nothing left to do: nothing to send, stopped, not preparing.
 pub fn is_settled(e: &Editor) -> bool {
-    let s = &e.session.status;
-    !e.session.busy() && s.done() && !s.preparing
+    let s = &e.session().status();
+    !e.session().busy() && s.done() && !s.preparing
 }
 
 /// Steps frames until the solver has nothing left to do (at most 400); panics with the
@@ -78,10 +78,10 @@ pub fn settle(h: &mut H) {
     let state = with(h, |e| {
         format!(
             "{} busy {} {:?} static {:?}",
-            e.session.status.word(),
-            e.session.busy(),
-            e.session.status.message,
-            e.session.constraints.static_vertices.len()
+            e.session().status().word(),
+            e.session().busy(),
+            e.session().status().message,
+            e.session().constraints().static_vertices.len()
         )
     });
     panic!("the solver did not settle in 400 frames: {state}");
@@ -93,7 +93,7 @@ pub fn wait_idle(h: &mut H) {
     let started = std::time::Instant::now();
     loop {
         h.step();
-        let (done, capped) = with(h, |e| (is_settled(e), e.session.status.capped));
+        let (done, capped) = with(h, |e| (is_settled(e), e.session().status().capped));
         if done {
             // Stopping at the safety limit is not settling.
             assert!(!capped, "the solver stopped at its iteration cap");
@@ -113,7 +113,7 @@ pub fn wait_converged(h: &mut H, frames: usize) {
     for _ in 0..frames {
         h.step();
         if with(h, |e| {
-            e.session.status.converged && !e.session.status.preparing
+            e.session().status().converged && !e.session().status().preparing
         }) {
             break;
         }
@@ -214,18 +214,18 @@ pub const CTRL: egui::Modifiers = egui::Modifiers {
 
 /// The current shape.
 pub fn cur_pos(h: &H) -> Positions {
-    with(h, |e| e.doc.as_ref().expect("mesh").cur_pos.clone())
+    with(h, |e| e.doc().expect("mesh").cur_pos.clone())
 }
 
 /// The solver's status word.
 pub fn status_word(h: &H) -> &'static str {
-    with(h, |e| e.session.status.word())
+    with(h, |e| e.session().status().word())
 }
 
 /// The first handle's translation.
 pub fn handle_translation(h: &H) -> [f64; 3] {
     with(h, |e| {
-        e.session.constraints.handles[0].transform.translation
+        e.session().constraints().handles[0].transform.translation
     })
 }
 
@@ -249,9 +249,9 @@ pub fn transform(axis: [f64; 3], degrees: f64, translation: [f64; 3]) -> RigidTr
 /// The first vertex of any handle that is not exactly (bitwise) where its rigid
 /// transform puts it, with the two positions.
 pub fn handle_off_target(e: &Editor) -> Option<String> {
-    let doc = e.doc.as_ref()?;
-    for (h, handle) in e.session.constraints.handles.iter().enumerate() {
-        let Some(pivot) = e.session.pivot_rest(doc, h) else {
+    let doc = e.doc()?;
+    for (h, handle) in e.session().constraints().handles.iter().enumerate() {
+        let Some(pivot) = e.session().pivot_rest(doc, h) else {
             continue;
         };
         for &v in &handle.vertices {
@@ -273,9 +273,9 @@ pub fn handle_off_target(e: &Editor) -> Option<String> {
 
 /// The first handle's vertices sit exactly (bitwise) where its rigid transform puts them.
 pub fn assert_handle_meets_its_targets(e: &Editor) {
-    let doc = e.doc.as_ref().unwrap();
-    let handle = &e.session.constraints.handles[0];
-    let pivot = e.session.pivot_rest(doc, 0).unwrap();
+    let doc = e.doc().unwrap();
+    let handle = &e.session().constraints().handles[0];
+    let pivot = e.session().pivot_rest(doc, 0).unwrap();
     for &v in &handle.vertices {
         let target = handle.transform.apply(pivot, doc.rest_pos[v as usize]);
         assert_eq!(doc.cur_pos[v as usize], target, "handle vertex {v}");
@@ -285,7 +285,7 @@ pub fn assert_handle_meets_its_targets(e: &Editor) {
 /// A vertex near the centre of the view that is visible, and its screen position.
 pub fn visible_vertex_near_centre(h: &H) -> (u32, egui::Pos2) {
     with(h, |e| {
-        let centre = e.view.rect.center();
+        let centre = e.view().rect.center();
         let n = e.vertex_count() as u32;
         let mut best: Option<(f32, u32, egui::Pos2)> = None;
         for v in (0..n).step_by(7) {
