@@ -800,3 +800,47 @@ fn a_click_on_a_dialog_over_the_view_does_not_reach_the_tools_under_it() {
     assert_eq!(with(&h, |e| e.session().constraints().clone()), before);
     assert!(!with(&h, |e| e.session().hold()), "no stroke is open");
 }
+
+/// The vertex colours follow the vertex lists and the active handle, not the handles'
+/// transforms: a drag's frames do not recolour the mesh (they did, with a clone of the
+/// whole constraint set per frame), a painted anchor does.
+#[test]
+fn colours_are_remade_for_selection_edits_not_for_handle_moves() {
+    let mut h = harness();
+    wait_idle(&mut h);
+    let version = |h: &H| with(h, |e| e.doc().expect("mesh").colors_version());
+    let before = version(&h);
+    for step in 1..=5 {
+        with(&h, |e| {
+            let mut t = e.session().constraints().handles[0].transform;
+            t.translation = [0.02 * step as f64, 0.0, 0.0];
+            assert!(e.move_handle(0, t));
+        });
+        h.run_steps(1);
+    }
+    assert_eq!(version(&h), before, "moving the handle recoloured the mesh");
+    let free = with(&h, |e| {
+        let c = e.session().constraints();
+        let n = e.doc().expect("mesh").vertex_count() as u32;
+        (0..n)
+            .find(|v| {
+                c.static_vertices.binary_search(v).is_err()
+                    && c.handles
+                        .iter()
+                        .all(|hd| hd.vertices.binary_search(v).is_err())
+            })
+            .expect("a free vertex")
+    });
+    with(&h, |e| {
+        assert!(e.select_with(
+            Tool::Static,
+            cactus_editor::selection::SelectOp::Add,
+            &[free]
+        ))
+    });
+    h.run_steps(1);
+    assert!(
+        version(&h) > before,
+        "a new anchor left the colours as they were"
+    );
+}
