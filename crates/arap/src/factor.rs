@@ -184,6 +184,9 @@ fn numeric_factor(
 
 /// `L y = b`, then `Lᵀ x = y`, in place over the rows of `x`, with a simplicial factor
 /// (faer's layout; `vals` with reciprocal diagonals).
+// Inlined as `Supernodes::forward` is: as a call, camelhead_11381 and dino_14k iterated
+// 6–11 % slower.
+#[inline(always)]
 fn simplicial_solve(
     sym: &faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky<u32>,
     nrows: usize,
@@ -223,31 +226,59 @@ fn simplicial_solve(
     }
 }
 
-/// A supernodal factor in the packed layout of [`repack`]: faer's symbolic structure,
-/// the values, and the start of each supernode in them.
+/// A supernodal factor in the packed layout of [`repack`]: faer's symbolic structure's
+/// arrays, the values, and the start of each supernode in them.
 struct Supernodes<'a> {
-    sym: &'a faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<u32>,
+    begin: &'a [u32],
+    end: &'a [u32],
+    cp_row: &'a [u32],
+    nnz: &'a [u32],
+    row_idx: &'a [u32],
     vals: &'a [f64],
     starts: &'a [usize],
 }
 
-impl Supernodes<'_> {
+impl<'a> Supernodes<'a> {
+    fn new(
+        sym: &'a faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<u32>,
+        vals: &'a [f64],
+        starts: &'a [usize],
+    ) -> Self {
+        Self {
+            begin: sym.supernode_begin(),
+            end: sym.supernode_end(),
+            cp_row: sym.col_ptr_for_row_idx(),
+            nnz: sym.nnz_per_super(),
+            row_idx: sym.row_idx(),
+            vals,
+            starts,
+        }
+    }
+
+    /// The number of supernodes.
+    fn len(&self) -> usize {
+        self.begin.len()
+    }
+
     /// Supernode `s`: its first column, its number of columns, the rows below its
     /// diagonal block, and its packed values.
-    fn block(&self, s: usize) -> (usize, usize, &[u32], &[f64]) {
-        let sym = self.sym;
-        let start = sym.supernode_begin()[s] as usize;
-        let ncols = sym.supernode_end()[s] as usize - start;
-        let r0 = sym.col_ptr_for_row_idx()[s] as usize;
-        let pattern = &sym.row_idx()[r0..r0 + sym.nnz_per_super()[s] as usize];
+    #[inline(always)]
+    fn block(&self, s: usize) -> (usize, usize, &'a [u32], &'a [f64]) {
+        let start = self.begin[s] as usize;
+        let ncols = self.end[s] as usize - start;
+        let r0 = self.cp_row[s] as usize;
+        let pattern = &self.row_idx[r0..r0 + self.nnz[s] as usize];
         let vals = &self.vals[self.starts[s]..self.starts[s + 1]];
         (start, ncols, pattern, vals)
     }
 
     /// Forward substitution `L y = b` in place (`tmp`: at least as many rows as the
     /// largest supernode's pattern).
+    // Inlined into `solve_rows`: as separate functions the solves made an iteration 7–9 %
+    // slower on armadillo_43k, nefertiti_50k and igea_134k.
+    #[inline(always)]
     fn forward(&self, x: &mut [Row], tmp: &mut [Row]) {
-        let ns = self.sym.n_supernodes();
+        let ns = self.len();
         for s in 0..ns {
             let (start, ncols, pattern, l) = self.block(s);
             let nrows = ncols + pattern.len();
@@ -295,8 +326,9 @@ impl Supernodes<'_> {
     }
 
     /// Backward substitution `Lᵀ x = y` in place (`tmp` as for [`Supernodes::forward`]).
+    #[inline(always)]
     fn backward(&self, x: &mut [Row], tmp: &mut [Row]) {
-        let ns = self.sym.n_supernodes();
+        let ns = self.len();
         for s in (0..ns).rev() {
             let (start, ncols, pattern, l) = self.block(s);
             let nrows = ncols + pattern.len();
@@ -483,11 +515,7 @@ impl Factor {
                 simplicial_solve(sym, self.nrows, &self.values, x)
             }
             SymbolicCholeskyRaw::Supernodal(sym) => {
-                let nodes = Supernodes {
-                    sym,
-                    vals: &self.values,
-                    starts: &self.packed_starts,
-                };
+                let nodes = Supernodes::new(sym, &self.values, &self.packed_starts);
                 nodes.forward(x, &mut self.tmp);
                 nodes.backward(x, &mut self.tmp);
             }

@@ -75,33 +75,82 @@ fn finish_block(
     energy
 }
 
+/// What a spokes local pass reads besides the current shape (internal numbering): the
+/// rest shape (n × 3, model units), the adjacency and its weights, the cells' rest
+/// terms and the rest edge lengths.
+#[derive(Clone, Copy)]
+pub struct SpokesInput<'a> {
+    /// Rest positions, n × 3.
+    pub rest_pos: &'a [[f64; 3]],
+    /// One-ring adjacency.
+    pub adj: &'a Csr,
+    /// Weight per adjacency slot.
+    pub w: &'a [f64],
+    /// The cells' rest terms.
+    pub rest: &'a SpokesRest,
+    /// Rest edge lengths (for the edge-length error).
+    pub edges: &'a EdgeLengths,
+}
+
+/// What a spokes-and-rims local pass reads besides the current shape (internal
+/// numbering).
+#[derive(Clone, Copy)]
+pub struct RimsInput<'a> {
+    /// One-ring adjacency.
+    pub adj: &'a Csr,
+    /// Weight per adjacency slot (the spokes of the cells).
+    pub w: &'a [f64],
+    /// The folded rest edges of the rims (see [`crate::rims`]).
+    pub folded: &'a Folded,
+    /// Rest edge lengths (for the edge-length error).
+    pub edges: &'a EdgeLengths,
+}
+
+/// Where a local pass writes besides its sink: the rotations (when the sink asks for
+/// them, see [`BlockSink::needs_rot`]; n entries, row-major), the per-chunk partial
+/// sums, and the fixed blocks' cache.
+pub struct PassOutput<'a> {
+    /// Fitted rotations, n entries.
+    pub rot: &'a mut [[f64; 9]],
+    /// One partial sum per chunk (see [`crate::chunks`]).
+    pub partials: &'a mut [LocalSums],
+    /// Rotations and energies of the blocks of constrained cells.
+    pub fixed: &'a mut FixedBlocks,
+}
+
 /// Spokes local step: for every vertex i, `M_i = Σ_j w_ij e'_ij e_ijᵀ`
 /// (`e = rest_i − rest_j`, `e' = cur_i − cur_j`), `rot[i] = best rotation of M_i`
 /// (row-major), and returns the energy `Σ_i Σ_j w_ij ‖e'_ij − R_i e_ij‖²`. With
 /// `use_cache`, the blocks of `fixed` keep their rotations and energies (see
 /// [`FixedBlocks`]).
-#[allow(clippy::too_many_arguments)]
 pub fn spokes(
-    rest_pos: &[[f64; 3]],
+    input: SpokesInput<'_>,
     cur_pos: &[[f64; 3]],
-    adj: &Csr,
-    w: &[f64],
-    rest: &SpokesRest,
-    edges: &EdgeLengths,
-    rot: &mut [[f64; 9]],
-    partials: &mut [LocalSums],
-    fixed: &mut FixedBlocks,
+    out: PassOutput<'_>,
     use_cache: bool,
     sink: &mut dyn BlockSink,
 ) -> LocalSums {
     let cells = SpokesCells {
-        rest_pos,
+        rest_pos: input.rest_pos,
         cur_pos,
-        adj,
-        w,
-        edges,
+        adj: input.adj,
+        w: input.w,
+        edges: input.edges,
     };
-    local_pass(rot, partials, fixed, use_cache, &rest.rest_sq, cells, sink)
+    let PassOutput {
+        rot,
+        partials,
+        fixed,
+    } = out;
+    local_pass(
+        rot,
+        partials,
+        fixed,
+        use_cache,
+        &input.rest.rest_sq,
+        cells,
+        sink,
+    )
 }
 
 /// The spokes cells without their rotations (the first half of the smooth-rotations
@@ -111,26 +160,22 @@ pub fn spokes(
 /// error sum. `cov` and `sq` have length n; vertex i's go to entry `slot[i]` (`slot`: a
 /// permutation of `0..n`). The same arithmetic, block by block, as [`spokes`] (its
 /// scalar path; the AVX-512 path gives the same bits).
-#[allow(clippy::too_many_arguments)]
 pub fn spokes_covariances(
-    rest_pos: &[[f64; 3]],
+    input: SpokesInput<'_>,
     cur_pos: &[[f64; 3]],
-    adj: &Csr,
-    w: &[f64],
-    rest: &SpokesRest,
-    edges: &EdgeLengths,
     slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
 ) -> f64 {
     let n = cov.len();
     assert!(sq.len() == n && slot.len() == n && slot.iter().all(|&s| (s as usize) < n));
+    let rest = input.rest;
     let cells = SpokesCells {
-        rest_pos,
+        rest_pos: input.rest_pos,
         cur_pos,
-        adj,
-        w,
-        edges,
+        adj: input.adj,
+        w: input.w,
+        edges: input.edges,
     };
     #[cfg(target_arch = "x86_64")]
     if crate::lanes::use_avx2() {
@@ -567,19 +612,19 @@ fn accumulate_edge(
 /// `Σ_i Σ_{t∋i} Σ_k h_t,k ‖e'_k − R_i e_k‖²`, each cell from its spokes and the folded
 /// rest edges `folded` (see [`crate::rims`]). `fixed`, `use_cache` and `sink` as in
 /// [`spokes`].
-#[allow(clippy::too_many_arguments)]
 pub fn spokes_and_rims(
+    input: RimsInput<'_>,
     cur_pos: &[[f64; 3]],
-    adj: &Csr,
-    w: &[f64],
-    folded: &Folded,
-    edges: &EdgeLengths,
-    rot: &mut [[f64; 9]],
-    partials: &mut [LocalSums],
-    fixed: &mut FixedBlocks,
+    out: PassOutput<'_>,
     use_cache: bool,
     sink: &mut dyn BlockSink,
 ) -> LocalSums {
+    let RimsInput {
+        adj,
+        w,
+        folded,
+        edges,
+    } = input;
     let cells = RimsCells {
         cur_pos,
         adj,
@@ -587,6 +632,11 @@ pub fn spokes_and_rims(
         folded: &folded.edge,
         edges,
     };
+    let PassOutput {
+        rot,
+        partials,
+        fixed,
+    } = out;
     local_pass(
         rot,
         partials,

@@ -46,8 +46,7 @@
 //!
 //! [`EnergyKind::SmoothRotations`]: crate::EnergyKind::SmoothRotations
 
-use crate::edge_lengths::EdgeLengths;
-use crate::local::{self, LocalSums, SpokesRest};
+use crate::local::{self, LocalSums, SpokesInput};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
 
@@ -143,18 +142,13 @@ impl SmoothRotations {
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
     /// colours updating `rot` (n entries, vertex order) in place from its current value.
     /// Returns the energy `E(cur_pos, rot)` and the edge-length error sum.
-    #[allow(clippy::too_many_arguments)]
     pub fn local(
         &mut self,
-        rest_pos: &[[f64; 3]],
+        input: SpokesInput<'_>,
         cur_pos: &[[f64; 3]],
-        adj: &Csr,
-        w: &[f64],
-        rest: &SpokesRest,
-        edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
     ) -> LocalSums {
-        let edge_error_sum = self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
+        let edge_error_sum = self.covariances(input, cur_pos);
         LocalSums {
             energy: self.sweep(rot),
             edge_error_sum,
@@ -164,18 +158,13 @@ impl SmoothRotations {
     /// The energy of `cur_pos` with rotations fitted to it: from every cell's own best
     /// rotation, Gauss–Seidel sweeps until the energy stops falling (relative change
     /// ≤ 1e-12, at most [`QUERY_SWEEPS`]). `rot` is work space (n entries).
-    #[allow(clippy::too_many_arguments)]
     pub fn settled_energy(
         &mut self,
-        rest_pos: &[[f64; 3]],
+        input: SpokesInput<'_>,
         cur_pos: &[[f64; 3]],
-        adj: &Csr,
-        w: &[f64],
-        rest: &SpokesRest,
-        edges: &EdgeLengths,
         rot: &mut [[f64; 9]],
     ) -> f64 {
-        self.covariances(rest_pos, cur_pos, adj, w, rest, edges);
+        self.covariances(input, cur_pos);
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         for (cov, order) in self.cov.chunks(LANES).zip(self.order.chunks(LANES)) {
@@ -204,27 +193,8 @@ impl SmoothRotations {
 
     /// The spokes cells at `cur_pos` into `cov` and `sq` (sweep order); returns the
     /// edge-length error sum.
-    #[allow(clippy::too_many_arguments)]
-    fn covariances(
-        &mut self,
-        rest_pos: &[[f64; 3]],
-        cur_pos: &[[f64; 3]],
-        adj: &Csr,
-        w: &[f64],
-        rest: &SpokesRest,
-        edges: &EdgeLengths,
-    ) -> f64 {
-        local::spokes_covariances(
-            rest_pos,
-            cur_pos,
-            adj,
-            w,
-            rest,
-            edges,
-            &self.slot,
-            &mut self.cov,
-            &mut self.sq,
-        )
+    fn covariances(&mut self, input: SpokesInput<'_>, cur_pos: &[[f64; 3]]) -> f64 {
+        local::spokes_covariances(input, cur_pos, &self.slot, &mut self.cov, &mut self.sq)
     }
 
     /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
@@ -304,12 +274,7 @@ impl SmoothRotations {
                         .iter()
                         .zip(&self.nbr_bend[entries])
                     {
-                        let rj = &rot[j as usize];
-                        let mut d2 = 0.0;
-                        for e in 0..9 {
-                            let d = ri[e] - rj[e];
-                            d2 += d * d;
-                        }
+                        let d2 = dist2(&ri, &rot[j as usize]);
                         // Both ordered pairs (i, j) and (j, i).
                         bending += 2.0 * b * d2;
                     }
@@ -339,12 +304,7 @@ impl SmoothRotations {
                 .iter()
                 .zip(&self.nbr_bend[entries])
             {
-                let rj = &rot[j as usize];
-                let mut d2 = 0.0;
-                for e in 0..9 {
-                    let d = ri[e] - rj[e];
-                    d2 += d * d;
-                }
+                let d2 = dist2(ri, &rot[j as usize]);
                 bending += b * d2;
             }
         }
@@ -407,6 +367,17 @@ fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>, Vec<u32>) {
         next[c as usize] += 1;
     }
     (by_colour, start, colour)
+}
+
+/// `‖a − b‖²_F` of two row-major 3x3 matrices, summed in entry order.
+#[inline(always)]
+fn dist2(a: &[f64; 9], b: &[f64; 9]) -> f64 {
+    let mut d2 = 0.0;
+    for e in 0..9 {
+        let d = a[e] - b[e];
+        d2 += d * d;
+    }
+    d2
 }
 
 #[cfg(test)]

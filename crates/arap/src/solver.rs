@@ -555,15 +555,14 @@ impl ArapSolver {
             // Coupled rotations: fitted by sweeps to convergence, in a copy (the run's
             // rotation state stays as it was).
             let mut rot = vec![IDENTITY; other.len()];
-            return Ok(smooth.settled_energy(
-                &self.rest_int,
-                &other,
-                &self.adj,
-                &self.w,
+            let input = local::SpokesInput {
+                rest_pos: &self.rest_int,
+                adj: &self.adj,
+                w: &self.w,
                 rest,
-                &self.edges,
-                &mut rot,
-            ));
+                edges: &self.edges,
+            };
+            return Ok(smooth.settled_energy(input, &other, &mut rot));
         }
         let kept = std::mem::replace(&mut self.cur_int, other);
         // The constrained vertices may be anywhere: compute every cell, and forget the

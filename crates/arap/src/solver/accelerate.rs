@@ -41,6 +41,42 @@ impl AndersonState {
             }),
         }
     }
+
+    /// The mixed point of the history and the new pair `(x, g)` into `out`; `false`
+    /// (the history forgotten when the mix overflowed) when there is none: the plain
+    /// step `g` stands.
+    fn mix(&mut self) -> bool {
+        let AndersonState { mix, x, g, out } = self;
+        let mixed = mix.step(x, g, out);
+        if mixed && !out.iter().all(|v| v.is_finite()) {
+            // An overflowing mix: forget the history, keep the plain step.
+            mix.reset();
+            return false;
+        }
+        mixed
+    }
+}
+
+/// Copies the free rows of `cur_pos` (internal numbering) in factor order
+/// (`fac_vertex`) into `out` (3 values per row).
+fn gather_free(fac_vertex: &[u32], cur_pos: &[[f64; 3]], out: &mut [f64]) {
+    for (o, &v) in out.as_chunks_mut::<3>().0.iter_mut().zip(fac_vertex) {
+        *o = cur_pos[v as usize];
+    }
+}
+
+/// Copies the global step's solution (factor order) into `out` (3 values per row).
+fn gather_solution(x: &[crate::factor::Row], out: &mut [f64]) {
+    for (o, r) in out.as_chunks_mut::<3>().0.iter_mut().zip(x) {
+        *o = [r[0], r[1], r[2]];
+    }
+}
+
+/// Writes `from` (3 values per free row, factor order) into the free rows of `cur_pos`.
+fn scatter_free(fac_vertex: &[u32], from: &[f64], cur_pos: &mut [[f64; 3]]) {
+    for (o, &v) in from.as_chunks::<3>().0.iter().zip(fac_vertex) {
+        cur_pos[v as usize] = *o;
+    }
 }
 
 impl ArapSolver {
@@ -52,28 +88,15 @@ impl ArapSolver {
             self.global()?;
             return Ok(false);
         };
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur_int[v as usize]);
-        }
+        gather_free(&self.fac_vertex, &self.cur_int, &mut a.x);
         if let Err(err) = self.global() {
             self.anderson = Some(a);
             return Err(err);
         }
-        for (p, r) in self.x.iter().enumerate() {
-            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
-        }
-        let AndersonState { mix, x, g, out } = &mut a;
-        let mut mixed = mix.step(x, g, out);
-        if mixed && !out.iter().all(|v| v.is_finite()) {
-            // An overflowing mix: forget the history, keep the plain step.
-            mix.reset();
-            mixed = false;
-        }
+        gather_solution(&self.x, &mut a.g);
+        let mixed = a.mix();
         if mixed {
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let o = &out[3 * p..3 * p + 3];
-                self.cur_int[v as usize] = [o[0], o[1], o[2]];
-            }
+            scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
         }
         self.anderson = Some(a);
         Ok(mixed)
@@ -98,34 +121,22 @@ impl ArapSolver {
                 *o = r.map(|x| scale * x);
             }
         };
-        for (p, &v) in self.fac_vertex.iter().enumerate() {
-            a.x[3 * p..3 * p + 3].copy_from_slice(&self.cur_int[v as usize]);
-        }
+        gather_free(&self.fac_vertex, &self.cur_int, &mut a.x[..nf3]);
         put_rot(&mut a.x[nf3..], &self.rot);
         if let Err(err) = self.global() {
             self.anderson = Some(a);
             return Err(err);
         }
         let plain = self.local_at_targets();
-        for (p, r) in self.x.iter().enumerate() {
-            a.g[3 * p..3 * p + 3].copy_from_slice(&r[..3]);
-        }
+        gather_solution(&self.x, &mut a.g[..nf3]);
         put_rot(&mut a.g[nf3..], &self.rot);
-        let AndersonState { mix, x, g, out } = &mut a;
-        let mut mixed = mix.step(x, g, out);
-        if mixed && !out.iter().all(|v| v.is_finite()) {
-            mix.reset();
-            mixed = false;
-        }
+        let mixed = a.mix();
         if mixed {
             self.rot_saved.clone_from(&self.rot);
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let o = &out[3 * p..3 * p + 3];
-                self.cur_int[v as usize] = [o[0], o[1], o[2]];
-            }
+            scatter_free(&self.fac_vertex, &a.out[..nf3], &mut self.cur_int);
             self.valid.rhs.mark_outdated();
             let inv = 1.0 / scale;
-            for (r, o) in self.rot.iter_mut().zip(out[nf3..].as_chunks::<9>().0) {
+            for (r, o) in self.rot.iter_mut().zip(a.out[nf3..].as_chunks::<9>().0) {
                 *r = o.map(|x| inv * x);
             }
         }

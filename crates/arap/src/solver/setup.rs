@@ -311,6 +311,7 @@ impl ArapSolver {
             .collect();
         let coupling = Coupling::new(&fac_vertex, &adj, &w, &classes.roles_int);
 
+        let edges = EdgeLengths::new(rest_pos, &adj);
         let (energy_kind, area) = match source {
             Source::Mesh(_) => (options.energy, weights::surface_area(rest_pos, &tri_int)),
             Source::Graph { .. } => (EnergyKind::Spokes, 0.0),
@@ -320,15 +321,16 @@ impl ArapSolver {
                 .then(|| SmoothRotations::new(&adj, area, options.smoothness));
         let energy = energy_data(energy_kind, rest_pos, &adj, &w, &tri_int, &triangle_weights);
         drop(tri_int);
+        let rot_scale = mean_edge_length(rest_pos, &adj);
         let fixed = FixedBlocks::new(&adj, |v| classes.roles_int[v].is_free());
+        // Until a shape is set, iterations start from rest (as `Init::Rest`).
+        let cur_int = rest_int.clone();
         let elapsed = |a: Option<f64>, b: Option<f64>| a.zip(b).map_or(0.0, |(a, b)| b - a);
         let mut solver = Self {
-            anderson: AndersonState::for_problem(options, nf, n, smooth.is_some()),
             options: *options,
-            edges: EdgeLengths::new(rest_pos, &adj),
-            rot_scale: mean_edge_length(rest_pos, &adj),
-            // Until a shape is set, iterations start from rest (as `Init::Rest`).
-            cur_int: rest_int.clone(),
+            edges,
+            rot_scale,
+            cur_int,
             rest_int,
             numbering,
             targets: vec![[0.0; 3]; classes.constrained.len()],
@@ -344,6 +346,7 @@ impl ArapSolver {
             partials: vec![LocalSums::default(); crate::chunks::chunk_count(n)],
             b: vec![[0.0; 3]; n],
             x: vec![[0.0; 4]; nf],
+            anderson: AndersonState::for_problem(options, nf, n, smooth.is_some()),
             fac_vertex,
             last_energy: 0.0,
             valid: Validity::new(),

@@ -3,6 +3,7 @@
 //! right-hand side and the gradient norm between them.
 
 use super::*;
+use crate::local::{PassOutput, RimsInput, SpokesInput};
 
 /// Feeds the right-hand side from the local pass's blocks.
 struct RhsSink<'a> {
@@ -39,15 +40,14 @@ impl ArapSolver {
             // right-hand side from them (feeding it vertex by vertex as the sweep goes
             // took 19 % of an iteration on armadillo_43k, the gather 7 %).
             self.valid.rhs.mark_outdated();
-            return smooth.local(
-                &self.rest_int,
-                cur_pos,
-                &self.adj,
-                &self.w,
+            let input = SpokesInput {
+                rest_pos: &self.rest_int,
+                adj: &self.adj,
+                w: &self.w,
                 rest,
-                &self.edges,
-                &mut self.rot,
-            );
+                edges: &self.edges,
+            };
+            return smooth.local(input, cur_pos, &mut self.rot);
         }
         // Serially, each block's rotations go straight into the right-hand side while its
         // rows are in cache, instead of a separate pass in `global` (which rewrites every
@@ -61,6 +61,11 @@ impl ArapSolver {
             RhsState::Stale
         };
         let (adj, w) = (&self.adj, &self.w[..]);
+        let out = PassOutput {
+            rot: &mut self.rot,
+            partials: &mut self.partials,
+            fixed: &mut self.fixed,
+        };
         match &mut self.energy {
             EnergyData::Spokes { rest, rhs } => {
                 let rest_pos = &self.rest_int[..];
@@ -72,19 +77,14 @@ impl ArapSolver {
                     b: &mut self.b,
                     store_rot: self.store_rotations,
                 };
-                local::spokes(
+                let input = SpokesInput {
                     rest_pos,
-                    cur_pos,
                     adj,
                     w,
                     rest,
-                    &self.edges,
-                    &mut self.rot,
-                    &mut self.partials,
-                    &mut self.fixed,
-                    use_cache,
-                    &mut sink,
-                )
+                    edges: &self.edges,
+                };
+                local::spokes(input, cur_pos, out, use_cache, &mut sink)
             }
             EnergyData::Rims { folded, rhs } => {
                 let mut sink = RhsSink {
@@ -95,18 +95,13 @@ impl ArapSolver {
                     b: &mut self.b,
                     store_rot: self.store_rotations,
                 };
-                local::spokes_and_rims(
-                    cur_pos,
+                let input = RimsInput {
                     adj,
                     w,
                     folded,
-                    &self.edges,
-                    &mut self.rot,
-                    &mut self.partials,
-                    &mut self.fixed,
-                    use_cache,
-                    &mut sink,
-                )
+                    edges: &self.edges,
+                };
+                local::spokes_and_rims(input, cur_pos, out, use_cache, &mut sink)
             }
         }
     }
