@@ -220,14 +220,14 @@ fuzz_target!(init: write_seeds_if_asked(seeds), |data: &[u8]| {
     EDITOR.with(|cell| {
         let mut e = cell.borrow_mut();
         assert_eq!(e.vertex_count(), 4);
-        let before = (e.session.constraints.clone(), e.session.options);
+        let before = (e.session().constraints().clone(), *e.session().options());
         match e.apply_scene(scene.clone(), false) {
             Ok(()) => {
                 assert!(valid, "the editor took a scene that does not validate");
                 let set = constraints.as_ref().expect("valid").clone().normalized();
-                assert_eq!(e.session.constraints, set);
-                assert_eq!(e.session.options, options);
-                assert_eq!(e.session.active_handle, set.handles.len().checked_sub(1));
+                assert_eq!(*e.session().constraints(), set);
+                assert_eq!(*e.session().options(), options);
+                assert_eq!(e.session().active_handle(), set.handles.len().checked_sub(1));
                 // The editor's scene (its Save scene) reads back into the same set.
                 let saved = e.scene().to_json_pretty();
                 let again = Scene::from_json(&saved)
@@ -246,7 +246,7 @@ fuzz_target!(init: write_seeds_if_asked(seeds), |data: &[u8]| {
             Err(msg) => {
                 assert!(!valid, "the editor refused a valid scene: {msg}");
                 assert!(msg.starts_with("scene: ") && !msg.contains('\n'), "{msg:?}");
-                assert_eq!((e.session.constraints.clone(), e.session.options), before);
+                assert_eq!((e.session().constraints().clone(), *e.session().options()), before);
             }
         }
     });

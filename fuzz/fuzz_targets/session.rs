@@ -124,18 +124,18 @@ fuzz_target!(init: write_seeds_if_asked(seeds), |data: &[u8]| {
 
     EDITOR.with(|cell| {
         let mut e = cell.borrow_mut();
-        let before = e.doc.as_ref().map(|d| (d.name.clone(), bits(&d.cur_pos)));
+        let before = e.doc().map(|d| (d.name.clone(), bits(&d.cur_pos)));
         match e.restore_session(saved.clone()) {
             Ok(()) => {
-                let doc = e.doc.as_ref().expect("a restored mesh");
+                let doc = e.doc().expect("a restored mesh");
                 assert_eq!(doc.name, saved.mesh_name);
                 assert_eq!(bits(&doc.rest_pos), bits(&saved.rest_pos));
                 assert_eq!(bits(&doc.cur_pos), bits(&saved.cur_pos), "restored bit for bit");
-                assert!(e.session.constraints.is_normalized());
+                assert!(e.session().constraints().is_normalized());
             }
             Err(msg) => {
                 assert!(!msg.is_empty() && !msg.contains('\n'), "bad message {msg:?}");
-                let after = e.doc.as_ref().map(|d| (d.name.clone(), bits(&d.cur_pos)));
+                let after = e.doc().map(|d| (d.name.clone(), bits(&d.cur_pos)));
                 assert_eq!(before, after, "a refused restore changed the mesh");
             }
         }

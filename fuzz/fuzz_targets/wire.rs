@@ -14,7 +14,7 @@
 use cactus_arap::{
     ConstraintSet, Handle, Init, IterationStats, RigidTransform, RunOptions, SolverOptions, StopKind,
 };
-use cactus_live::message::{Command, Event, Progress, Ready, Setup};
+use cactus_live::message::{Command, Event, MeshData, Progress, Ready, Setup};
 use cactus_live::wire::Wire;
 use libfuzzer_sys::fuzz_target;
 
@@ -54,8 +54,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
     let setup = |(options, run): (SolverOptions, RunOptions), handles: Vec<Handle>| {
         Command::Setup(Box::new(Setup {
             epoch: 3,
-            rest_pos: rest_pos.clone(),
-            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+            mesh_id: 2,
             constraints: ConstraintSet {
                 static_vertices: vec![0, 1],
                 handles,
@@ -86,6 +85,14 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
     .map(|s| (s.solver_options(), s.run_options()))
     .expect("solver settings");
     let commands = [
+        (
+            "mesh",
+            Command::Mesh(Box::new(MeshData {
+                mesh_id: 2,
+                rest_pos: rest_pos.clone(),
+                triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+            })),
+        ),
         ("setup", setup(Default::default(), one)),
         ("setup_two_handles", setup(smooth, two)),
         (
@@ -265,8 +272,8 @@ fuzz_target!(init: write_seeds_if_asked(seeds), |data: &[u8]| {
     } else {
         match wire.to_command() {
             Ok(c) => {
-                if let Command::Setup(s) = &c {
-                    assert_eq!(s.rest_pos.len(), s.cur_pos.len());
+                if let Command::Mesh(m) = &c {
+                    assert_eq!(3 * m.rest_pos.len(), wire.f64s.len());
                 }
                 let again = Wire::from_command(&c);
                 check_round_trip(&wire, &again, Wire::to_command, Wire::from_command);

@@ -4,7 +4,7 @@
 //! a worker thread or a Web Worker) and is only talked to through messages.
 
 use cactus_arap::{ConstraintSet, Handle, RigidTransform, RunOptions, SolverOptions};
-use cactus_live::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup};
+use cactus_live::{Command, ENGINE_FAILED, Event, MeshData, Progress, Ready, Setup};
 
 use crate::document::Document;
 pub use crate::energy_history::EnergyHistory;
@@ -154,6 +154,11 @@ pub struct Session {
     /// Epoch of the last setup sent.
     setup_epoch: u64,
     rest_version: u64,
+    /// The mesh and rest shape (`Document::mesh_id`, `rest_version`) the engine holds,
+    /// if it holds one: sent as [`Command::Mesh`] before the first setup on them.
+    mesh_sent: Option<(u64, u64)>,
+    /// The [`MeshData::mesh_id`] of the last mesh sent.
+    mesh_seq: u64,
     /// Lines for the Messages panel, taken by the editor each frame.
     notices: Vec<String>,
     /// Energies at or below this are rounding noise of a rigid pose (model units²):
@@ -190,6 +195,8 @@ impl Default for Session {
             epoch: 0,
             setup_epoch: 0,
             rest_version: 0,
+            mesh_sent: None,
+            mesh_seq: 0,
             notices: Vec::new(),
             energy_floor: 0.0,
         }
@@ -318,6 +325,8 @@ impl Session {
         self.engine.send(Command::Clear);
         self.engine = engine;
         self.key = None;
+        // The new engine has no mesh yet.
+        self.mesh_sent = None;
         self.problem_live = false;
         self.setup_deferred = false;
         self.status.preparing = false;
@@ -432,6 +441,7 @@ impl Session {
             engine,
             epoch,
             setup_epoch: epoch,
+            mesh_seq: self.mesh_seq,
             notices,
             ..Default::default()
         };
@@ -556,10 +566,19 @@ impl Session {
         self.status.failed = false;
         self.status.idle = false;
         self.problem_live = true;
+        let mesh = (doc.mesh_id(), self.rest_version);
+        if self.mesh_sent != Some(mesh) {
+            self.mesh_seq += 1;
+            self.engine.send(Command::Mesh(Box::new(MeshData {
+                mesh_id: self.mesh_seq,
+                rest_pos: doc.rest_pos.clone(),
+                triangles: doc.triangles.to_vec(),
+            })));
+            self.mesh_sent = Some(mesh);
+        }
         self.send_edit(Command::Setup(Box::new(Setup {
             epoch: self.epoch,
-            rest_pos: doc.rest_pos.clone(),
-            triangles: doc.triangles.to_vec(),
+            mesh_id: self.mesh_seq,
             constraints: self.constraints.clone(),
             options: self.solver_options(),
             run: self.run,
@@ -792,6 +811,7 @@ mod tests {
                     format!("setup {:?} {}", s.options.energy, s.options.smoothness)
                 }
                 Command::Smoothness(a) => format!("smoothness {a}"),
+                Command::Mesh(m) => format!("mesh {}", m.mesh_id),
                 other => format!("{other:?}").chars().take(12).collect(),
             };
             self.sent.borrow_mut().push(kind);
@@ -861,5 +881,59 @@ mod tests {
         session.options.energy = EnergyKind::SpokesAndRims;
         settle(&mut session, &mut doc);
         assert_eq!(setups(&sent.borrow()).len(), 2);
+    }
+
+    /// The rest shape and triangles go to the engine once per mesh and rest shape, not
+    /// with every setup: anchor edits set up again on the mesh the engine holds; apply as
+    /// rest, a new engine and a new mesh send it again.
+    #[test]
+    fn the_mesh_is_sent_once_per_rest_shape() {
+        let demo = cactus_mesh::demo::build("bar").expect("bar");
+        let mut doc = Document::new("bar", demo.mesh, Vec::new());
+        let sent = Rc::new(RefCell::new(Vec::new()));
+        let recording = |sent: &Rc<RefCell<Vec<String>>>| {
+            Box::new(Recording {
+                inner: InlineEngine::default(),
+                sent: sent.clone(),
+            })
+        };
+        let mut session = Session::default();
+        session.set_engine(recording(&sent));
+        session.constraints = ConstraintSet {
+            static_vertices: demo.static_vertices.clone(),
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform::IDENTITY,
+            }],
+        };
+        let settle = |session: &mut Session, doc: &mut Document| {
+            for _ in 0..50 {
+                session.tick(doc);
+            }
+        };
+        let meshes = |sent: &Rc<RefCell<Vec<String>>>| -> Vec<String> {
+            sent.borrow()
+                .iter()
+                .filter(|s| s.starts_with("mesh"))
+                .cloned()
+                .collect()
+        };
+        settle(&mut session, &mut doc);
+        for k in 0..3 {
+            let (c, _) = session.constraints_mut();
+            c.static_vertices
+                .truncate(demo.static_vertices.len() - 1 - k);
+            settle(&mut session, &mut doc);
+        }
+        assert_eq!(setups(&sent.borrow()).len(), 4, "{:?}", sent.borrow());
+        assert_eq!(meshes(&sent), ["mesh 1"]);
+        assert!(!session.status.failed, "{:?}", session.status.message);
+        session.rest_changed();
+        settle(&mut session, &mut doc);
+        assert_eq!(meshes(&sent), ["mesh 1", "mesh 2"]);
+        session.set_engine(recording(&sent));
+        settle(&mut session, &mut doc);
+        assert_eq!(meshes(&sent), ["mesh 1", "mesh 2", "mesh 3"]);
+        assert!(!session.status.failed, "{:?}", session.status.message);
     }
 }

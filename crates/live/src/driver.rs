@@ -12,11 +12,17 @@
 //!
 //! let mut driver = Driver::new();
 //! assert!(!driver.has_work());
-//! // A failed setup (a triangle with a vertex out of range) answers at the next slice.
-//! let setup = cactus_live::Setup {
-//!     epoch: 1,
+//! // The mesh, sent once; then a setup on it. It fails (a triangle with a vertex out of
+//! // range), and says so at the next slice.
+//! let mesh = cactus_live::MeshData {
+//!     mesh_id: 5,
 //!     rest_pos: vec![[0.0; 3]; 3],
 //!     triangles: vec![[0, 1, 7]],
+//! };
+//! assert!(driver.receive(Command::Mesh(Box::new(mesh))).is_empty());
+//! let setup = cactus_live::Setup {
+//!     epoch: 1,
+//!     mesh_id: 5,
 //!     constraints: Default::default(),
 //!     options: Default::default(),
 //!     run: Default::default(),

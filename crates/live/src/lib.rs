@@ -29,7 +29,7 @@ pub mod wire;
 
 pub use driver::{Driver, MAX_SLICES_AHEAD, SLICE_MS};
 pub use live_solver::LiveSolver;
-pub use message::{Command, ENGINE_FAILED, Event, Progress, Ready, Setup, coalesce};
+pub use message::{Command, ENGINE_FAILED, Event, MeshData, Progress, Ready, Setup, coalesce};
 pub use outbox::Outbox;
 
 /// Milliseconds on a monotonic clock (native, browser main thread and Web Workers).

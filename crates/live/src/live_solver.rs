@@ -3,7 +3,7 @@
 
 use cactus_arap::{ArapSolver, RigidTransform, Stop, StopRule, relative_gradient};
 
-use crate::message::{Command, Event, Progress, Ready, Setup};
+use crate::message::{Command, Event, MeshData, Progress, Ready, Setup};
 
 /// One factorized problem and the shape being iterated.
 struct Problem {
@@ -27,6 +27,8 @@ struct Problem {
 
 /// Turns commands into progress; see the crate docs. Owns all its data (`Send`).
 pub struct LiveSolver {
+    /// The mesh setups solve on ([`Command::Mesh`]).
+    mesh: Option<MeshData>,
     problem: Option<Problem>,
     clock: fn() -> f64,
 }
@@ -41,6 +43,7 @@ impl LiveSolver {
     /// An idle solver with no problem, timing with [`crate::now_ms`].
     pub fn new() -> Self {
         Self {
+            mesh: None,
             problem: None,
             clock: crate::now_ms,
         }
@@ -58,6 +61,11 @@ impl LiveSolver {
     /// commands answer only on failure.
     pub fn handle(&mut self, command: Command) -> Option<Event> {
         match command {
+            Command::Mesh(mesh) => {
+                self.problem = None;
+                self.mesh = Some(*mesh);
+                None
+            }
             Command::Setup(setup) => Some(self.setup(*setup)),
             Command::Transforms(transforms) => {
                 if let Some(p) = self.problem.as_mut() {
@@ -174,13 +182,21 @@ impl LiveSolver {
         self.problem = None;
         let Setup {
             epoch,
-            rest_pos,
-            triangles,
+            mesh_id,
             constraints,
             options,
             run,
             cur_pos,
         } = setup;
+        let Some(mesh) = self.mesh.as_ref().filter(|m| m.mesh_id == mesh_id) else {
+            return Event::Failed {
+                epoch,
+                message: format!(
+                    "solver: no mesh {mesh_id} (it was not sent, or a later one replaced it)"
+                ),
+            };
+        };
+        let (rest_pos, triangles) = (&mesh.rest_pos, &mesh.triangles);
         // Checked before the (possibly long) factorization it would waste.
         if let Some(v) = cur_pos
             .iter()
@@ -208,7 +224,7 @@ impl LiveSolver {
             };
         }
         let started = (self.clock)();
-        let mut solver = match ArapSolver::new(&rest_pos, &triangles, &constraints, &options) {
+        let mut solver = match ArapSolver::new(rest_pos, triangles, &constraints, &options) {
             Ok(solver) => solver,
             Err(err) => {
                 return Event::Failed {

@@ -9,15 +9,28 @@ use cactus_arap::{
     ConstraintSet, Init, IterationStats, RigidTransform, RunOptions, SolverOptions, StopKind,
 };
 
-/// A new problem: mesh, constraints and options. Building it factorizes the system.
+/// The mesh that later setups solve on: its rest shape and triangles. Sent once per mesh
+/// (and again when the rest shape changes), not with every setup: at a million vertices
+/// the two are 48 MB, and a setup follows every change of the anchors.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Setup {
-    /// The shape epoch this problem starts.
-    pub epoch: u64,
+pub struct MeshData {
+    /// The sender's name for this mesh; a [`Setup`] names the mesh it is for.
+    pub mesh_id: u64,
     /// n × 3 rest positions, model units.
     pub rest_pos: Vec<[f64; 3]>,
     /// m × 3 vertex indices.
     pub triangles: Vec<[u32; 3]>,
+}
+
+/// A new problem on the current mesh ([`Command::Mesh`]): constraints and options.
+/// Building it factorizes the system.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    /// The shape epoch this problem starts.
+    pub epoch: u64,
+    /// The [`MeshData::mesh_id`] of the mesh it is for: a setup for another mesh than
+    /// the current one fails.
+    pub mesh_id: u64,
     /// Static anchors and handles, with the handles' current transforms.
     pub constraints: ConstraintSet,
     /// Energy (and its smoothness), weights and method.
@@ -32,6 +45,9 @@ pub struct Setup {
 /// What the live solver is told to do.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
+    /// Replace the mesh (and drop the problem, which was on the old one); answered by
+    /// nothing: the next [`Command::Setup`] uses it.
+    Mesh(Box<MeshData>),
     /// Replace the problem (factorizes; answered by [`Event::Ready`] or
     /// [`Event::Failed`]).
     Setup(Box<Setup>),
@@ -153,8 +169,9 @@ pub enum Event {
 
 /// Drops the commands that a later one makes moot, for a solver that finds several
 /// queued at once (e.g. after a long factorization): everything before the last
-/// [`Command::Setup`] or [`Command::Clear`] except acknowledgements, which come first.
-/// A burst of anchor edits then costs one factorization, not one per edit.
+/// [`Command::Setup`] or [`Command::Clear`] except acknowledgements and the last
+/// [`Command::Mesh`] (which the setups after it need), in that order. A burst of anchor
+/// edits then costs one factorization, not one per edit.
 pub fn coalesce(commands: Vec<Command>) -> Vec<Command> {
     let Some(last_reset) = commands
         .iter()
@@ -162,15 +179,22 @@ pub fn coalesce(commands: Vec<Command>) -> Vec<Command> {
     else {
         return commands;
     };
-    let mut out = Vec::with_capacity(commands.len() - last_reset + 1);
+    let last_mesh = commands[..last_reset]
+        .iter()
+        .rposition(|c| matches!(c, Command::Mesh(_)));
+    let mut out = Vec::with_capacity(commands.len() - last_reset + 2);
+    let mut mesh = None;
     let mut tail = Vec::new();
     for (i, command) in commands.into_iter().enumerate() {
         if i >= last_reset {
             tail.push(command);
+        } else if Some(i) == last_mesh {
+            mesh = Some(command);
         } else if matches!(command, Command::Ack) {
             out.push(command);
         }
     }
+    out.extend(mesh);
     out.extend(tail);
     out
 }

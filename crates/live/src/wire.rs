@@ -11,7 +11,7 @@ use cactus_arap::{
 };
 use serde_json::{Value, json};
 
-use crate::message::{Command, Event, Progress, Ready, Setup};
+use crate::message::{Command, Event, MeshData, Progress, Ready, Setup};
 
 /// One encoded message.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -37,15 +37,23 @@ impl Wire {
     pub fn from_command(command: &Command) -> Self {
         let mut w = Wire::default();
         let meta = match command {
+            Command::Mesh(m) => {
+                put_points(&mut w.f64s, &m.rest_pos);
+                w.u32s.extend(m.triangles.iter().flatten());
+                json!({
+                    "kind": "mesh",
+                    "mesh_id": m.mesh_id,
+                    "vertices": m.rest_pos.len(),
+                    "triangles": m.triangles.len(),
+                })
+            }
             Command::Setup(s) => {
-                put_points(&mut w.f64s, &s.rest_pos);
                 put_points(&mut w.f64s, &s.cur_pos);
                 w.f64s.push(s.run.tolerance);
                 w.f64s.push(s.options.smoothness);
                 for h in &s.constraints.handles {
                     put_transform(&mut w.f64s, &h.transform);
                 }
-                w.u32s.extend(s.triangles.iter().flatten());
                 w.u32s.extend(&s.constraints.static_vertices);
                 for h in &s.constraints.handles {
                     w.u32s.extend(&h.vertices);
@@ -53,8 +61,8 @@ impl Wire {
                 json!({
                     "kind": "setup",
                     "epoch": s.epoch,
-                    "vertices": s.rest_pos.len(),
-                    "triangles": s.triangles.len(),
+                    "mesh_id": s.mesh_id,
+                    "vertices": s.cur_pos.len(),
                     "static": s.constraints.static_vertices.len(),
                     "handles": s.constraints.handles.iter().map(|h| h.vertices.len()).collect::<Vec<_>>(),
                     "energy": s.options.energy,
@@ -121,9 +129,17 @@ impl Wire {
         let mut f = Reader::new(&self.f64s);
         let mut u = Reader::new(&self.u32s);
         let command = match kind(&meta)? {
+            "mesh" => {
+                let n3 = triple(count(&meta, "vertices")?, "vertices")?;
+                let m3 = triple(count(&meta, "triangles")?, "triangles")?;
+                Command::Mesh(Box::new(MeshData {
+                    mesh_id: id_field(&meta, "mesh_id")?,
+                    rest_pos: points(f.take(n3)?, "mesh")?,
+                    triangles: u.take(m3)?.as_chunks::<3>().0.to_vec(),
+                }))
+            }
             "setup" => {
                 let n = count(&meta, "vertices")?;
-                let m = count(&meta, "triangles")?;
                 let k = count(&meta, "static")?;
                 let handle_lens: Vec<usize> = meta
                     .get("handles")
@@ -133,7 +149,6 @@ impl Wire {
                     .map(|v| v.as_u64().map(|x| x as usize).ok_or("bad handle size"))
                     .collect::<Result<_, _>>()?;
                 let n3 = triple(n, "vertices")?;
-                let rest_pos = points(f.take(n3)?, "setup")?;
                 let cur_pos = points(f.take(n3)?, "setup")?;
                 let tolerance = f.one()?;
                 let smoothness = f.one()?;
@@ -141,7 +156,6 @@ impl Wire {
                 for _ in &handle_lens {
                     transforms.push(transform(f.take(TRANSFORM_LEN)?));
                 }
-                let triangles = u.take(triple(m, "triangles")?)?.as_chunks::<3>().0.to_vec();
                 let static_vertices = u.take(k)?.to_vec();
                 let mut handles = Vec::with_capacity(handle_lens.len());
                 for (len, transform) in handle_lens.iter().zip(transforms) {
@@ -165,8 +179,7 @@ impl Wire {
                 };
                 Command::Setup(Box::new(Setup {
                     epoch: epoch(&meta)?,
-                    rest_pos,
-                    triangles,
+                    mesh_id: id_field(&meta, "mesh_id")?,
                     constraints: ConstraintSet {
                         static_vertices,
                         handles,
@@ -434,6 +447,12 @@ fn count(meta: &Value, key: &str) -> Result<usize, String> {
     meta.get(key)
         .and_then(Value::as_u64)
         .and_then(|v| usize::try_from(v).ok())
+        .ok_or_else(|| format!("message without `{key}`"))
+}
+
+fn id_field(meta: &Value, key: &str) -> Result<u64, String> {
+    meta.get(key)
+        .and_then(Value::as_u64)
         .ok_or_else(|| format!("message without `{key}`"))
 }
 

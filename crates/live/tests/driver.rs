@@ -31,7 +31,13 @@ fn count(events: &[Event], f: impl Fn(&Event) -> bool) -> usize {
 #[test]
 fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements() {
     let mut driver = Driver::new();
-    // Two setups before the first slice: the first is moot.
+    // The mesh, then two setups before the first slice: the first setup is moot, the
+    // mesh is not (the setup after it needs it).
+    assert!(
+        driver
+            .receive(Command::Mesh(Box::new(common::bar_mesh())))
+            .is_empty()
+    );
     assert!(
         driver
             .receive(Command::Setup(Box::new(bar_setup(1))))
@@ -96,9 +102,10 @@ fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements(
 #[test]
 fn a_failed_setup_answers_at_once_and_leaves_nothing_to_do() {
     let mut driver = Driver::new();
-    let mut bad = bar_setup(3);
+    let mut bad = common::bar_mesh();
     bad.triangles[0][0] = u32::MAX;
-    driver.receive(Command::Setup(Box::new(bad)));
+    driver.receive(Command::Mesh(Box::new(bad)));
+    driver.receive(Command::Setup(Box::new(bar_setup(3))));
     let out = driver.slice();
     assert!(
         matches!(out.as_slice(), [Event::Failed { epoch: 3, .. }]),

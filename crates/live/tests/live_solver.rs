@@ -38,13 +38,13 @@ fn run_to_idle_in_slices_of(live: &mut LiveSolver, budget_ms: f64) -> Vec<Progre
 #[test]
 fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     let setup = bar_setup(1);
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     match live.handle(Command::Setup(Box::new(setup.clone()))) {
         Some(Event::Ready(r)) => {
             assert_eq!(r.epoch, 1);
             let fixed = setup.constraints.static_vertices.len()
                 + setup.constraints.handles[0].vertices.len();
-            assert_eq!(r.free_vertices, setup.rest_pos.len() - fixed);
+            assert_eq!(r.free_vertices, common::bar_mesh().rest_pos.len() - fixed);
             assert!(r.unconstrained.is_empty(), "{:?}", r.unconstrained);
             // factor_ms is setup plus factorization, timed around what setup_ms times.
             assert!(r.setup_ms > 0.0 && r.factor_ms.is_finite(), "{r:?}");
@@ -74,9 +74,10 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     assert!(progress[..progress.len() - 1].iter().all(|p| !p.converged));
 
     // The same iterations by hand.
+    let mesh = common::bar_mesh();
     let mut solver = ArapSolver::new(
-        &setup.rest_pos,
-        &setup.triangles,
+        &mesh.rest_pos,
+        &mesh.triangles,
         &setup.constraints,
         &setup.options,
     )
@@ -107,8 +108,8 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
 
 #[test]
 fn handle_moves_between_pumps_coalesce_to_the_latest() {
-    let mut a = LiveSolver::new();
-    let mut b = LiveSolver::new();
+    let mut a = common::live_with_bar();
+    let mut b = common::live_with_bar();
     for live in [&mut a, &mut b] {
         live.handle(Command::Setup(Box::new(bar_setup(0))));
     }
@@ -127,8 +128,8 @@ fn handle_moves_between_pumps_coalesce_to_the_latest() {
 #[test]
 fn shape_commands_carry_their_epoch_and_restart_an_episode() {
     let setup = bar_setup(3);
-    let rest = setup.rest_pos.clone();
-    let mut live = LiveSolver::new();
+    let rest = common::bar_mesh().rest_pos;
+    let mut live = common::live_with_bar();
     live.handle(Command::Setup(Box::new(setup)));
     live.handle(Command::Transforms(vec![moved()]));
     let first = run_to_idle(&mut live);
@@ -173,7 +174,7 @@ fn shape_commands_carry_their_epoch_and_restart_an_episode() {
 fn bad_setups_and_bad_transforms_fail_with_messages_and_stay_idle() {
     let mut setup = bar_setup(9);
     setup.constraints = ConstraintSet::default();
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     match live.handle(Command::Setup(Box::new(setup))) {
         Some(Event::Failed { epoch: 9, message }) => assert!(message.starts_with("solver:")),
         other => panic!("expected failure, got {other:?}"),
@@ -197,7 +198,7 @@ fn bad_setups_and_bad_transforms_fail_with_messages_and_stay_idle() {
 fn a_stricter_limit_resumes_a_converged_episode() {
     let mut setup = bar_setup(1);
     setup.run.tolerance = 1e-2;
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     live.handle(Command::Setup(Box::new(setup)));
     live.handle(Command::Transforms(vec![moved()]));
     let loose = run_to_idle(&mut live);
@@ -221,7 +222,7 @@ fn limits_switch_the_stopping_rule() {
     let mut setup = bar_setup(1);
     setup.run.stop = cactus_arap::StopKind::EnergyChange;
     setup.run.tolerance = 1e-1;
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     live.handle(Command::Setup(Box::new(setup)));
     live.handle(Command::Transforms(vec![moved()]));
     let loose = run_to_idle(&mut live);
@@ -281,7 +282,7 @@ fn queued_commands_before_the_last_setup_or_clear_are_dropped_but_acks_kept() {
 fn non_finite_shapes_fail_and_leave_the_solver_idle() {
     let mut setup = bar_setup(3);
     setup.cur_pos[5][2] = f64::NAN;
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     match live.handle(Command::Setup(Box::new(setup))) {
         Some(Event::Failed { epoch: 3, message }) => {
             assert!(message.contains("vertex 5"), "{message}")
@@ -291,7 +292,7 @@ fn non_finite_shapes_fail_and_leave_the_solver_idle() {
     assert!(live.is_idle() && live.pump(10.0).is_none());
 
     let setup = bar_setup(4);
-    let mut bad = setup.rest_pos.clone();
+    let mut bad = common::bar_mesh().rest_pos;
     assert!(matches!(
         live.handle(Command::Setup(Box::new(setup))),
         Some(Event::Ready(_))
@@ -313,7 +314,7 @@ fn non_finite_shapes_fail_and_leave_the_solver_idle() {
 /// carries a non-finite position.
 #[test]
 fn overflowing_targets_fail_instead_of_sending_nan() {
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     assert!(matches!(
         live.handle(Command::Setup(Box::new(bar_setup(7)))),
         Some(Event::Ready(_))
@@ -349,7 +350,7 @@ fn a_new_smoothness_resumes_without_a_setup_and_matches_the_solver_set_by_hand()
     let mut setup = bar_setup(1);
     setup.options.energy = cactus_arap::EnergyKind::SmoothRotations;
     setup.options.smoothness = 0.0;
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     assert!(matches!(
         live.handle(Command::Setup(Box::new(setup.clone()))),
         Some(Event::Ready(_))
@@ -372,9 +373,10 @@ fn a_new_smoothness_resumes_without_a_setup_and_matches_the_solver_set_by_hand()
     let plain_last = plain.last().expect("progress");
     assert!(last.energies.last() != plain_last.energies.last());
     // The same by hand: settle at α = 0, then set α and iterate as many times.
+    let mesh = common::bar_mesh();
     let mut solver = ArapSolver::new(
-        &setup.rest_pos,
-        &setup.triangles,
+        &mesh.rest_pos,
+        &mesh.triangles,
         &setup.constraints,
         &setup.options,
     )
@@ -403,7 +405,7 @@ fn a_new_smoothness_resumes_without_a_setup_and_matches_the_solver_set_by_hand()
 #[test]
 fn a_pose_is_held_as_given_and_the_next_move_starts_a_new_edit_from_it() {
     let setup = bar_setup(1);
-    let mut live = LiveSolver::new();
+    let mut live = common::live_with_bar();
     live.handle(Command::Setup(Box::new(setup.clone())));
     live.handle(Command::Transforms(vec![moved()]));
     // Stop part way: a pose recorded while the solver was still moving.
@@ -440,9 +442,10 @@ fn a_pose_is_held_as_given_and_the_next_move_starts_a_new_edit_from_it() {
         panic!("the next move iterates");
     };
     assert!(first.episode_started && first.epoch == 2);
+    let mesh = common::bar_mesh();
     let mut by_hand = ArapSolver::new(
-        &setup.rest_pos,
-        &setup.triangles,
+        &mesh.rest_pos,
+        &mesh.triangles,
         &setup.constraints,
         &setup.options,
     )

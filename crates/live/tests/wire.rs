@@ -6,7 +6,7 @@ use cactus_arap::{
     SolverOptions, StopKind, WeightKind,
 };
 use cactus_live::wire::Wire;
-use cactus_live::{Command, Event, Progress, Ready, Setup};
+use cactus_live::{Command, Event, MeshData, Progress, Ready, Setup};
 
 fn odd(i: usize) -> f64 {
     // Values whose decimal forms would not round-trip through a naive printer.
@@ -21,10 +21,14 @@ fn commands() -> Vec<Command> {
         pivot: Some([odd(4), odd(5), odd(6)]),
     };
     vec![
-        Command::Setup(Box::new(Setup {
-            epoch: u64::MAX - 1,
+        Command::Mesh(Box::new(MeshData {
+            mesh_id: u64::MAX - 3,
             rest_pos: pts.clone(),
             triangles: vec![[0, 1, 2], [2, 3, 4], [4, 5, 6]],
+        })),
+        Command::Setup(Box::new(Setup {
+            epoch: u64::MAX - 1,
+            mesh_id: u64::MAX - 3,
             constraints: ConstraintSet {
                 static_vertices: vec![0, 1],
                 handles: vec![
@@ -273,8 +277,8 @@ fn fuzzed_messages_decode_or_fail_but_never_panic() {
         }
         let decoded = if round % 2 == 0 {
             w.to_command().map(|c| {
-                if let Command::Setup(s) = &c {
-                    assert_eq!(s.rest_pos.len(), s.cur_pos.len(), "round {round}");
+                if let Command::Mesh(m) = &c {
+                    assert!(m.triangles.len() * 3 <= w.u32s.len(), "round {round}");
                 }
             })
         } else {
