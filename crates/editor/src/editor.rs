@@ -78,6 +78,8 @@ pub struct Editor {
     /// "Apply as rest" was asked for while undo steps exist: the confirmation is open.
     pub(crate) confirm_apply_rest: bool,
     pub(crate) pending_open: Option<PendingOpen>,
+    /// Where picked and dropped mesh files are parsed.
+    pub(crate) parser: Box<dyn crate::mesh_parser::MeshParser>,
     pub(crate) gizmo_points: Option<GizmoPoints>,
     /// The mesh, constraint-lists version and active handle the colours were made for.
     colored: Option<(u64, u64, Option<usize>)>,
@@ -122,6 +124,7 @@ impl Editor {
             path_dialog: None,
             confirm_apply_rest: false,
             pending_open: None,
+            parser: Box::new(crate::mesh_parser::InlineParser::default()),
             gizmo_points: None,
             colored: None,
             suggested: None,
@@ -275,9 +278,8 @@ impl Editor {
     /// Loads a mesh file from bytes (OBJ, OFF, PLY, STL, optionally gzipped). On failure
     /// the current mesh and its edits stay and the error names the file and the problem.
     pub fn load_mesh_bytes(&mut self, name: &str, bytes: &[u8]) -> Result<(), String> {
-        let loaded = cactus_mesh::load_bytes(name, bytes).map_err(|e| format!("{name}: {e}"))?;
-        let lines = loaded.report.summary_lines();
-        self.set_document(Document::new(name, loaded.mesh, lines));
+        let parsed = crate::mesh_parser::parse(name, bytes)?;
+        self.set_document(Document::new(name, parsed.mesh, parsed.report_lines));
         Ok(())
     }
 
@@ -289,6 +291,8 @@ impl Editor {
             self.messages.push((Level::Info, line.clone()));
         }
         self.doc = Some(doc);
+        // A file still being parsed would replace this mesh: it is abandoned.
+        self.pending_open = None;
         self.edits = 0;
         self.exported_edits = 0;
         self.suggested = None;

@@ -2,7 +2,9 @@
 //! download (web) or the system's file dialogs (native, [`crate::native_platform`]), with
 //! a typed-path window as the fallback.
 
+use crate::document::Document;
 use crate::editor::{Editor, Level};
+use crate::mesh_parser::{MeshParser, ParseUpdate};
 
 /// What a file dialog is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,54 +63,98 @@ pub(crate) struct PathDialog {
 /// which blocks the UI thread (about 1.5 s for a million vertices in the browser).
 pub const SHOW_LOADING_BYTES: usize = 4 << 20;
 
-/// A picked or dropped file waiting for its "Loading…" frame to be on screen.
+/// A picked or dropped mesh file being parsed by the editor's [`MeshParser`].
 pub(crate) struct PendingOpen {
     name: String,
-    bytes: Vec<u8>,
-    /// The loading notice has been drawn once.
+    /// The file's size in bytes.
+    len: usize,
+    /// The fraction of the file read so far, as the parser last said.
+    progress: f64,
+    /// The loading notice has been drawn once (the inline parser runs after that).
     shown: bool,
 }
 
 impl Editor {
     /// Opens a file the user picked or dropped: a `.json` name is a scene, anything else
-    /// a mesh. Big files are parsed a frame later, after a loading notice is on screen.
-    /// Errors are shown in the UI; the current mesh and edits stay.
+    /// a mesh. Meshes of [`SHOW_LOADING_BYTES`] and more go to the editor's
+    /// [`MeshParser`] (in the browser a Web Worker: the page keeps drawing, with a
+    /// progress bar), after a loading notice is on screen. Errors are shown in the UI;
+    /// the current mesh and edits stay.
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
-        if bytes.len() >= SHOW_LOADING_BYTES {
+        let scene = name.to_ascii_lowercase().ends_with(".json");
+        if bytes.len() >= SHOW_LOADING_BYTES && !scene {
             self.pending_open = Some(PendingOpen {
                 name: name.to_string(),
-                bytes: bytes.to_vec(),
+                len: bytes.len(),
+                progress: 0.0,
                 shown: false,
             });
+            self.parser.start(name, bytes.to_vec());
             self.ctx.request_repaint();
             return;
         }
         self.open_bytes_now(name, bytes);
     }
 
-    /// Whether a picked or dropped file is waiting to be parsed (its name, if so).
+    /// Whether a picked or dropped file is being parsed (its name, if so).
     pub fn pending_open(&self) -> Option<&str> {
         self.pending_open.as_ref().map(|p| p.name.as_str())
     }
 
-    /// Draws the loading notice, and parses the pending file once the notice has been
-    /// on screen for a frame.
+    /// The fraction of the file being parsed that has been read (0 to 1), if one is.
+    pub fn pending_open_progress(&self) -> Option<f64> {
+        self.pending_open.as_ref().map(|p| p.progress)
+    }
+
+    /// Parses picked and dropped mesh files from now on with `parser` (the browser's
+    /// parser worker); a parse in progress is abandoned.
+    pub fn set_parser(&mut self, parser: Box<dyn MeshParser>) {
+        self.parser = parser;
+        self.pending_open = None;
+    }
+
+    /// Applies what the parser reports (once the loading notice has been on screen for
+    /// a frame), and draws the notice with its progress bar while the parse runs.
     pub(crate) fn pending_open_ui(&mut self, ui: &egui::Ui) {
         let Some(pending) = self.pending_open.as_mut() else {
+            // A parse abandoned (another mesh loaded meanwhile): drop what it says.
+            self.parser.poll();
             return;
         };
         if pending.shown && ui.ctx().current_pass_index() == 0 {
-            if let Some(p) = self.pending_open.take() {
-                self.open_bytes_now(&p.name, &p.bytes);
+            for update in self.parser.poll() {
+                match update {
+                    ParseUpdate::Progress(f) => {
+                        if let Some(p) = self.pending_open.as_mut() {
+                            p.progress = f.clamp(0.0, 1.0);
+                        }
+                    }
+                    ParseUpdate::Done(result) => {
+                        let Some(p) = self.pending_open.take() else {
+                            continue;
+                        };
+                        let result = result.map(|parsed| {
+                            self.set_document(Document::new(
+                                p.name.as_str(),
+                                parsed.mesh,
+                                parsed.report_lines,
+                            ));
+                        });
+                        self.report(result);
+                    }
+                }
             }
-            return;
         }
+        let Some(pending) = self.pending_open.as_mut() else {
+            return;
+        };
         pending.shown = true;
         let text = format!(
             "Loading {} ({:.1} MB)…",
             pending.name,
-            pending.bytes.len() as f64 / 1e6
+            pending.len as f64 / 1e6
         );
+        let progress = pending.progress;
         egui::Area::new(egui::Id::new("loading_notice"))
             .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
             .order(egui::Order::Foreground)
@@ -118,6 +164,14 @@ impl Editor {
                         ui.spinner();
                         ui.label(text);
                     });
+                    if progress > 0.0 {
+                        let label = if progress < 1.0 {
+                            format!("{:.0} % read", 100.0 * progress)
+                        } else {
+                            "checking the mesh…".to_string()
+                        };
+                        ui.add(egui::ProgressBar::new(progress as f32).text(label));
+                    }
                 });
             });
         ui.ctx().request_repaint();

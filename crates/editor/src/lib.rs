@@ -48,6 +48,7 @@ pub mod files;
 pub mod fonts;
 pub mod gizmo;
 pub mod gpu;
+pub mod mesh_parser;
 pub mod messages;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native_platform;

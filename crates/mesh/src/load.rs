@@ -101,7 +101,7 @@ pub fn load_path_with(path: &Path, limits: &Limits) -> Result<Loaded, MeshError>
 }
 
 /// Fails when an uncompressed file is past `max_decompressed_bytes`.
-fn check_file_size(len: u64, limits: &Limits) -> Result<(), MeshError> {
+pub(crate) fn check_file_size(len: u64, limits: &Limits) -> Result<(), MeshError> {
     if len > limits.max_decompressed_bytes {
         return Err(MeshError::LimitExceeded {
             at: Location::File,
@@ -116,7 +116,7 @@ fn check_file_size(len: u64, limits: &Limits) -> Result<(), MeshError> {
 
 /// Detects the format from the start of `input` (the name's extension as a fallback),
 /// then parses, validates and repairs it.
-fn load_input(
+pub(crate) fn load_input(
     name: &str,
     mut input: Input,
     gzipped: bool,

@@ -78,6 +78,22 @@ impl CactusApi {
         json(&self.handle.with(|e| e.stats_json()))
     }
 
+    /// The file being parsed (picked or dropped: in the parser worker), if any:
+    /// `{name, progress}` with the fraction read, or `null`.
+    #[wasm_bindgen(js_name = pendingOpen)]
+    pub fn pending_open(&self) -> Result<JsValue, JsValue> {
+        json(&self.handle.with(|e| {
+            e.pending_open()
+                .map(|name| {
+                    serde_json::json!({
+                        "name": name,
+                        "progress": e.pending_open_progress().unwrap_or(0.0),
+                    })
+                })
+                .unwrap_or(serde_json::Value::Null)
+        }))
+    }
+
     /// Loads a mesh file from bytes; resolves when loaded, rejects with the reason.
     #[wasm_bindgen(js_name = loadMesh)]
     pub fn load_mesh(&self, name: JsValue, bytes: &[u8]) -> js_sys::Promise {

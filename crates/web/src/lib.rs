@@ -5,6 +5,8 @@
 //! tests and embedding pages (see [`api`]). The solver runs in a Web Worker
 //! (`solver-worker.js`, which loads this same module and calls `worker_main`), so the
 //! main thread only draws; `?solver=inline` in the page URL keeps it on the main thread.
+//! Picked and dropped meshes are parsed in another worker (`parser-worker.js`,
+//! `parser_main`), with a progress bar on the page.
 //! The session is kept in IndexedDB (`web_store.rs`) and offered back after a reload.
 //! Native builds compile this crate empty.
 
@@ -12,6 +14,12 @@
 
 #[cfg(target_arch = "wasm32")]
 pub mod api;
+
+#[cfg(target_arch = "wasm32")]
+mod parser;
+
+#[cfg(target_arch = "wasm32")]
+mod parser_worker;
 
 #[cfg(target_arch = "wasm32")]
 mod platform;
@@ -33,6 +41,9 @@ mod worker_engine;
 
 #[cfg(target_arch = "wasm32")]
 pub use start::start;
+
+#[cfg(target_arch = "wasm32")]
+pub use parser::parser_main;
 
 #[cfg(target_arch = "wasm32")]
 pub use worker::worker_main;

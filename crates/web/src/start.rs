@@ -83,9 +83,17 @@ pub async fn start(canvas_id: String) -> Result<(), JsValue> {
     Ok(())
 }
 
-/// Moves the solver into a Web Worker unless the page URL asks for `solver=inline`;
-/// when no worker starts, the solver stays on the main thread and says so.
+/// Installs the mesh parser's worker, and moves the solver into a Web Worker unless the
+/// page URL asks for `solver=inline`; when no worker starts, the solver stays on the
+/// main thread and says so.
 fn install_worker(handle: &EditorHandle, ctx: &egui::Context) {
+    // Picked and dropped meshes parse in a worker of their own, whatever the solver does.
+    let parse_ctx = ctx.clone();
+    handle.with(|e| {
+        e.set_parser(Box::new(crate::parser_worker::WorkerParser::new(
+            move || parse_ctx.request_repaint(),
+        )))
+    });
     let inline = web_sys::window()
         .and_then(|w| w.location().search().ok())
         .is_some_and(|q| q.contains("solver=inline"));
