@@ -17,7 +17,7 @@ use std::cell::RefCell;
 
 use cactus_editor::backend::BackendInfo;
 use cactus_editor::editor::Editor;
-use cactus_editor::session_store::{self, SavedSession, VERSION};
+use cactus_editor::session_store::{self, SavedHistory, SavedSession, SavedStep, VERSION};
 use libfuzzer_sys::fuzz_target;
 
 include!("seeds.rs");
@@ -30,6 +30,15 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         cur_pos: vec![[0.1, -0.0, 1e-300], [1.0, 0.2, 0.0], [0.0, 1.0, f64::MIN_POSITIVE], [0.3, 0.1, 0.7]],
         triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
         scene_json: r#"{"static":[0,1],"handles":[{"vertices":[3],"translation":[0,0.5,0],"rotation":{"axis":[0,0,1],"degrees":30}}]}"#.into(),
+        history: SavedHistory {
+            undo: vec![SavedStep { scene_json: r#"{"static":[0,1]}"#.into(), active_handle: None, shape: Some(0) }],
+            redo: vec![SavedStep {
+                scene_json: r#"{"static":[0],"handles":[{"vertices":[3]}]}"#.into(),
+                active_handle: Some(0),
+                shape: None,
+            }],
+            shapes: vec![vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]],
+        },
     };
     let open = SavedSession {
         mesh_name: "strip".into(),
@@ -49,6 +58,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         ],
         triangles: vec![[0, 1, 2], [1, 3, 2], [2, 3, 4]],
         scene_json: "{}".into(),
+        history: SavedHistory::default(),
     };
     let mut out = Vec::new();
     for (name, s) in [("tet", &tet), ("strip", &open)] {
@@ -90,6 +100,13 @@ fn same(a: &SavedSession, b: &SavedSession) -> bool {
         && a.triangles == b.triangles
         && bits(&a.rest_pos) == bits(&b.rest_pos)
         && bits(&a.cur_pos) == bits(&b.cur_pos)
+        && a.history.undo == b.history.undo
+        && a.history.redo == b.history.redo
+        && a.history
+            .shapes
+            .iter()
+            .map(|s| bits(s))
+            .eq(b.history.shapes.iter().map(|s| bits(s)))
 }
 
 fuzz_target!(init: write_seeds_if_asked(seeds), |data: &[u8]| {

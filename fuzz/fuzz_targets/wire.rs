@@ -12,7 +12,8 @@
 #![no_main]
 
 use cactus_arap::{
-    ConstraintSet, Handle, Init, IterationStats, RigidTransform, RunOptions, SolverOptions, StopKind,
+    ConstraintSet, Handle, Init, IterationStats, RigidTransform, RunOptions, SolverOptions,
+    StopKind,
 };
 use cactus_live::message::{Command, Event, MeshData, Progress, Ready, Setup};
 use cactus_live::wire::Wire;

@@ -18,6 +18,7 @@ test('edit, reload, restore: the shape and the scene come back exactly; a damage
     await page.evaluate(() => window.cactus.loadDemo('bar'));
     assert.equal(await page.evaluate(() => window.cactus.hasUnexportedWork()), false);
     const scene = await page.evaluate(() => window.cactus.scene());
+    const beforeEdit = await page.evaluate(() => Array.from(window.cactus.positions64()));
     await page.evaluate((s) => window.cactus.setScene({
       ...s, handles: [{ ...s.handles[0], translation: [0.5, -0.1, 0.2], rotation: { axis: [0, 0, 1], degrees: 25 } }],
     }), scene);
@@ -53,6 +54,19 @@ test('edit, reload, restore: the shape and the scene come back exactly; a damage
     const held = await page.evaluate(() => Array.from(window.cactus.positions64()));
     assert.deepEqual(held, want.pos);
     assert.equal(await page.evaluate(() => window.cactus.hasUnexportedWork()), true);
+    // The undo history came back too: Ctrl+Z returns the shape before the edit, exactly.
+    const [vx, vy, vw, vh] = await page.evaluate(() => window.cactus.stats().viewport);
+    await page.mouse.move(vx + vw / 2, vy + vh / 2);
+    await page.keyboard.press('Control+z');
+    await page.waitForFunction((n) => {
+      const p = window.cactus.positions64();
+      return p.length === n && window.cactus.solverState().converged;
+    }, beforeEdit.length, { timeout: 30_000 });
+    await page.waitForTimeout(500);
+    const undone = await page.evaluate(() => Array.from(window.cactus.positions64()));
+    let undoDiffer = 0;
+    for (let k = 0; k < beforeEdit.length; k++) if (!Object.is(undone[k], beforeEdit[k])) undoDiffer++;
+    assert.equal(undoDiffer, 0, `${undoDiffer} coordinates differ from the shape before the edit after undo`);
 
     // A damaged store: garbage in IndexedDB, then a reload.
     await page.evaluate(() => window.cactusSessionStore.save(new Uint8Array([67, 65, 67, 84, 85, 83, 83, 78, 1, 0, 0, 0, 9])));

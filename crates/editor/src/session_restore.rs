@@ -10,8 +10,8 @@ use cactus_mesh::TriMesh;
 
 use crate::document::Document;
 use crate::editor::{Editor, Level};
-use crate::session_store::{self, SavedSession};
-use crate::undo::Pose;
+use crate::session_store::{self, HISTORY_BUDGET_BYTES, HistoryView, SavedSession, SavedStep};
+use crate::undo::{EditState, Pose, UndoStack};
 
 /// Where the shell keeps the saved session (a file in the platform's data directory
 /// natively).
@@ -72,6 +72,13 @@ impl Editor {
         if !constraints.is_empty() {
             constraints.roles(n).map_err(|e| format!("scene: {e}"))?;
         }
+        let shapes: Vec<Arc<Vec<[f64; 3]>>> =
+            saved.history.shapes.into_iter().map(Arc::new).collect();
+        if shapes.iter().any(|s| s.len() != n) {
+            return Err("history: a shape of another mesh".into());
+        }
+        let undo = restored_steps(&saved.history.undo, &shapes, n)?;
+        let redo = restored_steps(&saved.history.redo, &shapes, n)?;
         let mesh = TriMesh {
             positions: saved.rest_pos,
             triangles: saved.triangles,
@@ -97,6 +104,7 @@ impl Editor {
             };
             self.session.restore_pose(doc, pose);
         }
+        self.undo.restore_steps(undo, redo);
         self.frame_all();
         Ok(())
     }
@@ -192,6 +200,7 @@ impl Editor {
         );
         if let Some(store) = &self.store {
             let scene_json = self.scene().to_json_pretty();
+            let history = history_view(&self.undo, doc.vertex_count());
             // Encoded straight from the document: the shapes are copied once.
             let bytes = session_store::encode(&session_store::SessionView {
                 mesh_name: &doc.name,
@@ -199,9 +208,105 @@ impl Editor {
                 cur_pos: &doc.cur_pos,
                 triangles: &doc.triangles,
                 scene_json: &scene_json,
+                history,
             });
             store.save(bytes);
             self.saved_key = Some(key);
         }
     }
+}
+
+/// The newest part of `undo`'s history whose shapes fit [`HISTORY_BUDGET_BYTES`] (n
+/// vertices each), for [`session_store::encode`]: the undo steps from the newest back,
+/// then the redo steps from the next one on, each shape stored once however many steps
+/// share it; the first step whose shape does not fit ends its list.
+fn history_view(undo: &UndoStack, n: usize) -> HistoryView<'_> {
+    /// The index of `state`'s shape in `shapes` (added when new): `Some(None)` for a
+    /// step without a shape, `None` when a new shape would pass the budget.
+    fn take<'a>(
+        state: &'a EditState,
+        shapes: &mut Vec<&'a Arc<Vec<[f64; 3]>>>,
+        n: usize,
+    ) -> Option<Option<usize>> {
+        let Some(pose) = state.pose.as_ref().filter(|p| p.cur_pos.len() == n) else {
+            return Some(None);
+        };
+        if let Some(i) = shapes.iter().position(|s| Arc::ptr_eq(s, &pose.cur_pos)) {
+            return Some(Some(i));
+        }
+        if (shapes.len() + 1) * 24 * n > HISTORY_BUDGET_BYTES {
+            return None;
+        }
+        shapes.push(&pose.cur_pos);
+        Some(Some(shapes.len() - 1))
+    }
+    let mut shapes: Vec<&Arc<Vec<[f64; 3]>>> = Vec::new();
+    let step = |state: &EditState, shape: Option<usize>| SavedStep {
+        scene_json: Scene::from_parts(
+            &state.constraints,
+            &cactus_arap::SolverOptions::default(),
+            &cactus_arap::RunOptions::default(),
+        )
+        .to_json_pretty(),
+        active_handle: state.active_handle,
+        shape,
+    };
+    let mut undo_steps = Vec::new();
+    for state in undo.undo_steps().rev() {
+        let Some(shape) = take(state, &mut shapes, n) else {
+            break;
+        };
+        undo_steps.push(step(state, shape));
+    }
+    undo_steps.reverse();
+    let mut redo_steps = Vec::new();
+    for state in undo.redo_steps().rev() {
+        let Some(shape) = take(state, &mut shapes, n) else {
+            break;
+        };
+        redo_steps.push(step(state, shape));
+    }
+    redo_steps.reverse();
+    HistoryView {
+        undo: undo_steps,
+        redo: redo_steps,
+        shapes: shapes.into_iter().map(|s| s.as_slice()).collect(),
+    }
+}
+
+/// The saved steps as undo states on a mesh of `n` vertices, every one checked (its
+/// scene parses and fits the mesh): an error refuses the whole restore.
+fn restored_steps(
+    steps: &[SavedStep],
+    shapes: &[Arc<Vec<[f64; 3]>>],
+    n: usize,
+) -> Result<Vec<EditState>, String> {
+    steps
+        .iter()
+        .map(|st| {
+            let scene = Scene::from_json(&st.scene_json).map_err(|e| format!("history: {e}"))?;
+            let constraints = scene
+                .constraints()
+                .map_err(|e| format!("history: {e}"))?
+                .normalized();
+            if !constraints.is_empty() {
+                constraints.roles(n).map_err(|e| format!("history: {e}"))?;
+            }
+            let pose = match st.shape {
+                None => None,
+                Some(i) => Some(Pose {
+                    cur_pos: Arc::clone(shapes.get(i).ok_or("history: a missing shape")?),
+                    status: crate::session::SolveStatus {
+                        converged: true,
+                        ..Default::default()
+                    },
+                }),
+            };
+            Ok(EditState {
+                active_handle: st.active_handle.filter(|&a| a < constraints.handles.len()),
+                constraints,
+                pose,
+            })
+        })
+        .collect()
 }

@@ -1,5 +1,6 @@
-//! The saved session: the mesh (rest shape and triangles), the scene (SCENE.json) and the
-//! exact current shape, as one versioned, checksummed blob, so that a closed window or a
+//! The saved session: the mesh (rest shape and triangles), the scene (SCENE.json), the
+//! exact current shape and the newest part of the undo history (its shapes within
+//! [`HISTORY_BUDGET_BYTES`]), as one versioned, checksummed blob, so that a closed window or a
 //! crash costs nothing (issue 18). The shell decides where it lives (a file in the
 //! platform's data directory natively); this module only encodes and checks it.
 //!
@@ -11,7 +12,13 @@
 //! | 4 | format version ([`VERSION`]) |
 //! | 8 | payload length |
 //! | 8 | FNV-1a 64 checksum of the payload |
-//! | … | payload: a u32 header length, the JSON header `{"mesh", "vertices", "triangles", "scene"}`, then `rest_pos` and `cur_pos` (n × 3 f64 each) and the triangles (m × 3 u32) |
+//! | … | payload: a u32 header length, the JSON header `{"mesh", "vertices", "triangles", "scene", "history"}`, then `rest_pos` and `cur_pos` (n × 3 f64 each), the triangles (m × 3 u32) and the history's shapes (n × 3 f64 each) |
+//!
+//! `history` is `{"undo": [step], "redo": [step], "shapes": count}`, oldest undo step
+//! first and the next redo step last, each step `{"scene", "active", "shape"}`: its
+//! constraints as SCENE.json, the active handle (or null), and the index of its shape
+//! (or null). Steps share shapes as the editor's history does. Format 1 (no history)
+//! still reads, with an empty history.
 //!
 //! Decoding checks every length and count against the bytes, the checksum, the indices
 //! and that every coordinate is finite; it never panics, and a store that fails any check
@@ -19,8 +26,13 @@
 
 use serde_json::{Value, json};
 
-/// The format written by [`encode`]; older or newer stores are refused as outdated.
-pub const VERSION: u32 = 1;
+/// The format written by [`encode`]; format 1 (without history) still reads, newer
+/// stores are refused as written by another version.
+pub const VERSION: u32 = 2;
+
+/// Bytes of undo-history shapes a saved session holds at most (the newest steps first):
+/// 64 MiB, about 2.8 million vertices' worth of shapes.
+pub const HISTORY_BUDGET_BYTES: usize = 64 << 20;
 
 const MAGIC: &[u8; 8] = b"CACTUSSN";
 const PREFIX: usize = 8 + 4 + 8 + 8;
@@ -38,11 +50,57 @@ pub struct SavedSession {
     pub triangles: Vec<[u32; 3]>,
     /// The constraints and solver settings, as SCENE.json text.
     pub scene_json: String,
+    /// The saved part of the undo history.
+    pub history: SavedHistory,
+}
+
+/// One saved undo or redo step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SavedStep {
+    /// Its constraints (static anchors, handles and their transforms) as SCENE.json.
+    pub scene_json: String,
+    /// The active handle.
+    pub active_handle: Option<usize>,
+    /// Index of its shape in [`SavedHistory::shapes`], if it has one.
+    pub shape: Option<usize>,
+}
+
+/// The saved part of the undo history.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SavedHistory {
+    /// Undo steps, oldest first.
+    pub undo: Vec<SavedStep>,
+    /// Redo steps, the next one last.
+    pub redo: Vec<SavedStep>,
+    /// The steps' shapes, n × 3 each, model units.
+    pub shapes: Vec<Vec<[f64; 3]>>,
+}
+
+/// A history to encode, borrowed: steps as in [`SavedHistory`], shapes by reference.
+#[derive(Clone, Debug, Default)]
+pub struct HistoryView<'a> {
+    /// Undo steps, oldest first.
+    pub undo: Vec<SavedStep>,
+    /// Redo steps, the next one last.
+    pub redo: Vec<SavedStep>,
+    /// The steps' shapes.
+    pub shapes: Vec<&'a [[f64; 3]]>,
+}
+
+impl SavedHistory {
+    /// This history as a [`HistoryView`].
+    pub fn view(&self) -> HistoryView<'_> {
+        HistoryView {
+            undo: self.undo.clone(),
+            redo: self.redo.clone(),
+            shapes: self.shapes.iter().map(Vec::as_slice).collect(),
+        }
+    }
 }
 
 /// A session to encode, borrowed from wherever it lives (the document, or a
 /// [`SavedSession`]): saving copies the shapes once, into the encoded bytes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SessionView<'a> {
     /// The mesh's display name.
     pub mesh_name: &'a str,
@@ -54,6 +112,8 @@ pub struct SessionView<'a> {
     pub triangles: &'a [[u32; 3]],
     /// SCENE.json text.
     pub scene_json: &'a str,
+    /// The undo history to save (the caller keeps it within [`HISTORY_BUDGET_BYTES`]).
+    pub history: HistoryView<'a>,
 }
 
 impl SavedSession {
@@ -65,8 +125,16 @@ impl SavedSession {
             cur_pos: &self.cur_pos,
             triangles: &self.triangles,
             scene_json: &self.scene_json,
+            history: self.history.view(),
         }
     }
+}
+
+fn steps_json(steps: &[SavedStep]) -> Value {
+    steps
+        .iter()
+        .map(|st| json!({"scene": st.scene_json, "active": st.active_handle, "shape": st.shape}))
+        .collect()
 }
 
 /// FNV-1a, 64 bits: detects truncation and bit rot (not tampering).
@@ -86,10 +154,17 @@ pub fn encode(s: &SessionView<'_>) -> Vec<u8> {
         "vertices": s.rest_pos.len(),
         "triangles": s.triangles.len(),
         "scene": s.scene_json,
+        "history": {
+            "undo": steps_json(&s.history.undo),
+            "redo": steps_json(&s.history.redo),
+            "shapes": s.history.shapes.len(),
+        },
     })
     .to_string();
     let n = s.rest_pos.len();
-    let mut payload = Vec::with_capacity(4 + header.len() + 48 * n + 12 * s.triangles.len());
+    let shapes = s.history.shapes.len();
+    let mut payload =
+        Vec::with_capacity(4 + header.len() + 24 * n * (2 + shapes) + 12 * s.triangles.len());
     payload.extend_from_slice(&(header.len() as u32).to_le_bytes());
     payload.extend_from_slice(header.as_bytes());
     for p in s.rest_pos.iter().chain(s.cur_pos) {
@@ -100,6 +175,13 @@ pub fn encode(s: &SessionView<'_>) -> Vec<u8> {
     for t in s.triangles {
         for i in t {
             payload.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    for shape in &s.history.shapes {
+        for p in *shape {
+            for c in p {
+                payload.extend_from_slice(&c.to_le_bytes());
+            }
         }
     }
     let mut out = Vec::with_capacity(PREFIX + payload.len());
@@ -139,7 +221,7 @@ pub fn decode(bytes: &[u8]) -> Result<SavedSession, String> {
         return Err("not a Cactus session".into());
     }
     let version = u32_at(bytes, 8).ok_or("truncated")?;
-    if version != VERSION {
+    if version != VERSION && version != 1 {
         return Err(format!(
             "written by another version of Cactus (format {version}, this one reads {VERSION})"
         ));
@@ -177,9 +259,23 @@ pub fn decode(bytes: &[u8]) -> Result<SavedSession, String> {
             .ok_or(format!("header without `{key}`"))
     };
     let (mesh_name, scene_json) = (text("mesh")?, text("scene")?);
+    let (undo, redo, shapes) = match header.get("history") {
+        None if version == 1 => (Vec::new(), Vec::new(), 0),
+        None => return Err("header without `history`".into()),
+        Some(h) => {
+            let shapes = h
+                .get("shapes")
+                .and_then(Value::as_u64)
+                .and_then(|v| usize::try_from(v).ok())
+                .ok_or("history without `shapes`")?;
+            (steps(h, "undo", shapes)?, steps(h, "redo", shapes)?, shapes)
+        }
+    };
     let body = &payload[4 + header_len..];
-    let want = n
-        .checked_mul(48)
+    let want = shapes
+        .checked_add(2)
+        .and_then(|k| k.checked_mul(n))
+        .and_then(|k| k.checked_mul(24))
         .and_then(|p| m.checked_mul(12).and_then(|t| p.checked_add(t)))
         .ok_or("counts overflow")?;
     if body.len() != want {
@@ -190,7 +286,7 @@ pub fn decode(bytes: &[u8]) -> Result<SavedSession, String> {
     }
     let rest_pos = points(&body[..24 * n]);
     let cur_pos = points(&body[24 * n..48 * n]);
-    let triangles: Vec<[u32; 3]> = body[48 * n..]
+    let triangles: Vec<[u32; 3]> = body[48 * n..48 * n + 12 * m]
         .as_chunks::<12>()
         .0
         .iter()
@@ -200,9 +296,15 @@ pub fn decode(bytes: &[u8]) -> Result<SavedSession, String> {
             })
         })
         .collect();
+    let shapes: Vec<Vec<[f64; 3]>> = body[48 * n + 12 * m..]
+        .chunks(24 * n.max(1))
+        .take(shapes)
+        .map(points)
+        .collect();
     if rest_pos
         .iter()
         .chain(&cur_pos)
+        .chain(shapes.iter().flatten())
         .flatten()
         .any(|c| !c.is_finite())
     {
@@ -223,7 +325,45 @@ pub fn decode(bytes: &[u8]) -> Result<SavedSession, String> {
         cur_pos,
         triangles,
         scene_json,
+        history: SavedHistory { undo, redo, shapes },
     })
+}
+
+/// The steps under `key` of a history header, each checked: a scene text, an active
+/// handle or null, a shape index below `shapes` or null.
+fn steps(history: &Value, key: &str, shapes: usize) -> Result<Vec<SavedStep>, String> {
+    let list = history
+        .get(key)
+        .and_then(Value::as_array)
+        .ok_or(format!("history without `{key}`"))?;
+    list.iter()
+        .map(|st| {
+            let scene_json = st
+                .get("scene")
+                .and_then(Value::as_str)
+                .ok_or(format!("a `{key}` step without `scene`"))?
+                .to_owned();
+            let index = |field: &str| -> Result<Option<usize>, String> {
+                match st.get(field) {
+                    None | Some(Value::Null) => Ok(None),
+                    Some(v) => v
+                        .as_u64()
+                        .and_then(|v| usize::try_from(v).ok())
+                        .map(Some)
+                        .ok_or(format!("a `{key}` step with a bad `{field}`")),
+                }
+            };
+            let shape = index("shape")?;
+            if shape.is_some_and(|i| i >= shapes) {
+                return Err(format!("a `{key}` step names shape {shape:?} of {shapes}"));
+            }
+            Ok(SavedStep {
+                scene_json,
+                active_handle: index("active")?,
+                shape,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -247,7 +387,92 @@ mod tests {
             ],
             triangles: vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]],
             scene_json: r#"{"static":[0],"handles":[{"vertices":[3]}]}"#.into(),
+            history: SavedHistory {
+                undo: vec![
+                    SavedStep {
+                        scene_json: r#"{"static":[0]}"#.into(),
+                        active_handle: None,
+                        shape: Some(0),
+                    },
+                    SavedStep {
+                        scene_json: r#"{"static":[0],"handles":[{"vertices":[3]}]}"#.into(),
+                        active_handle: Some(0),
+                        shape: Some(0),
+                    },
+                ],
+                redo: vec![SavedStep {
+                    scene_json: r#"{"static":[0,1],"handles":[{"vertices":[3]}]}"#.into(),
+                    active_handle: Some(0),
+                    shape: Some(1),
+                }],
+                shapes: vec![
+                    vec![
+                        [0.0, 0.0, 0.0],
+                        [1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0],
+                        [0.3, 0.3, 0.9],
+                    ],
+                    vec![
+                        [0.0, 0.0, -0.0],
+                        [1.0, 0.1, 0.0],
+                        [0.0, 1.0, 5e-324],
+                        [0.3, 0.2, 0.8],
+                    ],
+                ],
+            },
         }
+    }
+
+    /// A store of format 1 (before the history was saved), as that version wrote it.
+    fn encode_v1(s: &SavedSession) -> Vec<u8> {
+        let header = json!({
+            "mesh": s.mesh_name,
+            "vertices": s.rest_pos.len(),
+            "triangles": s.triangles.len(),
+            "scene": s.scene_json,
+        })
+        .to_string();
+        let mut payload = Vec::new();
+        payload.extend_from_slice(&(header.len() as u32).to_le_bytes());
+        payload.extend_from_slice(header.as_bytes());
+        for c in s.rest_pos.iter().chain(&s.cur_pos).flatten() {
+            payload.extend_from_slice(&c.to_le_bytes());
+        }
+        for i in s.triangles.iter().flatten() {
+            payload.extend_from_slice(&i.to_le_bytes());
+        }
+        let mut out = MAGIC.to_vec();
+        out.extend_from_slice(&1u32.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&checksum(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out
+    }
+
+    #[test]
+    fn a_format_1_store_still_reads_with_an_empty_history() {
+        let s = sample();
+        let back = decode(&encode_v1(&s)).expect("format 1 decodes");
+        assert_eq!(back.history, SavedHistory::default());
+        assert_eq!((back.cur_pos, back.scene_json), (s.cur_pos, s.scene_json));
+    }
+
+    #[test]
+    fn a_step_that_names_a_missing_shape_is_refused() {
+        let mut s = sample();
+        s.history.redo[0].shape = Some(2);
+        assert!(
+            decode(&encode(&s.view()))
+                .unwrap_err()
+                .contains("names shape")
+        );
+        let mut s = sample();
+        s.history.shapes[1][2][0] = f64::INFINITY;
+        assert!(
+            decode(&encode(&s.view()))
+                .unwrap_err()
+                .contains("not finite")
+        );
     }
 
     #[test]

@@ -147,6 +147,29 @@ impl UndoStack {
         Some(next)
     }
 
+    /// The undo steps, oldest first.
+    pub fn undo_steps(&self) -> impl DoubleEndedIterator<Item = &EditState> + ExactSizeIterator {
+        self.undo.iter()
+    }
+
+    /// The redo steps, the next one last.
+    pub fn redo_steps(&self) -> impl DoubleEndedIterator<Item = &EditState> + ExactSizeIterator {
+        self.redo.iter()
+    }
+
+    /// Replaces the history with `undo` (oldest first) and `redo` (the next one last), as
+    /// a restored session had it; the step and byte limits apply.
+    pub fn restore_steps(&mut self, undo: Vec<EditState>, redo: Vec<EditState>) {
+        self.undo = undo.into();
+        self.redo = redo;
+        self.stashed_redo = None;
+        while self.undo.len() > MAX_STEPS {
+            self.undo.pop_front();
+        }
+        self.enforce_budget();
+        self.dropped = 0;
+    }
+
     /// Number of undoable steps.
     pub fn undo_len(&self) -> usize {
         self.undo.len()

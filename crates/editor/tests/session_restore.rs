@@ -156,3 +156,67 @@ fn a_damaged_store_gives_a_clean_start_and_a_message() {
         assert!(h.query_by_label("Restore the last session?").is_none());
     }
 }
+
+/// The undo history comes back with the session: after a restore, undo returns each
+/// earlier shape bit for bit, and redo the later ones.
+#[test]
+fn the_undo_history_comes_back_with_the_session() {
+    let store = MemoryStore::default();
+    let mut h = editor_with(&store);
+    with(&h, |e| e.load_demo("bar").expect("bar"));
+    common::settle(&mut h);
+    let bits = |p: &[[f64; 3]]| p.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+    let mut shapes = vec![with(&h, |e| bits(&e.doc().expect("mesh").cur_pos))];
+    for (deg, x) in [(20.0, 0.3), (-35.0, 0.5)] {
+        with(&h, |e| {
+            e.record_undo();
+            e.move_handle(
+                0,
+                RigidTransform {
+                    rotation: RigidTransform::rotation_from_axis_degrees([0.0, 0.0, 1.0], deg)
+                        .expect("axis"),
+                    translation: [x, 0.1, 0.0],
+                    pivot: None,
+                },
+            );
+        });
+        settle_and_save(&mut h, &store);
+        shapes.push(with(&h, |e| bits(&e.doc().expect("mesh").cur_pos)));
+    }
+    // One step undone before the window closes: the saved history has a redo step too.
+    with(&h, |e| assert!(e.undo()));
+    settle_and_save(&mut h, &store);
+    assert_eq!(
+        with(&h, |e| bits(&e.doc().expect("mesh").cur_pos)),
+        shapes[1]
+    );
+
+    let mut again = editor_with(&store);
+    again.get_by_label("Restore").click();
+    again.run_steps(3);
+    with(&again, |e| {
+        assert_eq!(bits(&e.doc().expect("mesh").cur_pos), shapes[1]);
+        assert_eq!(
+            (e.undo_stack().undo_len(), e.undo_stack().redo_len()),
+            (1, 1)
+        );
+        assert!(e.undo());
+    });
+    again.run_steps(3);
+    with(&again, |e| {
+        assert_eq!(bits(&e.doc().expect("mesh").cur_pos), shapes[0], "undo");
+        assert!(e.redo());
+    });
+    again.run_steps(3);
+    with(&again, |e| {
+        assert!(e.redo());
+    });
+    again.run_steps(3);
+    with(&again, |e| {
+        assert_eq!(
+            bits(&e.doc().expect("mesh").cur_pos),
+            shapes[2],
+            "redo twice"
+        );
+    });
+}
