@@ -52,10 +52,9 @@ use egui_kittest::kittest::Queryable;
 
 /// Seeds in a default run (CI).
 const DEFAULT_SEEDS: u64 = 200;
-/// Actions per seed in a default run: 200 seeds × 100 actions are about 80,000 frames,
-/// 140 s of CPU in the dev profile (a frame of the whole UI costs about 1.7 ms there), so
-/// about 70 s on two free cores; a few hundred actions per seed would not fit in CI.
-const DEFAULT_STEPS: usize = 100;
+/// Actions per seed in a default run: 200 seeds × 300 actions are about 240,000 frames,
+/// about 95 s on this project's 2-core machine (measured: 200 × 100 in 32 s).
+const DEFAULT_STEPS: usize = 300;
 /// The seeds are split over this many tests, which the test harness runs in parallel.
 const SHARDS: u64 = 4;
 /// Frames a Settle action waits for the solver at most.
