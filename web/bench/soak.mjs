@@ -35,7 +35,12 @@ try {
   });
   const warm = Math.min(300, minutes * 60 / 4);
   const median = (xs) => { const v = xs.filter(Number.isFinite).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
-  const head = samples.slice(1, 6), tail = samples.slice(-5);
+  // Medians over the first window after the warm-up and the last window (every sample
+  // is one iteration's time and one frame's, which vary with what the cycle was doing).
+  const span = Math.min(300, minutes * 60 / 4);
+  const end_s = samples[samples.length - 1].t_s;
+  const head = samples.filter((s) => s.t_s >= warm && s.t_s < warm + span);
+  const tail = samples.filter((s) => s.t_s > end_s - span);
   const report = {
     minutes, backend, mesh: meshPath ?? 'blob demo', cycles: samples.length - 1, warm_up_s: warm,
     unsettled_edits: samples[samples.length - 1].unsettled ?? 0,
