@@ -193,6 +193,18 @@ impl Scene {
 
     /// Pretty-printed JSON (rotations as axis + degrees).
     pub fn to_json_pretty(&self) -> String {
+        // Serialising plain data cannot fail; fall back to an empty object just in case.
+        serde_json::to_string_pretty(&self.for_output()).unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// [`Scene::to_json_pretty`] on one line: the same document without the whitespace,
+    /// for where many scenes are stored (the saved undo history).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(&self.for_output()).unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// The scene as written: quaternions turned into axis and degrees.
+    fn for_output(&self) -> Scene {
         let mut s = self.clone();
         for h in &mut s.handles {
             if let Some(r) = &h.rotation
@@ -202,8 +214,7 @@ impl Scene {
                 h.rotation = Some(Rotation::from_matrix(&m));
             }
         }
-        // Serialising plain data cannot fail; fall back to an empty object just in case.
-        serde_json::to_string_pretty(&s).unwrap_or_else(|_| "{}".to_string())
+        s
     }
 
     /// The constraint set of the scene.

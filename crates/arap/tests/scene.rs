@@ -131,6 +131,10 @@ fn round_trip_writes_axis_and_degrees() {
     };
     let s = Scene::from_parts(&cons, &opts, &run);
     let back = Scene::from_json(&s.to_json_pretty()).expect("parse");
+    // The one-line form is the same document.
+    let compact = s.to_json();
+    assert!(!compact.contains('\n'), "{compact}");
+    assert_eq!(Scene::from_json(&compact).expect("parse"), back);
     assert_eq!(back.solver_options(), opts);
     assert_eq!(back.run_options(), run);
     let bc = back.constraints().expect("constraints");

@@ -10,7 +10,9 @@ use cactus_mesh::TriMesh;
 
 use crate::document::Document;
 use crate::editor::{Editor, Level};
-use crate::session_store::{self, HISTORY_BUDGET_BYTES, HistoryView, SavedSession, SavedStep};
+use crate::session_store::{
+    self, HISTORY_BUDGET_BYTES, HISTORY_MAX_STEPS, HistoryView, SavedSession, SavedStep,
+};
 use crate::undo::{EditState, Pose, UndoStack};
 
 /// Where the shell keeps the saved session (a file in the platform's data directory
@@ -216,7 +218,8 @@ impl Editor {
     }
 }
 
-/// The newest part of `undo`'s history whose shapes fit [`HISTORY_BUDGET_BYTES`] (n
+/// The newest part of `undo`'s history, at most [`HISTORY_MAX_STEPS`] steps whose shapes
+/// fit [`HISTORY_BUDGET_BYTES`] (n
 /// vertices each), for [`session_store::encode`]: the undo steps from the newest back,
 /// then the redo steps from the next one on, each shape stored once however many steps
 /// share it; the first step whose shape does not fit ends its list.
@@ -247,12 +250,12 @@ fn history_view(undo: &UndoStack, n: usize) -> HistoryView<'_> {
             &cactus_arap::SolverOptions::default(),
             &cactus_arap::RunOptions::default(),
         )
-        .to_json_pretty(),
+        .to_json(),
         active_handle: state.active_handle,
         shape,
     };
     let mut undo_steps = Vec::new();
-    for state in undo.undo_steps().rev() {
+    for state in undo.undo_steps().rev().take(HISTORY_MAX_STEPS) {
         let Some(shape) = take(state, &mut shapes, n) else {
             break;
         };
@@ -260,7 +263,8 @@ fn history_view(undo: &UndoStack, n: usize) -> HistoryView<'_> {
     }
     undo_steps.reverse();
     let mut redo_steps = Vec::new();
-    for state in undo.redo_steps().rev() {
+    let room = HISTORY_MAX_STEPS - undo_steps.len();
+    for state in undo.redo_steps().rev().take(room) {
         let Some(shape) = take(state, &mut shapes, n) else {
             break;
         };

@@ -33,6 +33,10 @@ pub const VERSION: u32 = 2;
 /// Bytes of undo-history shapes a saved session holds at most (the newest steps first):
 /// 64 MiB, about 2.8 million vertices' worth of shapes.
 pub const HISTORY_BUDGET_BYTES: usize = 64 << 20;
+/// Undo and redo steps a saved session holds at most (the newest undo steps first, then
+/// the redo steps): the store, written at every settled edit, stays small and its size
+/// stops growing after a few edits.
+pub const HISTORY_MAX_STEPS: usize = 16;
 
 const MAGIC: &[u8; 8] = b"CACTUSSN";
 const PREFIX: usize = 8 + 4 + 8 + 8;
@@ -163,33 +167,36 @@ pub fn encode(s: &SessionView<'_>) -> Vec<u8> {
     .to_string();
     let n = s.rest_pos.len();
     let shapes = s.history.shapes.len();
-    let mut payload =
-        Vec::with_capacity(4 + header.len() + 24 * n * (2 + shapes) + 12 * s.triangles.len());
-    payload.extend_from_slice(&(header.len() as u32).to_le_bytes());
-    payload.extend_from_slice(header.as_bytes());
+    // One buffer, written once: the prefix's length and checksum are filled in last
+    // (a second copy of the payload would double the peak memory of a save).
+    let payload_len = 4 + header.len() + 24 * n * (2 + shapes) + 12 * s.triangles.len();
+    let mut out = Vec::with_capacity(PREFIX + payload_len);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&[0; 16]);
+    out.extend_from_slice(&(header.len() as u32).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
     for p in s.rest_pos.iter().chain(s.cur_pos) {
         for c in p {
-            payload.extend_from_slice(&c.to_le_bytes());
+            out.extend_from_slice(&c.to_le_bytes());
         }
     }
     for t in s.triangles {
         for i in t {
-            payload.extend_from_slice(&i.to_le_bytes());
+            out.extend_from_slice(&i.to_le_bytes());
         }
     }
     for shape in &s.history.shapes {
         for p in *shape {
             for c in p {
-                payload.extend_from_slice(&c.to_le_bytes());
+                out.extend_from_slice(&c.to_le_bytes());
             }
         }
     }
-    let mut out = Vec::with_capacity(PREFIX + payload.len());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&checksum(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
+    let len = (out.len() - PREFIX) as u64;
+    let sum = checksum(&out[PREFIX..]);
+    out[12..20].copy_from_slice(&len.to_le_bytes());
+    out[20..28].copy_from_slice(&sum.to_le_bytes());
     out
 }
 
