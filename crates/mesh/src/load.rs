@@ -42,16 +42,27 @@ pub fn load_bytes(name: &str, bytes: &[u8]) -> Result<Loaded, MeshError> {
 pub fn load_bytes_with(name: &str, bytes: &[u8], limits: &Limits) -> Result<Loaded, MeshError> {
     limits.check()?;
     if format::is_gzip(bytes) {
-        let tail = bytes.len().checked_sub(4).map_or([0; 4], |i| {
-            [bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]
-        });
-        let hint = size_hint(bytes.len() as u64, tail);
-        let input = Input::from_reader(GzReader::new(bytes, limits), None, hint);
-        load_input(name, input, true, limits)
+        load_gzip(name, bytes, bytes, limits)
     } else {
         check_file_size(bytes.len() as u64, limits)?;
         load_input(name, Input::from_slice(bytes), false, limits)
     }
+}
+
+/// Loads gzip `bytes` of `name`, read through `compressed` (the same bytes, or a reader
+/// of them that reports progress).
+pub(crate) fn load_gzip(
+    name: &str,
+    bytes: &[u8],
+    compressed: impl std::io::BufRead,
+    limits: &Limits,
+) -> Result<Loaded, MeshError> {
+    let tail = bytes.len().checked_sub(4).map_or([0; 4], |i| {
+        [bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]
+    });
+    let hint = size_hint(bytes.len() as u64, tail);
+    let input = Input::from_reader(GzReader::new(compressed, limits), None, hint);
+    load_input(name, input, true, limits)
 }
 
 /// Reads and loads the file at `path` (see [`load_bytes`]), streaming it from disk.

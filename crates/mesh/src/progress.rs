@@ -6,10 +6,9 @@ use std::io::{BufRead, Read};
 
 use crate::error::MeshError;
 use crate::format;
-use crate::gz::{GzReader, size_hint};
 use crate::input::Input;
 use crate::limits::Limits;
-use crate::load::{Loaded, check_file_size, load_input};
+use crate::load::{Loaded, check_file_size, load_gzip, load_input};
 
 /// Bytes read between two progress reports.
 const REPORT_EVERY: usize = 1 << 20;
@@ -32,12 +31,7 @@ pub fn load_bytes_with_progress(
         progress,
     };
     if format::is_gzip(bytes) {
-        let tail = bytes.len().checked_sub(4).map_or([0; 4], |i| {
-            [bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]
-        });
-        let hint = size_hint(bytes.len() as u64, tail);
-        let input = Input::from_reader(GzReader::new(reader, limits), None, hint);
-        load_input(name, input, true, limits)
+        load_gzip(name, bytes, reader, limits)
     } else {
         check_file_size(bytes.len() as u64, limits)?;
         let input = Input::from_reader(reader, Some(bytes.len() as u64), None);
