@@ -32,8 +32,15 @@ test(`soak for ${SECONDS} s under webgpu: memory stays flat, collections stay bo
     const warmUp = samples[Math.ceil((samples.length - 1) / 4)].t_s;
     const growths = Object.fromEntries(['page_wasm', 'worker_wasm', 'js_heap'].map((k) => [k, growth(samples, k, warmUp)]));
     t.diagnostic(`${samples.length - 1} cycles of ${MESH} in ${samples[samples.length - 1].t_s.toFixed(0)} s; growth after ${warmUp.toFixed(0)} s: ${JSON.stringify(growths)}`);
+    // A leak keeps growing; a bounded collection (the energy history, the messages, the
+    // saved history) that fills up late, or the allocator's pools, make the memory step
+    // up once and then stay. So a growth of up to 25 % passes when there was none over
+    // the last third of the run.
+    const lastThird = samples[Math.floor(2 * (samples.length - 1) / 3)].t_s;
     for (const [key, g] of Object.entries(growths)) {
-      assert.ok(g !== null && g < 0.10, `${key} grew ${(100 * g).toFixed(1)} % after the warm-up: ${report}`);
+      const late = growth(samples, key, lastThird);
+      const flat = g !== null && (g < 0.10 || (g < 0.25 && late === 0));
+      assert.ok(flat, `${key} grew ${(100 * g).toFixed(1)} % after the warm-up (${(100 * late).toFixed(1)} % over the last third): ${report}`);
     }
     for (const s of samples) {
       assert.ok(s.energy_points <= 20_000, `energy history of ${s.energy_points} points`);
