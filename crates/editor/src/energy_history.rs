@@ -38,6 +38,12 @@ impl Episode {
     pub fn next_iteration(&self) -> usize {
         self.dropped + self.energy.len()
     }
+
+    /// Iterations the edit has run (the plot's last iteration number): every energy
+    /// but the start's.
+    pub fn iterations(&self) -> usize {
+        self.next_iteration().saturating_sub(1)
+    }
 }
 
 /// The episodes, oldest first; see the module docs.

@@ -105,7 +105,14 @@ pub fn energy_panel(
             );
         }
         ui.separator();
-        ui.label(format!("iterations: {}", status.iterations));
+        // The edit's count, as the plot shows it; a drag starts the solver afresh at
+        // every move of the handle, which the hover text gives.
+        let edit_iterations = session.history.current().map_or(0, |e| e.iterations());
+        ui.label(format!("iterations: {edit_iterations}"))
+            .on_hover_text(format!(
+                "iterations of this edit (the plot); {} since the handle last moved",
+                status.iterations
+            ));
         ui.separator();
         ui.label(format!("{:.2} ms/iteration", status.last_iteration_ms));
         ui.separator();

@@ -149,7 +149,20 @@ fn dragging_the_x_arrow_moves_the_handle_along_x_and_deforms_the_mesh() {
                 w[1]
             );
         }
+        // The solver restarted at every move of the drag: its count since the last move
+        // is below the edit's, which the plot shows.
+        assert!(e.session().status().iterations < ep.iterations());
     });
+    // The status bar counts the edit's iterations, as the plot does.
+    h.run_steps(1);
+    let edit_iterations = with(&h, |e| {
+        e.session().history().current().unwrap().iterations()
+    });
+    assert!(
+        h.query_by_label(&format!("iterations: {edit_iterations}"))
+            .is_some(),
+        "the status bar shows the plot's {edit_iterations} iterations"
+    );
 }
 
 /// A demo in a standard view, framed on the whole mesh, so that the handle is off the
