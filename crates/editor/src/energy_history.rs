@@ -140,7 +140,7 @@ impl EnergyHistory {
         };
         let first = ep.next_iteration();
         ep.energy.extend_from_slice(slice.energies);
-        let last = ep.next_iteration().saturating_sub(1);
+        let last = ep.iterations();
         if slice.dragging {
             let start = ep.drag.map_or(first, |[s, _]| s);
             ep.drag = Some([start, last.max(start)]);
