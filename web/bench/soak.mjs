@@ -1,6 +1,7 @@
 // The soak run of issue 18: scripted real use for MINUTES (default 20) in headless
 // Chromium (see web/tests/soak.mjs for the cycle), then a report: the memory curve (the
-// page's and the solver worker's wasm memory, the JS heap after a forced collection),
+// page's and the solver worker's live wasm heaps and wasm memories, the JS heap after a
+// forced collection),
 // their growth over the run after the first 5 minutes (or the first quarter), and the
 // solver's ms per iteration and the UI frame time at the start and at the end.
 //
@@ -20,7 +21,7 @@ const large = meshPath ? { name: basename(meshPath), bytes: readFileSync(meshPat
 const server = await startServer(8297);
 const { page, consoleErrors, close } = await openEditor(server.url, backend);
 const mb = (b) => (b === null ? '-' : (b / 2 ** 20).toFixed(1));
-console.log('t_s     page_wasm_MB  worker_wasm_MB  js_heap_MB  iteration_ms  ui_ms  energy_points  messages');
+console.log('t_s     page_heap_MB  worker_heap_MB  page_wasm_MB  worker_wasm_MB  js_heap_MB  iteration_ms  ui_ms  energy_points  messages');
 let lastPrinted = -Infinity;
 try {
   const samples = await soak(page, {
@@ -29,7 +30,7 @@ try {
     log: (s) => {
       if (s.t_s - lastPrinted >= 30) {
         lastPrinted = s.t_s;
-        console.log(`${s.t_s.toFixed(0).padEnd(8)}${mb(s.page_wasm).padEnd(14)}${mb(s.worker_wasm).padEnd(16)}${mb(s.js_heap).padEnd(12)}${String(s.iteration_ms?.toFixed(2)).padEnd(14)}${String(s.ui_ms?.toFixed(2)).padEnd(7)}${String(s.energy_points).padEnd(15)}${s.messages}`);
+        console.log(`${s.t_s.toFixed(0).padEnd(8)}${mb(s.page_heap).padEnd(14)}${mb(s.worker_heap).padEnd(16)}${mb(s.page_wasm).padEnd(14)}${mb(s.worker_wasm).padEnd(16)}${mb(s.js_heap).padEnd(12)}${String(s.iteration_ms?.toFixed(2)).padEnd(14)}${String(s.ui_ms?.toFixed(2)).padEnd(7)}${String(s.energy_points).padEnd(15)}${s.messages}`);
       }
     },
   });
@@ -45,6 +46,8 @@ try {
     minutes, backend, mesh: meshPath ?? 'blob demo', cycles: samples.length - 1, warm_up_s: warm,
     unsettled_edits: samples[samples.length - 1].unsettled ?? 0,
     growth_after_warm_up: {
+      page_heap: growth(samples, 'page_heap', warm),
+      worker_heap: growth(samples, 'worker_heap', warm),
       page_wasm: growth(samples, 'page_wasm', warm),
       worker_wasm: growth(samples, 'worker_wasm', warm),
       js_heap: growth(samples, 'js_heap', warm),

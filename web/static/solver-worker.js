@@ -2,7 +2,7 @@
 // crates/web/src/worker_engine.rs), so the worker neither downloads nor compiles the
 // module again; it then hands every message to `worker_main` (crates/web/src/worker.rs).
 // Messages that arrive while the module loads are queued.
-import init, { worker_main } from './cactus_web.js';
+import init, { worker_main, heap_live_bytes } from './cactus_web.js';
 
 const queued = [];
 const module = await new Promise((resolve) => {
@@ -15,4 +15,6 @@ const module = await new Promise((resolve) => {
 const wasm = await init(module instanceof WebAssembly.Module ? { module_or_path: module } : undefined);
 // The size of the worker's wasm memory (bytes; it only grows), for the soak test.
 self.cactusWasmBytes = () => wasm.memory.buffer.byteLength;
+// The bytes allocated and not freed on the worker's heap, for the soak test.
+self.cactusHeapBytes = () => heap_live_bytes();
 worker_main(queued);

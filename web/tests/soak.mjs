@@ -30,7 +30,8 @@ function rng(seed) {
   };
 }
 
-/** Memory and speed now: the page's and the solver worker's wasm memory (bytes), the
+/** Memory and speed now: the page's and the solver worker's wasm memory (bytes; a
+ * high-water mark) and their live wasm heaps (bytes allocated and not freed), the
  * page's JS heap after a forced garbage collection (bytes), the solver's last
  * milliseconds per iteration, the UI's last frame time, and the bounded collections. */
 export async function sample(page, cdp, t0) {
@@ -38,12 +39,15 @@ export async function sample(page, cdp, t0) {
   const { usedSize } = await cdp.send('Runtime.getHeapUsage');
   const workers = page.workers();
   let workerWasm = null;
+  let workerHeap = null;
   for (const w of workers) {
-    const bytes = await w.evaluate(() => (self.cactusWasmBytes ? self.cactusWasmBytes() : null)).catch(() => null);
-    if (bytes !== null) workerWasm = bytes;
+    const bytes = await w.evaluate(() => (self.cactusHeapBytes
+      ? [self.cactusWasmBytes(), self.cactusHeapBytes()] : null)).catch(() => null);
+    if (bytes !== null) [workerWasm, workerHeap] = bytes;
   }
   const s = await page.evaluate(() => ({
     wasm: window.cactusWasmBytes(),
+    heap: window.cactusHeapBytes(),
     state: window.cactus.solverState(),
     stats: window.cactus.stats(),
     energies: window.cactus.energyHistory().length,
@@ -54,6 +58,8 @@ export async function sample(page, cdp, t0) {
     js_heap: usedSize,
     page_wasm: s.wasm,
     worker_wasm: workerWasm,
+    page_heap: s.heap,
+    worker_heap: workerHeap,
     iteration_ms: s.state.lastIterationMs,
     ui_ms: s.stats.lastUiMs,
     energy_points: s.energies,
@@ -177,12 +183,15 @@ export async function soak(page, { seconds, minCycles = 0, maxSeconds = Infinity
   return samples;
 }
 
-/** Relative growth of `key` from the first sample at or after `from_s` seconds to the
- * largest value after it (memory that only grows shows its growth exactly). */
-export function growth(samples, key, from_s) {
+/** Relative growth of `key` after `from_s` seconds: the largest value after it over the
+ * largest of the first `window` samples at or after it. A cycle loads the second mesh
+ * every third time, so the live heaps go up and down with a period of three samples:
+ * the window holds one whole period, and memory that only grows shows its growth
+ * exactly. */
+export function growth(samples, key, from_s, window = 3) {
   const after = samples.filter((s) => s.t_s >= from_s && s[key] !== null);
-  if (after.length < 2) return null;
-  const base = after[0][key];
+  if (after.length <= window) return null;
+  const base = Math.max(...after.slice(0, window).map((s) => s[key]));
   const top = Math.max(...after.map((s) => s[key]));
   return (top - base) / base;
 }

@@ -8,12 +8,16 @@
 //! Picked and dropped meshes are parsed in another worker (`parser-worker.js`,
 //! `parser_main`), with a progress bar on the page.
 //! The session is kept in IndexedDB (`web_store.rs`) and offered back after a reload.
+//! The allocator counts the live heap of each instance for the soak test (`heap_stats`).
 //! Native builds compile this crate empty.
 
 #![warn(missing_docs)]
 
 #[cfg(target_arch = "wasm32")]
 pub mod api;
+
+#[cfg(target_arch = "wasm32")]
+mod heap_stats;
 
 #[cfg(target_arch = "wasm32")]
 mod parser;
@@ -41,6 +45,9 @@ mod worker_engine;
 
 #[cfg(target_arch = "wasm32")]
 pub use start::start;
+
+#[cfg(target_arch = "wasm32")]
+pub use heap_stats::heap_live_bytes;
 
 #[cfg(target_arch = "wasm32")]
 pub use parser::parser_main;
