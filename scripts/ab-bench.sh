@@ -3,7 +3,7 @@
 # interleaved in one process so that machine load hits both alike (this machine's speed
 # drifts by up to 1.5x over minutes, which separate runs cannot see past).
 #
-#   scripts/ab-bench.sh REV MESH [ITERATIONS] [rims|spokes] [ROUNDS]
+#   scripts/ab-bench.sh REV MESH [ITERATIONS] [spokes|rims|smooth] [ROUNDS]
 #   scripts/ab-bench.sh HEAD~1 ../shared/meshes/real/armadillo_43k.obj 40 spokes 6
 #
 # Each round runs the pair twice, A's solver built first and then B's (the one built
@@ -18,7 +18,7 @@
 # (min_ms_per_iter) is steadier on this machine than any median.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-rev=${1:?usage: scripts/ab-bench.sh REV MESH [ITERATIONS] [rims]}
+rev=${1:?usage: scripts/ab-bench.sh REV MESH [ITERATIONS] [spokes|rims|smooth] [ROUNDS]}
 mesh=$(realpath "${2:?mesh file}")
 iters=${3:-40}
 energy=${4:-spokes}
@@ -54,7 +54,7 @@ EOT
 (cd "$work" && CARGO_TARGET_DIR="$work/target" cargo build --release --quiet)
 bin="$work/target/release/abbench"
 rounds=${5:-3}
-arg=$([ "$energy" = rims ] && echo rims || echo spokes)
+arg=$energy
 for i in $(seq "$rounds"); do
   "$bin" "$mesh" "$iters" "$arg"
   "$bin" "$mesh" "$iters" "$arg" swap

@@ -1,7 +1,10 @@
 //! A/B benchmark of two versions of the solver crate in one process: their iterations
 //! alternate, so both see the same machine load (built and run by scripts/ab-bench.sh).
 //!
-//! usage: abbench MESH [ITERS] [rims] [swap]
+//! usage: abbench MESH [ITERS] [spokes|rims|smooth] [swap]
+//!
+//! `smooth`: the smooth-rotations energy as `scripts/cgal-compare.sh sre` runs it
+//! (smoothness 0.02, cotan-angle-clamped weights, the plain local-global iteration).
 //!
 //! Prints both medians and the geometric mean of the per-iteration time ratios B/A.
 //! `swap` builds B's solver first: the one built second can get a luckier memory
@@ -9,12 +12,19 @@
 use std::time::Instant;
 
 macro_rules! make {
-    ($c:ident, $mesh:expr, $rims:expr) => {{
+    ($c:ident, $mesh:expr, $energy:expr) => {{
         let referenced = cactus_mesh::referenced_mask($mesh);
         let cons = $c::protocol::benchmark_constraints(&$mesh.positions, Some(&referenced));
         let mut opts = $c::SolverOptions::default();
-        if $rims {
-            opts.energy = $c::EnergyKind::SpokesAndRims;
+        match $energy {
+            "rims" => opts.energy = $c::EnergyKind::SpokesAndRims,
+            "smooth" => {
+                opts.energy = $c::EnergyKind::SmoothRotations;
+                opts.smoothness = 0.02;
+                opts.weights = $c::WeightKind::CotanAngleClamped;
+                opts.method = $c::Method::LocalGlobal;
+            }
+            _ => {}
         }
         let mut s = $c::ArapSolver::new(&$mesh.positions, &$mesh.triangles, &cons, &opts).unwrap();
         s.init_positions($c::Init::Rest);
@@ -26,18 +36,18 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let path = &args[1];
     let iters: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(40);
-    let rims = args.get(3).map(|s| s == "rims").unwrap_or(false);
+    let energy = args.get(3).map(String::as_str).unwrap_or("spokes");
     let bytes = std::fs::read(path).unwrap();
     let mesh = cactus_mesh::load_bytes(path, &bytes).unwrap().mesh;
     // `swap`: build B first (the one built second may get a luckier memory placement).
     let swap = args.iter().any(|s| s == "swap");
     let (mut sa, mut sb);
     if swap {
-        sb = make!(b, &mesh, rims);
-        sa = make!(a, &mesh, rims);
+        sb = make!(b, &mesh, energy);
+        sa = make!(a, &mesh, energy);
     } else {
-        sa = make!(a, &mesh, rims);
-        sb = make!(b, &mesh, rims);
+        sa = make!(a, &mesh, energy);
+        sb = make!(b, &mesh, energy);
     }
     let (mut ta, mut tb, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let (mut ea, mut eb) = (0.0, 0.0);

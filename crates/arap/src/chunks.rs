@@ -32,23 +32,28 @@ pub fn for_chunks_with<T: Send, U: Send, P: Send, F>(
         .for_each(|(c, ((chunk, s), p))| *p = f(c, chunk, s));
 }
 
-/// Runs `f(chunk_index, out_chunk)` over fixed chunks of `out` (parallel with the
-/// `parallel` feature).
-pub fn for_chunks_each<T: Send, F>(out: &mut [T], f: F)
+/// Runs `f(chunk_index, out_chunk) -> partial` over fixed chunks of `out` (parallel with
+/// the `parallel` feature) and returns the partials summed in chunk order.
+pub fn for_chunks_sum<T: Send, F>(out: &mut [T], f: F) -> f64
 where
-    F: Fn(usize, &mut [T]) + Sync + Send,
+    F: Fn(usize, &mut [T]) -> f64 + Sync + Send,
 {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        out.par_chunks_mut(CHUNK)
+        let partials: Vec<f64> = out
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .for_each(|(c, chunk)| f(c, chunk));
+            .map(|(c, chunk)| f(c, chunk))
+            .collect();
+        partials.iter().sum()
     }
     #[cfg(not(feature = "parallel"))]
     {
+        let mut sum = 0.0;
         for (c, chunk) in out.chunks_mut(CHUNK).enumerate() {
-            f(c, chunk);
+            sum += f(c, chunk);
         }
+        sum
     }
 }

@@ -7,7 +7,7 @@
 //! the same sum: vertex j's rotation sends `R_j g_ji` to every neighbour's row i (a rest
 //! vector per adjacency slot, [`Sent`]) and `R_j own_j` to its own row.
 
-use crate::chunks::{CHUNK, for_chunks_each};
+use crate::chunks::{CHUNK, for_chunks_sum};
 use crate::rims;
 use crate::svd3::{Block, LANES};
 use crate::topology::Csr;
@@ -93,9 +93,15 @@ impl Rhs {
     /// vertex), gathering over each vertex's neighbours in fixed chunks (parallel with the
     /// `parallel` feature, same bits either way).
     ///
+    /// With `residual_at` (a shape, n × 3) it also returns `Σ_i ‖(L x)_i − b_i‖²` over the
+    /// free rows at that shape (`(L x)_i = Σ_j w_ij (x_i − x_j)`; the gradient of the
+    /// energy is a multiple of it), summed on the way through the same neighbours;
+    /// without it, 0.
+    ///
     /// The terms are added in the order in which [`Rhs::scatter_block`] adds them
     /// (neighbours in increasing index, the vertex's own term where its index falls), so
     /// both give the same bits.
+    #[allow(clippy::too_many_arguments)]
     pub fn gather_spokes(
         &self,
         rest_pos: &[[f64; 3]],
@@ -103,10 +109,34 @@ impl Rhs {
         w: &[f64],
         rot: &[[f64; 9]],
         free: &[bool],
+        residual_at: Option<&[[f64; 3]]>,
         b: &mut [[f64; 3]],
-    ) {
-        for_chunks_each(b, |c, chunk| {
+    ) -> f64 {
+        match residual_at {
+            Some(cur_pos) => {
+                self.gather_spokes_impl::<true>(rest_pos, adj, w, rot, free, cur_pos, b)
+            }
+            None => self.gather_spokes_impl::<false>(rest_pos, adj, w, rot, free, &[], b),
+        }
+    }
+
+    /// [`Rhs::gather_spokes`], with the residual when `RESIDUAL` (`cur_pos`: n × 3, else
+    /// unused).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn gather_spokes_impl<const RESIDUAL: bool>(
+        &self,
+        rest_pos: &[[f64; 3]],
+        adj: &Csr,
+        w: &[f64],
+        rot: &[[f64; 9]],
+        free: &[bool],
+        cur_pos: &[[f64; 3]],
+        b: &mut [[f64; 3]],
+    ) -> f64 {
+        for_chunks_sum(b, |c, chunk| {
             let base = c * CHUNK;
+            let mut residual_sq = 0.0;
             for (o, bi) in chunk.iter_mut().enumerate() {
                 let i = base + o;
                 if !free[i] {
@@ -117,7 +147,16 @@ impl Rhs {
                 let row = &adj.items[r.clone()];
                 let wr = &w[r];
                 let split = row.partition_point(|&j| (j as usize) < i);
-                let term = |j: u32, wk: f64| {
+                let xi = if RESIDUAL { cur_pos[i] } else { [0.0; 3] };
+                // `L x` of row i, when asked for.
+                let mut lx = [0.0; 3];
+                let mut term = |j: u32, wk: f64| {
+                    if RESIDUAL {
+                        let xj = cur_pos[j as usize];
+                        for d in 0..3 {
+                            lx[d] += wk * (xi[d] - xj[d]);
+                        }
+                    }
                     mat_vec(&rot[j as usize], &half_edge(pi, rest_pos[j as usize], wk))
                 };
                 let mut acc = [0.0; 3];
@@ -129,8 +168,13 @@ impl Rhs {
                     acc = add3(acc, term(j, wk));
                 }
                 *bi = acc;
+                if RESIDUAL {
+                    let res = [lx[0] - acc[0], lx[1] - acc[1], lx[2] - acc[2]];
+                    residual_sq += res[0] * res[0] + res[1] * res[1] + res[2] * res[2];
+                }
             }
-        });
+            residual_sq
+        })
     }
 
     /// The contributions of one block of fitted rotations to the right-hand side, for the
@@ -275,7 +319,7 @@ mod tests {
         let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
         let rhs = Rhs::spokes(&rest, &adj, &w);
         let mut gathered = vec![[0.0; 3]; rest.len()];
-        rhs.gather_spokes(&rest, &adj, &w, &rot, &free, &mut gathered);
+        rhs.gather_spokes(&rest, &adj, &w, &rot, &free, None, &mut gathered);
         // Blocks of LANES, as the local pass hands them on (the last one shorter).
         let mut scattered = vec![[0.0; 3]; rest.len()];
         let sent = Sent::Spokes {
@@ -297,6 +341,54 @@ mod tests {
                 assert!((want[d] - gathered[i][d]).abs() <= 1e-12 * scale, "row {i}");
             }
         }
+    }
+
+    /// Gathered with the residual, the right-hand side has the same bits, and the
+    /// residual is `Σ ‖L x − b‖²` over the free rows, computed directly from a dense `L`.
+    #[test]
+    fn the_gather_with_the_residual_gives_the_same_rows_and_the_residual() {
+        let (rest, tris, adj, rot, free) = setup(29);
+        let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
+        let rhs = Rhs::spokes(&rest, &adj, &w);
+        let n = rest.len();
+        let mut seed = 11u64;
+        let cur: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| {
+                std::array::from_fn(|d| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    p[d] + ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+                })
+            })
+            .collect();
+        let mut plain = vec![[0.0; 3]; n];
+        assert_eq!(
+            rhs.gather_spokes(&rest, &adj, &w, &rot, &free, None, &mut plain),
+            0.0
+        );
+        let mut with = vec![[0.0; 3]; n];
+        let got = rhs.gather_spokes(&rest, &adj, &w, &rot, &free, Some(&cur), &mut with);
+        assert_eq!(plain, with);
+        // Dense L: L_ii = Σ_j w_ij, L_ij = −w_ij.
+        let mut lap = vec![vec![0.0; n]; n];
+        for (i, row) in lap.iter_mut().enumerate() {
+            for k in adj.range(i) {
+                let j = adj.items[k] as usize;
+                row[i] += w[k];
+                row[j] -= w[k];
+            }
+        }
+        let mut want = 0.0;
+        for i in (0..n).filter(|&i| free[i]) {
+            for d in 0..3 {
+                let lx: f64 = (0..n).map(|j| lap[i][j] * cur[j][d]).sum();
+                want += (lx - plain[i][d]).powi(2);
+            }
+        }
+        assert!(want > 0.0);
+        assert!((got - want).abs() <= 1e-10 * want, "{got} against {want}");
     }
 
     /// The folded spokes-and-rims right-hand side is libigl's per-triangle formula,

@@ -24,11 +24,16 @@
 //! iteration's neighbours) minimises each term for neighbours that change at the same
 //! time, and can raise E. Updating one vertex at a time lowers E at every update, but
 //! is serial. Here the vertices are greedily coloured so that no two neighbours share a
-//! colour, and the colours are updated one after the other; within a colour the
-//! vertices are independent, so a whole colour is one exact block-coordinate step and
-//! runs in SVD batches. E never rises in the local step, the global step minimises E
-//! over the positions exactly, so E never rises over an iteration. The colouring and
-//! every sum have a fixed order, so native and wasm32 results are bitwise equal.
+//! colour, and the sweep goes chunk by chunk of [`SWEEP_CHUNK`] vertices (internal
+//! numbering, a breadth-first order, so a chunk is a patch of the surface) and within a
+//! chunk colour by colour. The vertices of one colour in one chunk are independent, so
+//! they are one exact block-coordinate step and run in SVD batches; any order of such
+//! steps is a Gauss–Seidel sweep, and this one keeps a patch's rotations and
+//! covariances in cache while its colours are visited (all colours of the whole mesh
+//! one after the other streamed every array once per colour). E never rises in the
+//! local step, the global step minimises E over the positions exactly, so E never rises
+//! over an iteration. The colouring, the order and every sum are fixed, so native and
+//! wasm32 results are bitwise equal.
 //!
 //! The rotations are state: each local step starts from the last one's (the identity at
 //! a fresh start), as CGAL's does.
@@ -55,28 +60,29 @@ const QUERY_SWEEPS: usize = 500;
 
 /// The bending term's data and the local step's work arrays (internal numbering).
 ///
-/// The sweep visits the vertices colour by colour ("sweep order"), and its data is laid
-/// out in that order, so that it streams through memory: each vertex's neighbours and
-/// bending weights, the earlier-coloured neighbours first (their rotations are final when
-/// the vertex is fitted, so its part of the bending energy is summed over them without a
-/// branch), and the covariances.
+/// The sweep visits the vertices chunk by chunk and within a chunk colour by colour
+/// ("sweep order", [`sweep_order`]), and its data is laid out in that order, so that it
+/// streams through memory: each vertex's neighbours and bending weights, the neighbours
+/// earlier in the sweep first (their rotations are final when the vertex is fitted, so
+/// its part of the bending energy is summed over them without a branch), and the
+/// covariances.
 #[derive(Clone, Debug)]
 pub(crate) struct SmoothRotations {
-    /// The vertex at each sweep position: colour by colour, each colour's in increasing
-    /// order.
+    /// The vertex at each sweep position (see [`sweep_order`]).
     order: Vec<u32>,
     /// The sweep position of each vertex (the inverse of `order`).
     slot: Vec<u32>,
-    /// Start of each colour in `order`, then n.
-    colour_start: Vec<usize>,
+    /// Start of each segment of `order` (the vertices of one colour in one chunk), then
+    /// n.
+    segment_start: Vec<usize>,
     /// Per sweep position, the start of its entries in `nbr` and `nbr_bend`, then the
     /// total.
     nbr_start: Vec<usize>,
-    /// Per sweep position, how many of its neighbours (the first ones) have an earlier
-    /// colour.
+    /// Per sweep position, how many of its neighbours (the first ones) come earlier in
+    /// the sweep.
     early: Vec<u32>,
-    /// The neighbours of each sweep position (vertex ids), earlier-coloured first, each
-    /// part in adjacency order.
+    /// The neighbours of each sweep position (vertex ids), those earlier in the sweep
+    /// first, each part in adjacency order.
     nbr: Vec<u32>,
     /// `α·A·b_ij` for each entry of `nbr`.
     nbr_bend: Vec<f64>,
@@ -92,7 +98,8 @@ impl SmoothRotations {
     /// a rest surface of area `area`.
     pub fn new(adj: &Csr, area: f64, smoothness: f64) -> Self {
         let n = adj.offsets.len().saturating_sub(1);
-        let (order, colour_start, colour) = colouring(adj);
+        let (_, colour_start, colour) = colouring(adj);
+        let (order, segment_start) = sweep_order(&colour, colour_start.len() - 1, SWEEP_CHUNK);
         let bend = bend_weights(adj, area * smoothness);
         let mut slot = vec![0u32; n];
         for (p, &i) in order.iter().enumerate() {
@@ -105,12 +112,12 @@ impl SmoothRotations {
         nbr_start.push(0);
         for &i in &order {
             let i = i as usize;
-            let ci = colour[i];
+            let si = slot[i];
             let before = nbr.len();
             for pass_early in [true, false] {
                 for k in adj.range(i) {
                     let j = adj.items[k];
-                    if (colour[j as usize] < ci) == pass_early {
+                    if (slot[j as usize] < si) == pass_early {
                         nbr.push(j);
                         nbr_bend.push(bend[k]);
                     }
@@ -124,7 +131,7 @@ impl SmoothRotations {
         Self {
             order,
             slot,
-            colour_start,
+            segment_start,
             nbr_start,
             early,
             nbr,
@@ -132,11 +139,6 @@ impl SmoothRotations {
             cov: vec![[0.0; 9]; n],
             sq: vec![0.0; n],
         }
-    }
-
-    /// Number of colours of the Gauss–Seidel order.
-    pub fn colour_count(&self) -> usize {
-        self.colour_start.len().saturating_sub(1)
     }
 
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
@@ -149,8 +151,10 @@ impl SmoothRotations {
         rot: &mut [[f64; 9]],
     ) -> LocalSums {
         let edge_error_sum = self.covariances(input, cur_pos);
+        let (cov, sq) = (&self.cov, &self.sq);
+        let (energy, _) = self.sweep(rot, |p: usize| (cov[p], sq[p], 0.0));
         LocalSums {
-            energy: self.sweep(rot),
+            energy,
             edge_error_sum,
         }
     }
@@ -180,8 +184,10 @@ impl SmoothRotations {
             }
         }
         let mut energy = self.energy(rot);
+        let (cov, sq) = (&self.cov, &self.sq);
+        let stored = |p: usize| (cov[p], sq[p], 0.0);
         for _ in 0..QUERY_SWEEPS {
-            let next = self.sweep(rot);
+            let (next, _) = self.sweep(rot, stored);
             let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
@@ -198,17 +204,21 @@ impl SmoothRotations {
     }
 
     /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
-    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations. Returns the
-    /// energy with the new rotations, summed on the way: a vertex's cell when it is
-    /// fitted, and each edge's bending term when its later-coloured end is (then both
-    /// ends are final).
-    fn sweep(&self, rot: &mut [[f64; 9]]) -> f64 {
+    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations, where
+    /// `cell(p)` gives the cell of sweep position p: `M_i` (row-major), `sq_i` and its
+    /// edge-length error sum. Returns the energy with the new rotations, summed on the
+    /// way (a vertex's cell when it is fitted, and each edge's bending term when its
+    /// later-coloured end is, when both ends are final), and the edge-length error sum.
+    fn sweep<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
+    where
+        F: Fn(usize) -> ([f64; 9], f64, f64),
+    {
         #[cfg(target_arch = "x86_64")]
         if crate::lanes::use_avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sweep_avx2(rot) };
+            return unsafe { self.sweep_avx2(rot, cell) };
         }
-        self.sweep_impl(rot)
+        self.sweep_impl(rot, cell)
     }
 
     /// [`SmoothRotations::sweep`] compiled for AVX2 (wider loads and arithmetic for the
@@ -218,27 +228,39 @@ impl SmoothRotations {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn sweep_avx2(&self, rot: &mut [[f64; 9]]) -> f64 {
-        self.sweep_impl(rot)
+    unsafe fn sweep_avx2<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
+    where
+        F: Fn(usize) -> ([f64; 9], f64, f64),
+    {
+        self.sweep_impl(rot, cell)
     }
 
     #[inline(always)]
-    fn sweep_impl(&self, rot: &mut [[f64; 9]]) -> f64 {
+    fn sweep_impl<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
+    where
+        F: Fn(usize) -> ([f64; 9], f64, f64),
+    {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
+        let mut own = [[0.0; 9]; LANES];
+        let mut sq = [0.0; LANES];
         let mut cells = 0.0;
         let mut bending = 0.0;
-        for c in 0..self.colour_count() {
-            let (lo, hi) = (self.colour_start[c], self.colour_start[c + 1]);
+        let mut edge_error_sum = 0.0;
+        for seg in self.segment_start.windows(2) {
+            let (lo, hi) = (seg[0], seg[1]);
             let mut first = lo;
             while first < hi {
                 let count = (hi - first).min(LANES);
                 #[allow(clippy::needless_range_loop)] // `lane` indexes all nine rows of `m`
                 for lane in 0..LANES {
                     let mut acc = [0.0; 9];
-                    let mut own = [0.0; 9];
+                    own[lane] = [0.0; 9];
                     if lane < count {
                         let p = first + lane;
+                        let edge_sum;
+                        (own[lane], sq[lane], edge_sum) = cell(p);
+                        edge_error_sum += edge_sum;
                         let entries = self.nbr_start[p]..self.nbr_start[p + 1];
                         for (&j, &b) in self.nbr[entries.clone()]
                             .iter()
@@ -249,10 +271,9 @@ impl SmoothRotations {
                                 acc[e] += b * rj[e];
                             }
                         }
-                        own = self.cov[p];
                     }
                     for e in 0..9 {
-                        m[e][lane] = own[e] + 2.0 * acc[e];
+                        m[e][lane] = own[lane][e] + 2.0 * acc[e];
                     }
                 }
                 svd3::rotations_block(&m, &mut r);
@@ -263,10 +284,10 @@ impl SmoothRotations {
                     rot[self.order[p] as usize] = ri;
                     let mut tr = 0.0;
                     for e in 0..9 {
-                        tr += ri[e] * self.cov[p][e];
+                        tr += ri[e] * own[lane][e];
                     }
                     // A sum of squares: rounding below 0 is clamped, a NaN kept.
-                    let cell = self.sq[p] - 2.0 * tr;
+                    let cell = sq[lane] - 2.0 * tr;
                     cells += if cell < 0.0 { 0.0 } else { cell };
                     let start = self.nbr_start[p];
                     let entries = start..start + self.early[p] as usize;
@@ -282,7 +303,7 @@ impl SmoothRotations {
                 first += count;
             }
         }
-        cells + bending
+        (cells + bending, edge_error_sum)
     }
 
     /// `E(x, rot)` from the covariances of the last local step: each cell's
@@ -369,6 +390,29 @@ fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>, Vec<u32>) {
     (by_colour, start, colour)
 }
 
+/// Vertices per chunk of the sweep order.
+const SWEEP_CHUNK: usize = 2048;
+
+/// The sweep order: chunk by chunk of `chunk` vertices, within a chunk colour by colour,
+/// each colour's vertices in increasing order; and the start of every non-empty (chunk,
+/// colour) segment, then n. `colour`: a proper colouring with `count` colours.
+fn sweep_order(colour: &[u32], count: usize, chunk: usize) -> (Vec<u32>, Vec<usize>) {
+    let n = colour.len();
+    let mut order = Vec::with_capacity(n);
+    let mut segment_start = vec![0];
+    for lo in (0..n).step_by(chunk.max(1)) {
+        let hi = (lo + chunk).min(n);
+        for c in 0..count as u32 {
+            let before = order.len();
+            order.extend((lo..hi).filter(|&i| colour[i] == c).map(|i| i as u32));
+            if order.len() > before {
+                segment_start.push(order.len());
+            }
+        }
+    }
+    (order, segment_start)
+}
+
 /// `‖a − b‖²_F` of two row-major 3x3 matrices, summed in entry order.
 #[inline(always)]
 fn dist2(a: &[f64; 9], b: &[f64; 9]) -> f64 {
@@ -411,6 +455,50 @@ mod tests {
         }
         // Valence 5 and 6: a greedy colouring needs at most 7 colours.
         assert!(start.len() - 1 <= 7, "{} colours", start.len() - 1);
+    }
+
+    #[test]
+    fn the_sweep_order_visits_every_vertex_once_in_independent_segments_by_chunk() {
+        let (rest, tris) = sphere();
+        let adj = topology::adjacency(rest.len(), &tris);
+        let (_, start, colour) = colouring(&adj);
+        let n = rest.len();
+        let chunk = 40;
+        let (order, segments) = sweep_order(&colour, start.len() - 1, chunk);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
+        assert_eq!((segments[0], *segments.last().unwrap()), (0, n));
+        let mut in_segment = vec![usize::MAX; n];
+        for (s, seg) in segments.windows(2).enumerate() {
+            assert!(seg[0] < seg[1], "segment {s} is empty");
+            let part = &order[seg[0]..seg[1]];
+            // One colour, one chunk, increasing.
+            assert!(
+                part.iter()
+                    .all(|&v| colour[v as usize] == colour[part[0] as usize])
+            );
+            assert!(
+                part.iter()
+                    .all(|&v| v as usize / chunk == part[0] as usize / chunk)
+            );
+            assert!(part.windows(2).all(|p| p[0] < p[1]));
+            for &v in part {
+                in_segment[v as usize] = s;
+            }
+        }
+        // Chunks in order: a later chunk's vertices come after an earlier chunk's.
+        assert!(
+            order
+                .windows(2)
+                .all(|p| p[0] as usize / chunk <= p[1] as usize / chunk)
+        );
+        // No two neighbours in one segment (one SVD batch fits them together).
+        for i in 0..n {
+            for &j in adj.row(i) {
+                assert_ne!(in_segment[i], in_segment[j as usize], "edge {i}-{j}");
+            }
+        }
     }
 
     #[test]

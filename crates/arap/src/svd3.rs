@@ -31,6 +31,11 @@ pub const WIDTH: usize = 16;
 #[cfg(any(target_arch = "wasm32", feature = "narrow"))]
 pub const WIDTH: usize = 4;
 
+/// Width of [`Wide`] in the AVX2 kernel: two 4-lane registers per value, as [`WIDTH`]
+/// is two AVX-512 registers (AVX2 has half their width and half their number, so 16
+/// lanes would spill).
+pub const AVX2_WIDTH: usize = 8;
+
 /// Number of matrices processed together by [`rotations_block`].
 pub const LANES: usize = 32;
 
@@ -86,18 +91,18 @@ impl Lane for f64 {
     }
 }
 
-/// `WIDTH` f64 lanes; every operation is a per-lane loop.
+/// `W` f64 lanes (by default [`WIDTH`]); every operation is a per-lane loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Wide(pub [f64; WIDTH]);
+pub struct Wide<const W: usize = WIDTH>(pub [f64; W]);
 
 macro_rules! wide_binop {
     ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for Wide {
-            type Output = Wide;
+        impl<const W: usize> $tr for Wide<W> {
+            type Output = Wide<W>;
             #[inline(always)]
-            fn $f(self, o: Wide) -> Wide {
-                let mut r = [0.0; WIDTH];
-                for i in 0..WIDTH {
+            fn $f(self, o: Wide<W>) -> Wide<W> {
+                let mut r = [0.0; W];
+                for i in 0..W {
                     r[i] = self.0[i] $op o.0[i];
                 }
                 Wide(r)
@@ -109,51 +114,51 @@ wide_binop!(Add, add, +);
 wide_binop!(Sub, sub, -);
 wide_binop!(Mul, mul, *);
 
-impl Neg for Wide {
-    type Output = Wide;
+impl<const W: usize> Neg for Wide<W> {
+    type Output = Wide<W>;
     #[inline(always)]
-    fn neg(self) -> Wide {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+    fn neg(self) -> Wide<W> {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = -self.0[i];
         }
         Wide(r)
     }
 }
 
-impl Lane for Wide {
+impl<const W: usize> Lane for Wide<W> {
     #[inline(always)]
     fn splat(x: f64) -> Self {
-        Wide([x; WIDTH])
+        Wide([x; W])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = self.0[i].sqrt();
         }
         Wide(r)
     }
     #[inline(always)]
     fn recip(self) -> Self {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = 1.0 / self.0[i];
         }
         Wide(r)
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = self.0[i].abs();
         }
         Wide(r)
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = if self.0[i] > o.0[i] {
                 self.0[i]
             } else {
@@ -164,8 +169,8 @@ impl Lane for Wide {
     }
     #[inline(always)]
     fn select_lt(a: Self, b: Self, x: Self, y: Self) -> Self {
-        let mut r = [0.0; WIDTH];
-        for i in 0..WIDTH {
+        let mut r = [0.0; W];
+        for i in 0..W {
             r[i] = if a.0[i] < b.0[i] { x.0[i] } else { y.0[i] };
         }
         Wide(r)
@@ -344,16 +349,17 @@ pub fn best_rotation(m: &[f64; 9]) -> [f64; 9] {
     rotation_lanes(m)
 }
 
+/// [`rotations_block`] in groups of `W` matrices.
 #[inline(always)]
-fn rotations_block_impl(m: &Block, r: &mut Block) {
-    for g in 0..LANES / WIDTH {
-        let mut x = [Wide([0.0; WIDTH]); 9];
+fn rotations_block_impl<const W: usize>(m: &Block, r: &mut Block) {
+    for g in 0..LANES / W {
+        let mut x = [Wide([0.0; W]); 9];
         for k in 0..9 {
-            x[k].0.copy_from_slice(&m[k][g * WIDTH..(g + 1) * WIDTH]);
+            x[k].0.copy_from_slice(&m[k][g * W..(g + 1) * W]);
         }
         let y = rotation_lanes(&x);
         for k in 0..9 {
-            r[k][g * WIDTH..(g + 1) * WIDTH].copy_from_slice(&y[k].0);
+            r[k][g * W..(g + 1) * W].copy_from_slice(&y[k].0);
         }
     }
 }
@@ -361,19 +367,20 @@ fn rotations_block_impl(m: &Block, r: &mut Block) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn rotations_block_avx512(m: &Block, r: &mut Block) {
-    rotations_block_impl(m, r);
+    rotations_block_impl::<WIDTH>(m, r);
 }
 
+/// Groups of [`AVX2_WIDTH`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn rotations_block_avx2(m: &Block, r: &mut Block) {
-    rotations_block_impl(m, r);
+    rotations_block_impl::<AVX2_WIDTH>(m, r);
 }
 
 #[cfg(target_arch = "wasm32")]
 #[target_feature(enable = "simd128")]
 fn rotations_block_simd128(m: &Block, r: &mut Block) {
-    rotations_block_impl(m, r);
+    rotations_block_impl::<WIDTH>(m, r);
 }
 
 /// Best-fit rotations of a block of `LANES` matrices (struct-of-arrays, row-major entry
@@ -401,5 +408,5 @@ pub fn rotations_block(m: &Block, r: &mut Block) {
         rotations_block_simd128(m, r);
     }
     #[cfg(not(target_arch = "wasm32"))]
-    rotations_block_impl(m, r);
+    rotations_block_impl::<WIDTH>(m, r);
 }

@@ -156,14 +156,17 @@ impl ArapSolver {
     pub(super) fn assemble_rhs(&mut self) {
         match &self.energy {
             _ if self.valid.rhs == RhsState::Fresh => {}
-            EnergyData::Spokes { rhs, .. } => rhs.gather_spokes(
-                &self.rest_int,
-                &self.adj,
-                &self.w,
-                &self.rot,
-                &self.classes.free_mask,
-                &mut self.b,
-            ),
+            EnergyData::Spokes { rhs, .. } => {
+                rhs.gather_spokes(
+                    &self.rest_int,
+                    &self.adj,
+                    &self.w,
+                    &self.rot,
+                    &self.classes.free_mask,
+                    None,
+                    &mut self.b,
+                );
+            }
             EnergyData::Rims { folded, rhs } => rhs.scatter_all(
                 &self.adj,
                 Sent::Folded(&folded.edge),
@@ -178,7 +181,25 @@ impl ArapSolver {
     /// Norm of the energy's gradient over the free vertices at the current shape with
     /// the current rotations: `‖L x − b‖` over the free rows (the global step solves
     /// `L x = b` there; the gradient is a constant multiple of the residual).
+    ///
+    /// When the spokes right-hand side still has to be gathered (the smooth-rotations
+    /// energy, a parallel solver, a mixed step), the residual is summed in the same pass.
     pub(super) fn gradient_norm(&mut self) -> f64 {
+        if let (EnergyData::Spokes { rhs, .. }, false) =
+            (&self.energy, self.valid.rhs == RhsState::Fresh)
+        {
+            let residual_sq = rhs.gather_spokes(
+                &self.rest_int,
+                &self.adj,
+                &self.w,
+                &self.rot,
+                &self.classes.free_mask,
+                Some(&self.cur_int),
+                &mut self.b,
+            );
+            self.valid.rhs = RhsState::Fresh;
+            return residual_sq.sqrt();
+        }
         self.assemble_rhs();
         let (cur, adj, w) = (&self.cur_int, &self.adj, &self.w);
         let mut sum = [0.0; 3];
