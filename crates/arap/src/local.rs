@@ -437,14 +437,20 @@ where
     #[cfg(not(feature = "parallel"))]
     {
         #[cfg(target_arch = "x86_64")]
-        let wide = crate::lanes::use_avx512f();
+        let (wide, avx2) = (crate::lanes::use_avx512f(), crate::lanes::use_avx2());
         #[cfg(not(target_arch = "x86_64"))]
-        let wide = false;
+        let (wide, avx2) = (false, false);
         if wide {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU supports AVX-512F, checked just above.
             unsafe {
                 pass.all_avx512(rot, &mut fixed.sums, partials, sink)
+            };
+        } else if avx2 {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe {
+                pass.all_avx2(rot, &mut fixed.sums, partials, sink)
             };
         } else {
             pass.all::<false>(rot, &mut fixed.sums, partials, sink);
@@ -507,6 +513,23 @@ impl<C: Cells> Pass<'_, C> {
         sink: &mut dyn BlockSink,
     ) {
         self.all::<true>(rot, cache, partials, sink);
+    }
+
+    /// [`Pass::all`] compiled for AVX2, on CPUs without AVX-512 (the same IEEE
+    /// operations without FMA, so the same bits).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(all(target_arch = "x86_64", not(feature = "parallel")))]
+    #[target_feature(enable = "avx2")]
+    unsafe fn all_avx2(
+        &self,
+        rot: &mut [[f64; 9]],
+        cache: &mut [LocalSums],
+        partials: &mut [LocalSums],
+        sink: &mut dyn BlockSink,
+    ) {
+        self.all::<false>(rot, cache, partials, sink);
     }
 
     /// Chunk `c`: its rotations `rot_chunk` and the fixed blocks' cache `cache`; returns

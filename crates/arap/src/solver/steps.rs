@@ -202,23 +202,52 @@ impl ArapSolver {
         }
         self.assemble_rhs();
         let (cur, adj, w) = (&self.cur_int, &self.adj, &self.w);
-        let mut sum = [0.0; 3];
-        for (v, (&free, b)) in self.classes.free_mask.iter().zip(&self.b).enumerate() {
-            if !free {
-                continue;
-            }
-            let p = cur[v];
-            let mut r = [-b[0], -b[1], -b[2]];
-            for k in adj.range(v) {
-                let q = cur[adj.items[k] as usize];
-                for d in 0..3 {
-                    r[d] += w[k] * (p[d] - q[d]);
-                }
-            }
+        let free = &self.classes.free_mask;
+        #[cfg(target_arch = "x86_64")]
+        if crate::lanes::use_avx2() {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { residual_norm_avx2(cur, adj, w, free, &self.b) };
+        }
+        residual_norm(cur, adj, w, free, &self.b)
+    }
+}
+
+/// `‖L x − b‖` over the rows with `free` (x = `cur`, n × 3; `b`: n rows).
+#[inline(always)]
+fn residual_norm(cur: &[[f64; 3]], adj: &Csr, w: &[f64], free: &[bool], b: &[[f64; 3]]) -> f64 {
+    let mut sum = [0.0; 3];
+    for (v, (&free, b)) in free.iter().zip(b).enumerate() {
+        if !free {
+            continue;
+        }
+        let p = cur[v];
+        let mut r = [-b[0], -b[1], -b[2]];
+        for k in adj.range(v) {
+            let q = cur[adj.items[k] as usize];
             for d in 0..3 {
-                sum[d] += r[d] * r[d];
+                r[d] += w[k] * (p[d] - q[d]);
             }
         }
-        (sum[0] + sum[1] + sum[2]).sqrt()
+        for d in 0..3 {
+            sum[d] += r[d] * r[d];
+        }
     }
+    (sum[0] + sum[1] + sum[2]).sqrt()
+}
+
+/// [`residual_norm`] compiled for AVX2 (the same IEEE operations without FMA, so the
+/// same bits).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn residual_norm_avx2(
+    cur: &[[f64; 3]],
+    adj: &Csr,
+    w: &[f64],
+    free: &[bool],
+    b: &[[f64; 3]],
+) -> f64 {
+    residual_norm(cur, adj, w, free, b)
 }
