@@ -98,8 +98,8 @@ impl SmoothRotations {
     /// a rest surface of area `area`.
     pub fn new(adj: &Csr, area: f64, smoothness: f64) -> Self {
         let n = adj.offsets.len().saturating_sub(1);
-        let (_, colour_start, colour) = colouring(adj);
-        let (order, segment_start) = sweep_order(&colour, colour_start.len() - 1, SWEEP_CHUNK);
+        let (colour, count) = colouring(adj);
+        let (order, segment_start) = sweep_order(&colour, count, SWEEP_CHUNK);
         let bend = bend_weights(adj, area * smoothness);
         let mut slot = vec![0u32; n];
         for (p, &i) in order.iter().enumerate() {
@@ -141,8 +141,8 @@ impl SmoothRotations {
         }
     }
 
-    /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep over the
-    /// colours updating `rot` (n entries, vertex order) in place from its current value.
+    /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep (in
+    /// sweep order) updating `rot` (n entries, vertex order) in place from its current value.
     /// Returns the energy `E(cur_pos, rot)` and the edge-length error sum.
     pub fn local(
         &mut self,
@@ -151,10 +151,8 @@ impl SmoothRotations {
         rot: &mut [[f64; 9]],
     ) -> LocalSums {
         let edge_error_sum = self.covariances(input, cur_pos);
-        let (cov, sq) = (&self.cov, &self.sq);
-        let (energy, _) = self.sweep(rot, |p: usize| (cov[p], sq[p], 0.0));
         LocalSums {
-            energy,
+            energy: self.sweep(rot),
             edge_error_sum,
         }
     }
@@ -184,10 +182,8 @@ impl SmoothRotations {
             }
         }
         let mut energy = self.energy(rot);
-        let (cov, sq) = (&self.cov, &self.sq);
-        let stored = |p: usize| (cov[p], sq[p], 0.0);
         for _ in 0..QUERY_SWEEPS {
-            let (next, _) = self.sweep(rot, stored);
+            let next = self.sweep(rot);
             let settled = next >= energy - 1e-12 * energy || next.is_nan();
             energy = energy.min(next);
             if settled {
@@ -203,22 +199,18 @@ impl SmoothRotations {
         local::spokes_covariances(input, cur_pos, &self.slot, &mut self.cov, &mut self.sq)
     }
 
-    /// One Gauss–Seidel sweep: every colour in turn, each vertex's rotation the closest
-    /// to `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations, where
-    /// `cell(p)` gives the cell of sweep position p: `M_i` (row-major), `sq_i` and its
-    /// edge-length error sum. Returns the energy with the new rotations, summed on the
-    /// way (a vertex's cell when it is fitted, and each edge's bending term when its
-    /// later-coloured end is, when both ends are final), and the edge-length error sum.
-    fn sweep<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
-    where
-        F: Fn(usize) -> ([f64; 9], f64, f64),
-    {
+    /// One Gauss–Seidel sweep in sweep order, each vertex's rotation the closest to
+    /// `M_i + 2αA Σ_j b_ij R_j` with its neighbours' current rotations. Returns the
+    /// energy with the new rotations, summed on the way: a vertex's cell when it is
+    /// fitted, and each edge's bending term when its end later in the sweep is (then
+    /// both ends are final).
+    fn sweep(&self, rot: &mut [[f64; 9]]) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if crate::lanes::use_avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sweep_avx2(rot, cell) };
+            return unsafe { self.sweep_avx2(rot) };
         }
-        self.sweep_impl(rot, cell)
+        self.sweep_impl(rot)
     }
 
     /// [`SmoothRotations::sweep`] compiled for AVX2 (wider loads and arithmetic for the
@@ -228,25 +220,16 @@ impl SmoothRotations {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn sweep_avx2<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
-    where
-        F: Fn(usize) -> ([f64; 9], f64, f64),
-    {
-        self.sweep_impl(rot, cell)
+    unsafe fn sweep_avx2(&self, rot: &mut [[f64; 9]]) -> f64 {
+        self.sweep_impl(rot)
     }
 
     #[inline(always)]
-    fn sweep_impl<F>(&self, rot: &mut [[f64; 9]], cell: F) -> (f64, f64)
-    where
-        F: Fn(usize) -> ([f64; 9], f64, f64),
-    {
+    fn sweep_impl(&self, rot: &mut [[f64; 9]]) -> f64 {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
-        let mut own = [[0.0; 9]; LANES];
-        let mut sq = [0.0; LANES];
         let mut cells = 0.0;
         let mut bending = 0.0;
-        let mut edge_error_sum = 0.0;
         for seg in self.segment_start.windows(2) {
             let (lo, hi) = (seg[0], seg[1]);
             let mut first = lo;
@@ -255,12 +238,9 @@ impl SmoothRotations {
                 #[allow(clippy::needless_range_loop)] // `lane` indexes all nine rows of `m`
                 for lane in 0..LANES {
                     let mut acc = [0.0; 9];
-                    own[lane] = [0.0; 9];
+                    let mut own = [0.0; 9];
                     if lane < count {
                         let p = first + lane;
-                        let edge_sum;
-                        (own[lane], sq[lane], edge_sum) = cell(p);
-                        edge_error_sum += edge_sum;
                         let entries = self.nbr_start[p]..self.nbr_start[p + 1];
                         for (&j, &b) in self.nbr[entries.clone()]
                             .iter()
@@ -271,9 +251,10 @@ impl SmoothRotations {
                                 acc[e] += b * rj[e];
                             }
                         }
+                        own = self.cov[p];
                     }
                     for e in 0..9 {
-                        m[e][lane] = own[lane][e] + 2.0 * acc[e];
+                        m[e][lane] = own[e] + 2.0 * acc[e];
                     }
                 }
                 svd3::rotations_block(&m, &mut r);
@@ -284,10 +265,10 @@ impl SmoothRotations {
                     rot[self.order[p] as usize] = ri;
                     let mut tr = 0.0;
                     for e in 0..9 {
-                        tr += ri[e] * own[lane][e];
+                        tr += ri[e] * self.cov[p][e];
                     }
                     // A sum of squares: rounding below 0 is clamped, a NaN kept.
-                    let cell = sq[lane] - 2.0 * tr;
+                    let cell = self.sq[p] - 2.0 * tr;
                     cells += if cell < 0.0 { 0.0 } else { cell };
                     let start = self.nbr_start[p];
                     let entries = start..start + self.early[p] as usize;
@@ -303,7 +284,7 @@ impl SmoothRotations {
                 first += count;
             }
         }
-        (cells + bending, edge_error_sum)
+        cells + bending
     }
 
     /// `E(x, rot)` from the covariances of the last local step: each cell's
@@ -352,9 +333,8 @@ fn bend_weights(adj: &Csr, scale: f64) -> Vec<f64> {
 }
 
 /// A greedy colouring of `adj` in vertex order (each vertex takes the smallest colour
-/// none of its neighbours has): the vertices by colour, each colour's in increasing
-/// order, the start of each colour (then the total), and each vertex's colour.
-fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>, Vec<u32>) {
+/// none of its neighbours has): each vertex's colour, and the number of colours.
+fn colouring(adj: &Csr) -> (Vec<u32>, usize) {
     let n = adj.offsets.len().saturating_sub(1);
     let mut colour = vec![u32::MAX; n];
     // `seen[c] == i + 1`: a neighbour of vertex i has colour c.
@@ -374,20 +354,7 @@ fn colouring(adj: &Csr) -> (Vec<u32>, Vec<usize>, Vec<u32>) {
         }
         colour[i] = c as u32;
     }
-    let mut start = vec![0usize; count + 1];
-    for &c in &colour {
-        start[c as usize + 1] += 1;
-    }
-    for c in 0..count {
-        start[c + 1] += start[c];
-    }
-    let mut next = start.clone();
-    let mut by_colour = vec![0u32; n];
-    for (i, &c) in colour.iter().enumerate() {
-        by_colour[next[c as usize]] = i as u32;
-        next[c as usize] += 1;
-    }
-    (by_colour, start, colour)
+    (colour, count)
 }
 
 /// Vertices per chunk of the sweep order.
@@ -436,35 +403,29 @@ mod tests {
     }
 
     #[test]
-    fn colouring_is_proper_and_covers_every_vertex_once() {
+    fn colouring_is_proper_with_few_colours() {
         let (rest, tris) = sphere();
         let adj = topology::adjacency(rest.len(), &tris);
-        let (by_colour, start, _) = colouring(&adj);
-        let mut colour = vec![usize::MAX; rest.len()];
-        for c in 0..start.len() - 1 {
-            for &v in &by_colour[start[c]..start[c + 1]] {
-                assert_eq!(colour[v as usize], usize::MAX, "vertex {v} twice");
-                colour[v as usize] = c;
-            }
-        }
-        assert!(colour.iter().all(|&c| c != usize::MAX));
+        let (colour, count) = colouring(&adj);
+        assert_eq!(colour.len(), rest.len());
+        assert!(colour.iter().all(|&c| (c as usize) < count));
         for i in 0..rest.len() {
             for &j in adj.row(i) {
                 assert_ne!(colour[i], colour[j as usize], "edge {i}-{j}");
             }
         }
         // Valence 5 and 6: a greedy colouring needs at most 7 colours.
-        assert!(start.len() - 1 <= 7, "{} colours", start.len() - 1);
+        assert!(count <= 7, "{count} colours");
     }
 
     #[test]
     fn the_sweep_order_visits_every_vertex_once_in_independent_segments_by_chunk() {
         let (rest, tris) = sphere();
         let adj = topology::adjacency(rest.len(), &tris);
-        let (_, start, colour) = colouring(&adj);
+        let (colour, count) = colouring(&adj);
         let n = rest.len();
         let chunk = 40;
-        let (order, segments) = sweep_order(&colour, start.len() - 1, chunk);
+        let (order, segments) = sweep_order(&colour, count, chunk);
         let mut sorted = order.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, (0..n as u32).collect::<Vec<_>>());
