@@ -684,7 +684,7 @@ impl ArapSolver {
                 // (fewer iterations to converge than keeping it, on armadillo_43k and
                 // arm_200k).
                 self.reset_acceleration();
-                sums
+                self.extrapolate(sums)
             }
         };
         (sums, false)

@@ -138,6 +138,35 @@ fn accelerated_methods_never_raise_the_energy_and_meet_the_constraints() {
     }
 }
 
+/// A tube twisted half a turn passes saddles of the energy on its way from rest (a
+/// stationary shape that would rather buckle to one side): the plain iteration creeps
+/// away from one, growing its step by a factor barely above 1 per iteration, and before
+/// the over-relaxed plain step (`extrapolate` in `solver/accelerate.rs`) Anderson crept
+/// too, every mix being rejected: after 4 000 iterations both were still at 7.07. Now
+/// Anderson reaches a minimum 44 % lower within 700 iterations (no stopping rule: with
+/// one, a run may stop at a saddle, where the gradient vanishes too).
+#[test]
+fn anderson_leaves_the_slow_plateau_of_a_half_turn_twist() {
+    let mesh = cylinder(16, 60, 6.0);
+    let cons = twist_constraints(&mesh.0, None, 180.0);
+    let (s, cur, fast) = run(&mesh, &cons, Method::Anderson, EnergyKind::Spokes, 0.0, 700);
+    assert_monotone("anderson", &fast.energy);
+    assert_targets_exact("anderson", &s, &cur);
+    let (_, _, plain) = run(
+        &mesh,
+        &cons,
+        Method::LocalGlobal,
+        EnergyKind::Spokes,
+        0.0,
+        700,
+    );
+    let (e_fast, e_plain) = (fast.energy[700], plain.energy[700]);
+    assert!(
+        e_fast < 0.8 * e_plain,
+        "after 700 iterations anderson is at {e_fast}, the plain iteration at {e_plain}"
+    );
+}
+
 #[test]
 fn a_rigid_motion_of_every_constraint_gives_zero_energy() {
     let mesh = long_tube();

@@ -1,6 +1,7 @@
 //! What the accelerated methods add to a plain iteration: Anderson mixing of the
 //! global step (and of the rotations, with the smooth-rotations energy), the energy
-//! safeguard's plain step, and the coarse start of [`Method::Multilevel`].
+//! safeguard's plain step and its over-relaxation, and the coarse start of
+//! [`Method::Multilevel`].
 
 use super::*;
 
@@ -11,6 +12,12 @@ use super::*;
 /// 460 at 1 000.
 const ROTATION_WEIGHT: f64 = 200.0;
 
+/// The largest over-relaxation of the plain step that [`ArapSolver::extrapolate`] tries
+/// is `2^EXTRAPOLATION_DOUBLINGS`. Measured on armadillo_43k's twist (iterations to
+/// (E − E*)/E* ≤ 1e-3, doubling from 2 each time): 245 with 6 doublings (ω up to 64), 251
+/// with 10; 927 without any.
+const EXTRAPOLATION_DOUBLINGS: usize = 6;
+
 /// [`Method::Anderson`]'s history and work vectors: 3 × free vertices each (factor
 /// order), then, with the smooth-rotations energy, 9 × vertices (the rotations, scaled
 /// by the mean edge length).
@@ -19,6 +26,9 @@ pub(super) struct AndersonState {
     x: Vec<f64>,
     pub(super) g: Vec<f64>,
     out: Vec<f64>,
+    /// The over-relaxation [`ArapSolver::extrapolate`] kept last (2 when it kept none):
+    /// where it starts next time.
+    omega: f64,
 }
 
 impl AndersonState {
@@ -38,6 +48,7 @@ impl AndersonState {
                 x: vec![0.0; dim],
                 g: vec![0.0; dim],
                 out: vec![0.0; dim],
+                omega: 2.0,
             }),
         }
     }
@@ -46,7 +57,7 @@ impl AndersonState {
     /// (the history forgotten when the mix overflowed) when there is none: the plain
     /// step `g` stands.
     fn mix(&mut self) -> bool {
-        let AndersonState { mix, x, g, out } = self;
+        let AndersonState { mix, x, g, out, .. } = self;
         let mixed = mix.step(x, g, out);
         if mixed && !out.iter().all(|v| v.is_finite()) {
             // An overflowing mix: forget the history, keep the plain step.
@@ -69,6 +80,21 @@ fn gather_free(fac_vertex: &[u32], cur_pos: &[[f64; 3]], out: &mut [f64]) {
 fn gather_solution(x: &[crate::factor::Row], out: &mut [f64]) {
     for (o, r) in out.as_chunks_mut::<3>().0.iter_mut().zip(x) {
         *o = [r[0], r[1], r[2]];
+    }
+}
+
+/// What a local step leaves behind besides the shape (see
+/// [`ArapSolver::local_results`]).
+struct LocalResults {
+    b: Option<Vec<[f64; 3]>>,
+    rot: Option<Vec<[f64; 9]>>,
+    rhs: RhsState,
+}
+
+/// `out = x + ω (g − x)`, elementwise.
+fn over_relaxed(x: &[f64], g: &[f64], omega: f64, out: &mut [f64]) {
+    for ((o, &x), &g) in out.iter_mut().zip(x).zip(g) {
+        *o = x + omega * (g - x);
     }
 }
 
@@ -181,6 +207,90 @@ impl ArapSolver {
         }
     }
 
+    /// After a rejected mix, with the plain step `g = G(x)` as the current shape and
+    /// `plain` its local step: tries over-relaxed steps `x + ω (g − x)`, ω a power of 2
+    /// from 2 to `2^EXTRAPOLATION_DOUBLINGS`, keeps the one of lowest energy, and returns
+    /// its local step (`plain` when none is lower than the plain step). The search starts
+    /// at the ω kept last time, halves it while no ω beats the plain step, and doubles
+    /// it while each beats the one before: on a long creep ω stays high, and each
+    /// iteration needs one or two local steps more, not seven. The local results of the
+    /// best shape are copied, so coming back to it needs no further local step.
+    ///
+    /// # Why
+    /// A large edit from rest often passes near a saddle of the energy (a limb about to
+    /// give way to one side of a twist): there the plain iteration creeps out along the
+    /// unstable direction, growing its step by a factor barely above 1 per iteration,
+    /// while every Anderson mix, which extrapolates towards a fixed point of the map,
+    /// aims back at the saddle and is rejected. On armadillo_43k's twist no mix was
+    /// accepted from iteration 200 to 800. The plain step then points along the
+    /// escape, and lengthening it by ω shortens the creep by as much; the energy test
+    /// stops it before the step overshoots. Every shape it keeps has a lower energy
+    /// than the plain step's, so the energy still never rises.
+    pub(super) fn extrapolate(&mut self, plain: LocalSums) -> LocalSums {
+        let Some(mut a) = self.anderson.take() else {
+            return plain;
+        };
+        let max = f64::from(1u32 << EXTRAPOLATION_DOUBLINGS);
+        // The best shape so far: its ω, local step and local results.
+        let mut best = (1.0, plain, self.local_results());
+        // From the ω that was best last time: down while no ω beats the plain step,
+        // then (or at once) up while each beats the one before.
+        let mut omega = a.omega.clamp(2.0, max);
+        let mut descending = true;
+        // The ω of the shape the solver holds.
+        let current = loop {
+            over_relaxed(&a.x, &a.g, omega, &mut a.out);
+            scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
+            let sums = self.local_at_targets();
+            if sums.energy < best.1.energy {
+                best = (omega, sums, self.local_results());
+                if omega >= max || (descending && omega < a.omega) {
+                    break omega;
+                }
+                descending = false;
+                omega *= 2.0;
+            } else if !descending || omega <= 2.0 {
+                break omega;
+            } else {
+                omega /= 2.0;
+            }
+        };
+        let (best_omega, sums, results) = best;
+        if current != best_omega {
+            if best_omega == 1.0 {
+                scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
+            } else {
+                over_relaxed(&a.x, &a.g, best_omega, &mut a.out);
+                scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
+            }
+            self.restore_local_results(results);
+        }
+        a.omega = best_omega.max(2.0);
+        self.anderson = Some(a);
+        sums
+    }
+
+    /// A copy of what the local step leaves for the global step and the gradient: the
+    /// right-hand side it fed, the rotations it stored.
+    fn local_results(&self) -> LocalResults {
+        LocalResults {
+            b: local::FEEDS_SINK.then(|| self.b.clone()),
+            rot: (!local::FEEDS_SINK || self.store_rotations).then(|| self.rot.clone()),
+            rhs: self.valid.rhs,
+        }
+    }
+
+    /// Brings back what [`ArapSolver::local_results`] copied.
+    fn restore_local_results(&mut self, results: LocalResults) {
+        if let Some(b) = results.b {
+            self.b = b;
+        }
+        if let Some(rot) = results.rot {
+            self.rot = rot;
+        }
+        self.valid.rhs = results.rhs;
+    }
+
     /// Replaces a rejected mixed shape with the plain step of the same iteration.
     pub(super) fn take_plain_step(&mut self) {
         if let Some(a) = self.anderson.as_ref() {
@@ -189,5 +299,85 @@ impl ArapSolver {
                 self.cur_int[v as usize] = [g[0], g[1], g[2]];
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::twist_constraints;
+
+    /// An open tube around the z axis: `nu` vertices around, `nv` rings, radius 1,
+    /// height `h`.
+    fn tube(nu: usize, nv: usize, h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let pos = (0..nv)
+            .flat_map(|j| {
+                (0..nu).map(move |i| {
+                    let a = std::f64::consts::TAU * i as f64 / nu as f64;
+                    [a.cos(), a.sin(), h * j as f64 / (nv - 1) as f64]
+                })
+            })
+            .collect();
+        let id = |i: usize, j: usize| ((j * nu) + (i % nu)) as u32;
+        let tris = (0..nv - 1)
+            .flat_map(|j| {
+                (0..nu).flat_map(move |i| {
+                    [
+                        [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                        [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                    ]
+                })
+            })
+            .collect();
+        (pos, tris)
+    }
+
+    /// The path a rejected mix takes, by hand, iteration after iteration of a half-turn
+    /// twist: the plain step, then `extrapolate`. Whatever it keeps (the plain step, or
+    /// an over-relaxed one) must have no higher energy, and the solver's state must be
+    /// that of the shape it kept: the next global step equals that of a new solver given
+    /// the same shape, bit for bit, and so does the energy.
+    #[test]
+    fn extrapolation_keeps_a_lower_energy_and_a_state_true_to_its_shape() {
+        let (pos, tris) = tube(16, 60, 6.0);
+        let cons = twist_constraints(&pos, None, 180.0);
+        let options = SolverOptions {
+            method: Method::Anderson,
+            ..SolverOptions::default()
+        };
+        let mut s = ArapSolver::new(&pos, &tris, &cons, &options).expect("setup");
+        s.init_positions(Init::Rest);
+        let (mut kept_plain, mut kept_longer) = (0, 0);
+        for _ in 0..300 {
+            s.write_targets();
+            s.local_at_targets();
+            let mut a = s.anderson.take().expect("anderson");
+            gather_free(&s.fac_vertex, &s.cur_int, &mut a.x);
+            s.global().expect("global");
+            gather_solution(&s.x, &mut a.g);
+            s.anderson = Some(a);
+            let plain = s.local_at_targets();
+            let kept = s.extrapolate(plain);
+            assert!(kept.energy <= plain.energy);
+            if kept.energy < plain.energy {
+                kept_longer += 1;
+            } else {
+                kept_plain += 1;
+            }
+            let shape = s.positions();
+            let mut fresh = ArapSolver::new(&pos, &tris, &cons, &options).expect("setup");
+            fresh.set_positions(&shape).expect("shape");
+            fresh.write_targets();
+            let energy = fresh.local_at_targets().energy;
+            assert_eq!(energy.to_bits(), kept.energy.to_bits());
+            fresh.global().expect("global");
+            s.global().expect("global");
+            assert_eq!(fresh.positions(), s.positions());
+        }
+        // Both outcomes were met on the way.
+        assert!(
+            kept_plain > 0 && kept_longer > 0,
+            "{kept_plain} plain, {kept_longer} longer"
+        );
     }
 }
