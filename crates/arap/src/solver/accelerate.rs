@@ -29,6 +29,9 @@ pub(super) struct AndersonState {
     /// The over-relaxation [`ArapSolver::extrapolate`] kept last (2 when it kept none):
     /// where it starts next time.
     omega: f64,
+    /// The local results of the best shape [`ArapSolver::extrapolate`] has tried (empty
+    /// until it first runs; then kept, so that it allocates once).
+    best: LocalResults,
 }
 
 impl AndersonState {
@@ -49,6 +52,7 @@ impl AndersonState {
                 g: vec![0.0; dim],
                 out: vec![0.0; dim],
                 omega: 2.0,
+                best: LocalResults::default(),
             }),
         }
     }
@@ -83,12 +87,23 @@ fn gather_solution(x: &[crate::factor::Row], out: &mut [f64]) {
     }
 }
 
-/// What a local step leaves behind besides the shape (see
-/// [`ArapSolver::local_results`]).
+/// What a local step leaves behind besides the shape, copied (see
+/// [`ArapSolver::save_local_results`]): the right-hand side it fed (serial builds),
+/// the rotations it stored (when it stores them), what `b` holds.
 struct LocalResults {
-    b: Option<Vec<[f64; 3]>>,
-    rot: Option<Vec<[f64; 9]>>,
+    b: Vec<[f64; 3]>,
+    rot: Vec<[f64; 9]>,
     rhs: RhsState,
+}
+
+impl Default for LocalResults {
+    fn default() -> Self {
+        Self {
+            b: Vec::new(),
+            rot: Vec::new(),
+            rhs: RhsState::Zeroed,
+        }
+    }
 }
 
 /// `out = x + ω (g − x)`, elementwise.
@@ -231,8 +246,9 @@ impl ArapSolver {
             return plain;
         };
         let max = f64::from(1u32 << EXTRAPOLATION_DOUBLINGS);
-        // The best shape so far: its ω, local step and local results.
-        let mut best = (1.0, plain, self.local_results());
+        // The best shape so far: its ω and local step (its local results in `a.best`).
+        let mut best = (1.0, plain);
+        self.save_local_results(&mut a.best);
         // From the ω that was best last time: down while no ω beats the plain step,
         // then (or at once) up while each beats the one before.
         let mut omega = a.omega.clamp(2.0, max);
@@ -243,10 +259,11 @@ impl ArapSolver {
             scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
             let sums = self.local_at_targets();
             if sums.energy < best.1.energy {
-                best = (omega, sums, self.local_results());
+                best = (omega, sums);
                 if omega >= max || (descending && omega < a.omega) {
                     break omega;
                 }
+                self.save_local_results(&mut a.best);
                 descending = false;
                 omega *= 2.0;
             } else if !descending || omega <= 2.0 {
@@ -255,7 +272,7 @@ impl ArapSolver {
                 omega /= 2.0;
             }
         };
-        let (best_omega, sums, results) = best;
+        let (best_omega, sums) = best;
         if current != best_omega {
             if best_omega == 1.0 {
                 scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
@@ -263,32 +280,34 @@ impl ArapSolver {
                 over_relaxed(&a.x, &a.g, best_omega, &mut a.out);
                 scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
             }
-            self.restore_local_results(results);
+            self.restore_local_results(&a.best);
         }
         a.omega = best_omega.max(2.0);
         self.anderson = Some(a);
         sums
     }
 
-    /// A copy of what the local step leaves for the global step and the gradient: the
-    /// right-hand side it fed, the rotations it stored.
-    fn local_results(&self) -> LocalResults {
-        LocalResults {
-            b: local::FEEDS_SINK.then(|| self.b.clone()),
-            rot: (!local::FEEDS_SINK || self.store_rotations).then(|| self.rot.clone()),
-            rhs: self.valid.rhs,
+    /// Copies into `into` what the local step leaves for the global step and the
+    /// gradient besides the shape.
+    fn save_local_results(&self, into: &mut LocalResults) {
+        if local::FEEDS_SINK {
+            into.b.clone_from(&self.b);
         }
+        if !local::FEEDS_SINK || self.store_rotations {
+            into.rot.clone_from(&self.rot);
+        }
+        into.rhs = self.valid.rhs;
     }
 
-    /// Brings back what [`ArapSolver::local_results`] copied.
-    fn restore_local_results(&mut self, results: LocalResults) {
-        if let Some(b) = results.b {
-            self.b = b;
+    /// Brings back what [`ArapSolver::save_local_results`] copied.
+    fn restore_local_results(&mut self, from: &LocalResults) {
+        if local::FEEDS_SINK {
+            self.b.copy_from_slice(&from.b);
         }
-        if let Some(rot) = results.rot {
-            self.rot = rot;
+        if !local::FEEDS_SINK || self.store_rotations {
+            self.rot.copy_from_slice(&from.rot);
         }
-        self.valid.rhs = results.rhs;
+        self.valid.rhs = from.rhs;
     }
 
     /// Replaces a rejected mixed shape with the plain step of the same iteration.
