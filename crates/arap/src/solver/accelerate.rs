@@ -13,10 +13,11 @@ use super::*;
 const ROTATION_WEIGHT: f64 = 200.0;
 
 /// The largest over-relaxation of the plain step that [`ArapSolver::extrapolate`] tries
-/// is `2^EXTRAPOLATION_DOUBLINGS`. Measured on armadillo_43k's twist (iterations to
-/// (E − E*)/E* ≤ 1e-3, doubling from 2 each time): 245 with 6 doublings (ω up to 64), 251
-/// with 10; 927 without any.
-const EXTRAPOLATION_DOUBLINGS: usize = 6;
+/// is `2^EXTRAPOLATION_DOUBLINGS`. Measured (iterations to (E − E*)/E* ≤ 1e-3 with the
+/// adaptive search): armadillo_43k twist 339 with 4 doublings (ω up to 16), 269 with 6,
+/// 225 with 8 and 10 (927 without any over-relaxation); armadillo_43k bbox 912, 806, 681,
+/// 681; nefertiti_50k twist 205 with 6, 194 with 8; dino_14k bbox and twist unchanged.
+const EXTRAPOLATION_DOUBLINGS: usize = 8;
 
 /// [`Method::Anderson`]'s history and work vectors: 3 × free vertices each (factor
 /// order), then, with the smooth-rotations energy, 9 × vertices (the rotations, scaled
