@@ -314,10 +314,7 @@ impl ArapSolver {
     /// Replaces a rejected mixed shape with the plain step of the same iteration.
     pub(super) fn take_plain_step(&mut self) {
         if let Some(a) = self.anderson.as_ref() {
-            for (p, &v) in self.fac_vertex.iter().enumerate() {
-                let g = &a.g[3 * p..3 * p + 3];
-                self.cur_int[v as usize] = [g[0], g[1], g[2]];
-            }
+            scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
         }
     }
 }
