@@ -165,6 +165,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
             "progress",
             Event::Progress(Box::new(Progress {
                 epoch: 3,
+                commands: 7,
                 episode_started: true,
                 energies: vec![2.0, 1.5],
                 last: stats,

@@ -197,7 +197,7 @@ impl Editor {
     /// iteration cap stopped the solver first, `gradientNorm` relative to the start of
     /// the edit.
     pub fn solver_state_json(&self) -> serde_json::Value {
-        let s = &self.session.status;
+        let s = &self.session.status_now();
         serde_json::json!({
             "status": s.word(),
             "method": self.session.options.method,
@@ -390,7 +390,7 @@ impl Editor {
 
     /// The undoable part of the state: constraints, active handle and the shape shown.
     pub fn edit_state(&mut self) -> EditState {
-        let status = self.session.status_for_undo();
+        let status = self.session.status_now();
         EditState {
             constraints: self.session.constraints().clone(),
             active_handle: self.session.active_handle,

@@ -136,6 +136,13 @@ pub struct Session {
     /// belongs to the drag's edit of the plot.
     drag_edit: bool,
     engine: Box<dyn SolveEngine>,
+    /// Commands sent to `engine` (all but acknowledgements, which engines send
+    /// themselves): what [`cactus_live::Progress::commands`] counts.
+    commands_sent: u64,
+    /// `commands_sent` after the last command that makes the solver iterate again: a
+    /// progress that had not seen that many was computed before it, so its `converged`
+    /// and `capped` are about an older problem and are not shown.
+    commands_awaited: u64,
     /// The problem the engine holds (or is factorizing), if any.
     key: Option<FactorKey>,
     /// The engine has (or is building) a problem: its setup did not fail.
@@ -186,6 +193,8 @@ impl Default for Session {
             released: false,
             drag_edit: false,
             engine: Box::new(InlineEngine::default()),
+            commands_sent: 0,
+            commands_awaited: 0,
             key: None,
             problem_live: false,
             applied: Vec::new(),
@@ -322,8 +331,10 @@ impl Session {
     /// Moves the solver to `engine` (the shells install a worker); the next tick sets the
     /// problem up there.
     pub fn set_engine(&mut self, engine: Box<dyn SolveEngine>) {
-        self.engine.send(Command::Clear);
+        self.send(Command::Clear);
         self.engine = engine;
+        self.commands_sent = 0;
+        self.commands_awaited = 0;
         self.key = None;
         // The new engine has no mesh yet.
         self.mesh_sent = None;
@@ -384,11 +395,12 @@ impl Session {
             || (self.engine.is_inline() && (self.status.preparing || !self.status.done()))
     }
 
-    /// The status to record with the shape on screen (an undo step): as shown, but not
-    /// converged or stopped when the problem changed since the solver reported it (an
-    /// edit not yet sent, or a setup not yet ready), since the shape was not solved for
-    /// the constraints recorded with it.
-    pub fn status_for_undo(&self) -> SolveStatus {
+    /// The status of the shape on screen against the constraints as they are now: as
+    /// shown, but not converged or stopped when the problem changed since the solver
+    /// reported it (an edit not yet sent, or a setup not yet ready), since the shape was
+    /// not solved for them. What an undo step records, and what scripts are told
+    /// (`window.cactus.solverState()` right after `setScene`).
+    pub fn status_now(&self) -> SolveStatus {
         let mut status = self.status.clone();
         // A restored step waiting to be sent shows the status recorded with it.
         let as_restored = self.pending_pose.as_ref().is_some_and(|p| {
@@ -439,13 +451,15 @@ impl Session {
             run: self.run,
             budget_ms: self.budget_ms,
             engine,
+            commands_sent: self.commands_sent,
+            commands_awaited: self.commands_sent,
             epoch,
             setup_epoch: epoch,
             mesh_seq: self.mesh_seq,
             notices,
             ..Default::default()
         };
-        self.engine.send(Command::Clear);
+        self.send(Command::Clear);
     }
 
     /// Sends what changed to the solver and applies what it reported (inline: runs it
@@ -462,7 +476,7 @@ impl Session {
             if self.key.take().is_some() {
                 self.new_epoch();
                 self.setup_epoch = self.epoch;
-                self.engine.send(Command::Clear);
+                self.send(Command::Clear);
             }
             self.setup_deferred = false;
             self.status.preparing = false;
@@ -569,7 +583,7 @@ impl Session {
         let mesh = (doc.mesh_id(), self.rest_version);
         if self.mesh_sent != Some(mesh) {
             self.mesh_seq += 1;
-            self.engine.send(Command::Mesh(Box::new(MeshData {
+            self.send(Command::Mesh(Box::new(MeshData {
                 mesh_id: self.mesh_seq,
                 rest_pos: doc.rest_pos.clone(),
                 triangles: doc.triangles.to_vec(),
@@ -590,6 +604,12 @@ impl Session {
     /// plot unless the caller then marks it as a drag's (`drag_edit`).
     fn send_edit(&mut self, command: Command) {
         self.drag_edit = false;
+        self.send(command);
+    }
+
+    /// Sends a command to the engine, counting it.
+    fn send(&mut self, command: Command) {
+        self.commands_sent += 1;
         self.engine.send(command);
     }
 
@@ -649,13 +669,18 @@ impl Session {
     }
 
     fn on_progress(&mut self, doc: &mut Document, p: Progress) -> bool {
+        // Computed before the last edit reached the solver (a worker's progress crossing
+        // a handle move): its shape and energies are shown, but whether it settled is
+        // about the problem before the edit.
+        let current = p.commands >= self.commands_awaited;
+        let (converged, capped) = (p.converged && current, p.capped && current);
         self.history.push(Slice {
             episode_started: p.episode_started,
             energies: &p.energies,
             rms_edge_error: p.last.rms_edge_error,
             relative_gradient: p.relative_gradient,
-            converged: p.converged,
-            capped: p.capped,
+            converged,
+            capped,
             dragging: self.dragging,
             drag_edit: self.drag_edit,
         });
@@ -666,8 +691,8 @@ impl Session {
             .saturating_sub(usize::from(p.episode_started));
         self.status.total_iterations += iterations as u64;
         self.status.iterations = p.episode_iterations;
-        self.status.converged = p.converged;
-        self.status.capped = p.capped;
+        self.status.converged = converged;
+        self.status.capped = capped;
         self.status.restored = false;
         self.status.relative_gradient = p.relative_gradient;
         self.status.last_iteration_ms = p.last.ms;
@@ -727,7 +752,7 @@ impl Session {
         doc.cur_pos.clone_from(&doc.rest_pos);
         doc.positions_changed();
         self.applied = self.transforms();
-        self.engine.send(Command::Transforms(self.applied.clone()));
+        self.send(Command::Transforms(self.applied.clone()));
         let epoch = self.new_epoch();
         self.send_edit(Command::Positions {
             epoch,
@@ -753,6 +778,7 @@ impl Session {
 
     /// A command was sent that makes a live problem iterate again.
     fn expect_progress(&mut self) {
+        self.commands_awaited = self.commands_sent;
         if self.problem_live {
             self.status.converged = false;
             self.status.capped = false;
@@ -935,5 +961,82 @@ mod tests {
         settle(&mut session, &mut doc);
         assert_eq!(meshes(&sent), ["mesh 1", "mesh 2", "mesh 3"]);
         assert!(!session.status.failed, "{:?}", session.status.message);
+    }
+
+    /// A worker one frame behind: what it computes in one poll arrives with the next,
+    /// after the UI may have sent more commands.
+    #[derive(Default)]
+    struct Lagging {
+        driver: cactus_live::Driver,
+        in_flight: Vec<Event>,
+    }
+
+    impl SolveEngine for Lagging {
+        fn send(&mut self, command: Command) {
+            let events = self.driver.receive(command);
+            self.in_flight.extend(events);
+        }
+        fn poll(&mut self, _budget_ms: Option<f64>) -> Vec<Event> {
+            let arrived = std::mem::take(&mut self.in_flight);
+            if arrived.iter().any(|e| matches!(e, Event::Progress(_))) {
+                self.send(Command::Ack);
+            }
+            if self.driver.has_work() {
+                let events = self.driver.slice();
+                self.in_flight.extend(events);
+            }
+            arrived
+        }
+        fn is_inline(&self) -> bool {
+            false
+        }
+        fn name(&self) -> &'static str {
+            "lagging"
+        }
+    }
+
+    /// Found by the browser's API fuzz test: the rest pose's progress ("converged", at
+    /// the energy floor) reached the page after a handle move had been sent, and the
+    /// editor showed "converged" for the moved handle with a relative gradient of 300.
+    #[test]
+    fn progress_computed_before_a_handle_move_does_not_say_the_move_converged() {
+        let demo = cactus_mesh::demo::build("bar").expect("bar");
+        let mut doc = Document::new("bar", demo.mesh, Vec::new());
+        let mut session = Session::default();
+        session.set_engine(Box::<Lagging>::default());
+        session.constraints = ConstraintSet {
+            static_vertices: demo.static_vertices,
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform::IDENTITY,
+            }],
+        };
+        // The setup goes out (after a frame showing "preparing") and the worker
+        // converges the rest pose at once; its answer is still on the way.
+        for _ in 0..2 {
+            session.tick(&mut doc);
+        }
+        assert!(!session.status.converged, "nothing has arrived yet");
+        session.constraints.handles[0].transform.translation = [0.3, 0.2, 0.0];
+        session.tick(&mut doc);
+        let crossed = session.status.total_iterations;
+        assert!(crossed > 0, "the rest pose's progress arrived");
+        assert!(
+            !session.status.converged,
+            "the rest pose's answer was taken for the moved handle's: {:?}",
+            session.status
+        );
+        let mut ticks = 0;
+        while !session.status.converged && ticks < 2000 {
+            session.tick(&mut doc);
+            ticks += 1;
+        }
+        assert!(session.status.converged, "{:?}", session.status);
+        assert!(
+            session.status.relative_gradient <= session.run.tolerance,
+            "{:?}",
+            session.status
+        );
+        assert!(doc.cur_pos != doc.rest_pos, "the shape follows the handle");
     }
 }

@@ -857,3 +857,36 @@ fn colours_are_remade_for_selection_edits_not_for_handle_moves() {
         "a new anchor left the colours as they were"
     );
 }
+
+/// A script that sets a scene and asks at once is not told that the old shape converged
+/// for it: the change goes to the solver with the next frame.
+#[test]
+fn solver_state_right_after_a_scene_change_is_not_converged() {
+    let mut h = harness();
+    with(&h, |e| e.load_demo("bar").unwrap());
+    h.run_steps(30);
+    let state = with(&h, |e| e.solver_state_json());
+    assert_eq!(state["converged"], true, "{state}");
+    assert_eq!(
+        state["gradientNorm"], 0.0,
+        "at rest, at the energy floor: {state}"
+    );
+    with(&h, |e| {
+        let mut scene = e.scene();
+        scene.handles[0].translation = [0.0, 0.3, 0.0];
+        e.apply_scene(scene, false).unwrap();
+        let state = e.solver_state_json();
+        assert_eq!(state["converged"], false, "{state}");
+        assert_eq!(state["status"], "solving", "{state}");
+    });
+    for _ in 0..200 {
+        h.run_steps(5);
+        if with(&h, |e| e.solver_state_json()["converged"] == true) {
+            break;
+        }
+    }
+    let state = with(&h, |e| e.solver_state_json());
+    assert_eq!(state["converged"], true, "{state}");
+    let g = state["gradientNorm"].as_f64().expect("a number");
+    assert!(g > 0.0 && g <= 1e-3, "{state}");
+}

@@ -88,7 +88,11 @@ impl Driver {
     /// factorization), then iterates for up to [`SLICE_MS`] unless the receiver is
     /// [`MAX_SLICES_AHEAD`] slices behind. Returns the events to send now.
     pub fn slice(&mut self) -> Vec<Event> {
-        for command in coalesce(std::mem::take(&mut self.inbox)) {
+        let queued = std::mem::take(&mut self.inbox);
+        let received = queued.len();
+        let commands = coalesce(queued);
+        self.live.count_dropped(received - commands.len());
+        for command in commands {
             if let Some(event) = self.live.handle(command) {
                 self.outbox.push(event);
             }

@@ -30,6 +30,8 @@ pub struct LiveSolver {
     /// The mesh setups solve on ([`Command::Mesh`]).
     mesh: Option<MeshData>,
     problem: Option<Problem>,
+    /// Commands received so far, [`Command::Ack`] not counted ([`Progress::commands`]).
+    received: u64,
     clock: fn() -> f64,
 }
 
@@ -45,8 +47,16 @@ impl LiveSolver {
         Self {
             mesh: None,
             problem: None,
+            received: 0,
             clock: crate::now_ms,
         }
+    }
+
+    /// Counts `n` commands as received that were dropped unapplied because a later one
+    /// made them moot (see [`crate::message::coalesce`]), so that
+    /// [`Progress::commands`] still counts every command the sender sent.
+    pub fn count_dropped(&mut self, n: usize) {
+        self.received += n as u64;
     }
 
     /// Whether [`LiveSolver::pump`] has nothing to do until the next command.
@@ -60,6 +70,9 @@ impl LiveSolver {
     /// [`Event::Failed`] (after the factorization, which may take a while); other
     /// commands answer only on failure.
     pub fn handle(&mut self, command: Command) -> Option<Event> {
+        if !matches!(command, Command::Ack) {
+            self.received += 1;
+        }
         match command {
             Command::Mesh(mesh) => {
                 self.problem = None;
@@ -273,6 +286,7 @@ impl LiveSolver {
     /// or `budget_ms` has passed (at least one iteration). Returns `None` when idle.
     pub fn pump(&mut self, budget_ms: f64) -> Option<Event> {
         let clock = self.clock;
+        let commands = self.received;
         let p = self.problem.as_mut()?;
         if let Some(transforms) = p.pending.take() {
             if let Err(err) = p.solver.set_handle_transforms(&transforms) {
@@ -329,13 +343,20 @@ impl LiveSolver {
         }
         Some(Event::Progress(Box::new(Progress {
             epoch: p.epoch,
+            commands,
             episode_started,
             energies,
             last,
             episode_iterations: p.episode_iterations,
             converged: p.stop == Some(Stop::Converged),
             capped: p.stop == Some(Stop::MaxIterations),
-            relative_gradient: relative_gradient(last.gradient_norm, p.gradient_ref),
+            // At the energy floor (a rigid pose) both gradients are rounding noise, and
+            // so is their ratio (300 on the bar demo at rest): the shape is at its minimum.
+            relative_gradient: if last.energy <= p.rule.energy_floor {
+                0.0
+            } else {
+                relative_gradient(last.gradient_norm, p.gradient_ref)
+            },
             positions: p.cur_pos.clone(),
         })))
     }

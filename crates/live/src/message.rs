@@ -122,6 +122,11 @@ pub struct Ready {
 pub struct Progress {
     /// The shape epoch the positions belong to.
     pub epoch: u64,
+    /// Commands the solver had received (all but [`Command::Ack`], counted from its
+    /// start) when it ran these iterations. A sender that has sent more commands since
+    /// knows that `converged` and `capped` describe the problem as it was before them:
+    /// a worker's progress can cross a handle move on its way.
+    pub commands: u64,
     /// A new episode (constraints moved or the shape was replaced) started with these
     /// iterations: the energy plot puts a marker before them.
     pub episode_started: bool,
@@ -140,7 +145,8 @@ pub struct Progress {
     pub capped: bool,
     /// Gradient norm of the latest shape relative to that at the start of the edit (the
     /// first episode since the solver last stopped; a drag is one edit), the quantity of
-    /// the gradient stopping rule.
+    /// the gradient stopping rule; 0 at the energy floor (a rigid pose), where both
+    /// gradients are rounding noise.
     pub relative_gradient: f64,
     /// n × 3 current shape, model units.
     pub positions: Vec<[f64; 3]>,

@@ -82,6 +82,7 @@ impl Outbox {
 }
 
 fn merge(earlier: &mut Progress, later: Progress) {
+    earlier.commands = later.commands;
     earlier.energies.extend(later.energies);
     earlier.last = later.last;
     earlier.episode_iterations = later.episode_iterations;

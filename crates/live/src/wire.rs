@@ -265,6 +265,7 @@ impl Wire {
                 json!({
                     "kind": "progress",
                     "epoch": p.epoch,
+                    "commands": p.commands,
                     "started": p.episode_started,
                     "episode_iterations": p.episode_iterations,
                     "converged": p.converged,
@@ -329,6 +330,7 @@ impl Wire {
                 let energies = f.take(count(&meta, "energies")?)?.to_vec();
                 Event::Progress(Box::new(Progress {
                     epoch: epoch(&meta)?,
+                    commands: id_field(&meta, "commands")?,
                     episode_started: flag(&meta, "started")?,
                     energies,
                     last,
@@ -523,7 +525,7 @@ mod tests {
             }
         }
         let progress = Wire {
-            meta: r#"{"kind":"progress","epoch":1,"started":true,"episode_iterations":1,"converged":false,"capped":false,"accelerated":false,"energies":0}"#.into(),
+            meta: r#"{"kind":"progress","epoch":1,"commands":3,"started":true,"episode_iterations":1,"converged":false,"capped":false,"accelerated":false,"energies":0}"#.into(),
             f64s: vec![0.0; PROGRESS_STATS + 4],
             u32s: vec![],
         };

@@ -87,6 +87,9 @@ fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements(
         panic!("expected progress, got {released:?}");
     };
     assert!(!p.positions.is_empty(), "the latest shape");
+    // Every command sent counts, the moot setup too (the acknowledgement does not): the
+    // receiver compares this with what it sent.
+    assert_eq!(p.commands, 4);
     assert!(
         p.energies.len() >= (MAX_SLICES_AHEAD - 1) as usize,
         "{}",

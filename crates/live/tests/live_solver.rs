@@ -52,9 +52,16 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
         }
         other => panic!("expected ready, got {other:?}"),
     }
-    // At rest with identity handles the first episode converges at once.
-    run_to_idle(&mut live);
+    // At rest with identity handles the first episode converges at once, at the energy
+    // floor, where the relative gradient (rounding noise over rounding noise) reads 0.
+    let at_rest = run_to_idle(&mut live);
+    let last = at_rest.last().expect("progress at rest");
+    assert!(last.converged && last.episode_iterations == 1, "{last:?}");
+    assert_eq!(last.relative_gradient, 0.0);
+    // Counted: the mesh and the setup.
+    assert_eq!(last.commands, 2);
     assert!(live.handle(Command::Transforms(vec![moved()])).is_none());
+    assert!(live.handle(Command::Ack).is_none());
     assert!(!live.is_idle());
     // Zero budget: one iteration per slice, so the slicing does not depend on timing.
     let progress = run_to_idle_in_slices_of(&mut live, 0.0);
@@ -68,6 +75,8 @@ fn setup_answers_ready_then_converges_like_the_solver_driven_by_hand() {
     );
     assert!(progress[0].episode_started);
     assert!(progress[1..].iter().all(|p| !p.episode_started));
+    // The transforms counted, the acknowledgement not.
+    assert!(progress.iter().all(|p| p.commands == 3));
     // The first slice also carries the energy before the episode's first iteration.
     assert_eq!(progress[0].energies.len(), 2);
     assert!(progress[1..].iter().all(|p| p.energies.len() == 1));

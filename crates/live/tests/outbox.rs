@@ -6,6 +6,7 @@ use cactus_live::{Event, Outbox, Progress, Ready};
 fn progress(epoch: u64, started: bool, energies: &[f64], marker: f64) -> Event {
     Event::Progress(Box::new(Progress {
         epoch,
+        commands: (marker as u64) * 2,
         episode_started: started,
         energies: energies.to_vec(),
         last: IterationStats {
@@ -53,6 +54,7 @@ fn progress_waits_for_an_ack_and_merges_meanwhile() {
         Event::Progress(p) => {
             assert_eq!(p.energies, [7.0, 6.0, 5.0]);
             assert_eq!(p.positions, vec![[3.0; 3]; 4], "latest shape");
+            assert_eq!(p.commands, 6, "the latest count of commands received");
             assert!(!p.episode_started);
         }
         other => panic!("expected progress, got {other:?}"),

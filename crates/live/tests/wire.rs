@@ -97,6 +97,7 @@ fn events() -> Vec<Event> {
         },
         Event::Progress(Box::new(Progress {
             epoch: 6,
+            commands: (1 << 53) + 3,
             episode_started: true,
             energies: vec![odd(3), odd(4), odd(5)],
             last: IterationStats {
