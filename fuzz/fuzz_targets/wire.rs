@@ -131,6 +131,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
             },
         ),
         ("smoothness", Command::Smoothness(0.5)),
+        ("drag", Command::Drag(true)),
         ("clear", Command::Clear),
         ("ack", Command::Ack),
     ];

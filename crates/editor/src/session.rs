@@ -344,10 +344,13 @@ impl Session {
     }
 
     /// Tells the session whether a gizmo drag is in progress (call every frame before
-    /// [`Session::tick`]): the plot draws a drag as one edit with one shaded span.
+    /// [`Session::tick`]): the plot draws a drag as one edit with one shaded span, and
+    /// the solver takes it as one edit for its stopping rule ([`Command::Drag`]; the
+    /// end goes out after the release's pose).
     pub fn set_dragging(&mut self, dragging: bool) {
         if dragging && !self.dragging {
             self.history.drag_began();
+            self.send(Command::Drag(true));
         }
         if !dragging && self.dragging {
             self.released = true;
@@ -487,6 +490,9 @@ impl Session {
             self.status.converged = false;
             self.status.capped = false;
             self.status.idle = true;
+            if std::mem::take(&mut self.released) {
+                self.send(Command::Drag(false));
+            }
             let events = self.engine.poll(None);
             return self.apply_events(doc, events);
         }
@@ -535,6 +541,9 @@ impl Session {
             self.drag_edit = self.dragging || released;
             self.applied = transforms;
             self.expect_progress();
+        }
+        if released {
+            self.send(Command::Drag(false));
         }
         self.send_settings(true);
         let events = self.engine.poll(Some(self.budget_ms));

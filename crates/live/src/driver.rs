@@ -1,6 +1,7 @@
 //! The solver side of an engine that runs off the UI thread, the same for the native
 //! solver thread and the browser's Web Worker: commands wait in an inbox and are applied,
-//! coalesced, at the start of the next slice; a slice then iterates for [`SLICE_MS`];
+//! coalesced, at the start of the next slice; a slice then iterates for [`SLICE_MS`]
+//! (while a drag lasts or commands keep coming) or [`SETTLE_SLICE_MS`] (settling);
 //! events leave through an [`Outbox`] (one merged progress per acknowledgement), and the
 //! solver runs at most [`MAX_SLICES_AHEAD`] slices past the last acknowledged one.
 //!
@@ -43,10 +44,28 @@ use crate::outbox::Outbox;
 /// handle moves sooner; longer ones send fewer copies of the positions.
 pub const SLICE_MS: f64 = 12.0;
 
-/// Slices the solver runs past the last one the receiver acknowledged. A receiver that
-/// draws slowly (software rendering on the same CPU) then gets the CPU back instead of
-/// competing with a solver whose results it cannot show yet.
-pub const MAX_SLICES_AHEAD: u32 = 4;
+/// How long one slice iterates once the shape is settling (no drag in progress and no
+/// command in the last slice), ms: fewer copies of the shape for a receiver that only
+/// shows it, and still at most this long before a new command is read.
+pub const SETTLE_SLICE_MS: f64 = 48.0;
+
+/// Slices the solver runs past the last one the receiver acknowledged while the user
+/// acts (a drag, or commands coming in). A receiver that draws slowly (software
+/// rendering on the same CPU) then gets the CPU back instead of competing with a solver
+/// whose results it cannot show yet, and the gizmo keeps following the mouse.
+///
+/// Measured with `web/bench/drag-bench.mjs webgpu` (headless Chromium, software WebGPU,
+/// two cores), nefertiti_50k: with 4, the solver ran 470 iterations during the drag
+/// and needed 100 more over 3.0–3.3 s after mouse-up; with 8, 880–900 during the drag
+/// and 67–69 over 2.1–2.4 s, the page's frames as smooth (the longest gap 383–417 ms
+/// against 400–417 ms).
+pub const MAX_SLICES_AHEAD: u32 = 8;
+
+/// Slices the solver runs past the last acknowledged one while the shape settles: the
+/// receiver then only shows the shape, and making the solver wait for it delays the
+/// converged shape (nefertiti_50k, as above: 104 iterations over 6.0 s after mouse-up
+/// with 4 slices of 12 ms, while they compute in 2.0 s).
+pub const SETTLE_SLICES_AHEAD: u32 = 16;
 
 /// A [`LiveSolver`] with its inbox, outbox and flow control; see the module docs.
 #[derive(Default)]
@@ -57,6 +76,8 @@ pub struct Driver {
     inbox: Vec<Command>,
     /// Slices with progress run since the receiver last acknowledged.
     ahead: u32,
+    /// The last slice applied commands.
+    commanded: bool,
 }
 
 impl Driver {
@@ -81,13 +102,42 @@ impl Driver {
     /// Whether [`Driver::slice`] has something to do: commands to apply, or iterations
     /// to run while the receiver is not too far behind.
     pub fn has_work(&self) -> bool {
-        !self.inbox.is_empty() || (self.ahead < MAX_SLICES_AHEAD && !self.live.is_idle())
+        !self.inbox.is_empty() || (self.ahead < self.slices_ahead() && !self.live.is_idle())
+    }
+
+    /// The shape only settles: no drag in progress, and no command arrived for the last
+    /// slice or since.
+    fn settling(&self) -> bool {
+        !(self.live.dragging() || self.commanded || !self.inbox.is_empty())
+    }
+
+    /// How long the next slice iterates, ms: [`SETTLE_SLICE_MS`] while the shape
+    /// settles, else [`SLICE_MS`].
+    pub fn slice_ms(&self) -> f64 {
+        if self.settling() {
+            SETTLE_SLICE_MS
+        } else {
+            SLICE_MS
+        }
+    }
+
+    /// How many slices the solver may run past the last acknowledged one now:
+    /// [`SETTLE_SLICES_AHEAD`] while the shape settles, else [`MAX_SLICES_AHEAD`].
+    pub fn slices_ahead(&self) -> u32 {
+        if self.settling() {
+            SETTLE_SLICES_AHEAD
+        } else {
+            MAX_SLICES_AHEAD
+        }
     }
 
     /// One slice: applies the queued commands (coalesced: a burst of setups costs one
-    /// factorization), then iterates for up to [`SLICE_MS`] unless the receiver is
-    /// [`MAX_SLICES_AHEAD`] slices behind. Returns the events to send now.
+    /// factorization), then iterates for up to [`Driver::slice_ms`] unless the receiver
+    /// is [`Driver::slices_ahead`] slices behind. Returns the events to send now.
     pub fn slice(&mut self) -> Vec<Event> {
+        let budget_ms = self.slice_ms();
+        let slices_ahead = self.slices_ahead();
+        self.commanded = !self.inbox.is_empty();
         let queued = std::mem::take(&mut self.inbox);
         let received = queued.len();
         let commands = coalesce(queued);
@@ -97,8 +147,8 @@ impl Driver {
                 self.outbox.push(event);
             }
         }
-        if self.ahead < MAX_SLICES_AHEAD
-            && let Some(event) = self.live.pump(SLICE_MS)
+        if self.ahead < slices_ahead
+            && let Some(event) = self.live.pump(budget_ms)
         {
             if matches!(event, Event::Progress(_)) {
                 self.ahead += 1;

@@ -27,7 +27,7 @@ pub mod message;
 pub mod outbox;
 pub mod wire;
 
-pub use driver::{Driver, MAX_SLICES_AHEAD, SLICE_MS};
+pub use driver::{Driver, MAX_SLICES_AHEAD, SETTLE_SLICE_MS, SETTLE_SLICES_AHEAD, SLICE_MS};
 pub use live_solver::LiveSolver;
 pub use message::{Command, ENGINE_FAILED, Event, MeshData, Progress, Ready, Setup, coalesce};
 pub use outbox::Outbox;

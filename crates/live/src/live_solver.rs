@@ -13,6 +13,8 @@ struct Problem {
     cur_pos: Vec<[f64; 3]>,
     /// Transforms received but not yet applied (only the latest counts).
     pending: Option<Vec<RigidTransform>>,
+    /// The pending transforms continue a drag's edit ([`Command::Drag`]).
+    pending_continues: bool,
     rule: StopRule,
     /// Gradient norm at the start of the current edit (0: not yet known): episodes that
     /// start before the last one stopped (the frames of a drag) keep it, raised to their
@@ -32,6 +34,8 @@ pub struct LiveSolver {
     problem: Option<Problem>,
     /// Commands received so far, [`Command::Ack`] not counted ([`Progress::commands`]).
     received: u64,
+    /// Transforms received since the current drag began; `None` outside a drag.
+    drag_moves: Option<u64>,
     clock: fn() -> f64,
 }
 
@@ -48,6 +52,7 @@ impl LiveSolver {
             mesh: None,
             problem: None,
             received: 0,
+            drag_moves: None,
             clock: crate::now_ms,
         }
     }
@@ -57,6 +62,11 @@ impl LiveSolver {
     /// [`Progress::commands`] still counts every command the sender sent.
     pub fn count_dropped(&mut self, n: usize) {
         self.received += n as u64;
+    }
+
+    /// Whether a gizmo drag is in progress ([`Command::Drag`]).
+    pub fn dragging(&self) -> bool {
+        self.drag_moves.is_some()
     }
 
     /// Whether [`LiveSolver::pump`] has nothing to do until the next command.
@@ -81,9 +91,20 @@ impl LiveSolver {
             }
             Command::Setup(setup) => Some(self.setup(*setup)),
             Command::Transforms(transforms) => {
+                // The drag's first move is a new edit (if the solver had settled), the
+                // others continue it.
+                let continues = self.drag_moves.is_some_and(|m| m > 0);
+                if let Some(m) = self.drag_moves.as_mut() {
+                    *m += 1;
+                }
                 if let Some(p) = self.problem.as_mut() {
                     p.pending = Some(transforms);
+                    p.pending_continues = continues;
                 }
+                None
+            }
+            Command::Drag(on) => {
+                self.drag_moves = on.then_some(0);
                 None
             }
             Command::Positions { epoch, positions } => {
@@ -184,6 +205,7 @@ impl LiveSolver {
         }
         p.cur_pos = positions;
         p.pending = None;
+        p.pending_continues = false;
         p.start_episode(true);
         // Held, not iterated: the next transforms start a new edit from this shape.
         p.stop = Some(Stop::Converged);
@@ -271,6 +293,7 @@ impl LiveSolver {
             solver,
             cur_pos,
             pending: None,
+            pending_continues: false,
             rule,
             gradient_ref: 0.0,
             episode_iterations: 0,
@@ -296,8 +319,8 @@ impl LiveSolver {
                     message: format!("handle: {err}"),
                 });
             }
-            // A new edit unless the last episode was still running (a drag).
-            let new_edit = p.stop.is_some();
+            // A new edit unless the last episode was still running or a drag goes on.
+            let new_edit = p.stop.is_some() && !std::mem::take(&mut p.pending_continues);
             p.start_episode(new_edit);
         }
         if p.stop.is_some() {

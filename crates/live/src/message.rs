@@ -94,6 +94,12 @@ pub enum Command {
     /// factorization; iterations resume warm-started as a new edit. Ignored by the
     /// other energies (the value is kept for a later switch).
     Smoothness(f64),
+    /// A gizmo drag began (`true`) or ended (`false`, sent after the release's
+    /// transforms). A drag is one edit for the stopping rule: its transforms after the
+    /// first continue the edit even where the solver settled between two mouse moves,
+    /// so the gradient reference stays the drag's, not that of one small move. While a
+    /// drag lasts a worker also keeps its slices short ([`crate::driver`]).
+    Drag(bool),
     /// Drop the problem (no constraints, or a new mesh); the solver goes idle.
     Clear,
     /// Flow control, not a solver change: the receiver has applied the events sent so
@@ -175,8 +181,9 @@ pub enum Event {
 
 /// Drops the commands that a later one makes moot, for a solver that finds several
 /// queued at once (e.g. after a long factorization): everything before the last
-/// [`Command::Setup`] or [`Command::Clear`] except acknowledgements and the last
-/// [`Command::Mesh`] (which the setups after it need), in that order. A burst of anchor
+/// [`Command::Setup`] or [`Command::Clear`] except acknowledgements, drag starts and
+/// ends (about the user, not the problem) and the last [`Command::Mesh`] (which the
+/// setups after it need), in that order. A burst of anchor
 /// edits then costs one factorization, not one per edit.
 pub fn coalesce(commands: Vec<Command>) -> Vec<Command> {
     let Some(last_reset) = commands
@@ -196,7 +203,7 @@ pub fn coalesce(commands: Vec<Command>) -> Vec<Command> {
             tail.push(command);
         } else if Some(i) == last_mesh {
             mesh = Some(command);
-        } else if matches!(command, Command::Ack) {
+        } else if matches!(command, Command::Ack | Command::Drag(_)) {
             out.push(command);
         }
     }

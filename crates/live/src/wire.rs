@@ -115,6 +115,7 @@ impl Wire {
                 w.f64s.push(*alpha);
                 json!({"kind": "smoothness"})
             }
+            Command::Drag(on) => json!({"kind": "drag", "on": on}),
             Command::Clear => json!({"kind": "clear"}),
             Command::Ack => json!({"kind": "ack"}),
         };
@@ -225,6 +226,7 @@ impl Wire {
                 tolerance: f.one()?,
             },
             "smoothness" => Command::Smoothness(f.one()?),
+            "drag" => Command::Drag(flag(&meta, "on")?),
             "clear" => Command::Clear,
             "ack" => Command::Ack,
             other => return Err(format!("unknown command `{}`", one_line(other))),

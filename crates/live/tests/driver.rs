@@ -3,7 +3,7 @@
 //! `MAX_SLICES_AHEAD` slices past the last acknowledged one.
 
 use cactus_arap::RigidTransform;
-use cactus_live::{Command, Driver, Event, MAX_SLICES_AHEAD, Setup};
+use cactus_live::{Command, Driver, Event, MAX_SLICES_AHEAD, SETTLE_SLICES_AHEAD, Setup};
 
 mod common;
 
@@ -66,7 +66,7 @@ fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements(
     assert_eq!(count(&first, |e| matches!(e, Event::Progress(_))), 1);
 
     // Without an acknowledgement, progress stays in the outbox, merged, and the solver
-    // stops after MAX_SLICES_AHEAD slices.
+    // stops after SETTLE_SLICES_AHEAD slices while the shape settles.
     let mut slices = 1;
     while driver.has_work() {
         let out = driver.slice();
@@ -76,9 +76,9 @@ fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements(
             out.len()
         );
         slices += 1;
-        assert!(slices <= MAX_SLICES_AHEAD, "ran {slices} slices ahead");
+        assert!(slices <= SETTLE_SLICES_AHEAD, "ran {slices} slices ahead");
     }
-    assert_eq!(slices, MAX_SLICES_AHEAD);
+    assert_eq!(slices, SETTLE_SLICES_AHEAD);
     // The acknowledgement releases one merged progress with every energy since, and
     // lets the solver run again.
     let released = driver.receive(Command::Ack);
@@ -100,6 +100,21 @@ fn queued_setups_cost_one_factorization_and_progress_waits_for_acknowledgements(
     assert!(driver.slice().is_empty());
     let next = driver.receive(Command::Ack);
     assert_eq!(count(&next, |e| matches!(e, Event::Progress(_))), 1);
+
+    // While the user drags, the solver stops after MAX_SLICES_AHEAD slices.
+    driver.receive(Command::Drag(true));
+    let further = RigidTransform {
+        translation: [0.2, 0.7, 0.0],
+        ..moved()
+    };
+    driver.receive(Command::Transforms(vec![further]));
+    let mut slices = 0;
+    while driver.has_work() {
+        driver.slice();
+        slices += 1;
+        assert!(slices <= MAX_SLICES_AHEAD, "ran {slices} slices ahead");
+    }
+    assert_eq!(slices, MAX_SLICES_AHEAD);
 }
 
 #[test]
@@ -119,4 +134,41 @@ fn a_failed_setup_answers_at_once_and_leaves_nothing_to_do() {
     driver.receive(Command::Transforms(vec![moved()]));
     assert!(driver.slice().is_empty());
     assert!(!driver.has_work());
+}
+
+/// Slices are short while the user acts (a drag, or commands coming in) and long once
+/// the shape only settles, so that a slow receiver costs the solver less waiting.
+#[test]
+fn slices_are_short_while_the_user_acts_and_long_while_the_shape_settles() {
+    use cactus_live::{SETTLE_SLICE_MS, SLICE_MS};
+    let mut driver = Driver::new();
+    driver.receive(Command::Mesh(Box::new(common::bar_mesh())));
+    driver.receive(Command::Setup(Box::new(bar_setup(1))));
+    let mut budgets = Vec::new();
+    let mut slice = |driver: &mut Driver| {
+        budgets.push(driver.slice_ms());
+        driver.slice();
+        driver.receive(Command::Ack);
+    };
+    for _ in 0..3 {
+        slice(&mut driver);
+    }
+    driver.receive(Command::Drag(true));
+    for _ in 0..3 {
+        slice(&mut driver);
+        driver.receive(Command::Transforms(vec![moved()]));
+    }
+    slice(&mut driver);
+    slice(&mut driver);
+    driver.receive(Command::Drag(false));
+    for _ in 0..3 {
+        slice(&mut driver);
+    }
+    let (s, l) = (SLICE_MS, SETTLE_SLICE_MS);
+    assert!(l > s);
+    assert_eq!(
+        budgets,
+        [s, s, l, s, s, s, s, s, s, s, l],
+        "setup, settle; drag; release, settle"
+    );
 }

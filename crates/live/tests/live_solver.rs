@@ -279,8 +279,17 @@ fn queued_commands_before_the_last_setup_or_clear_are_dropped_but_acks_kept() {
         epochs(&coalesce(queued)),
         ["ack", "setup2", "transforms", "positions3"]
     );
-    let cleared = vec![setup(1), Command::Ack, Command::Clear, Command::Ack];
-    assert_eq!(epochs(&coalesce(cleared)), ["ack", "clear", "ack"]);
+    let cleared = vec![
+        setup(1),
+        Command::Ack,
+        Command::Drag(true),
+        Command::Clear,
+        Command::Ack,
+    ];
+    assert_eq!(
+        epochs(&coalesce(cleared)),
+        ["ack", "Drag(true)", "clear", "ack"]
+    );
     let moves = vec![Command::Transforms(vec![moved()]), Command::Ack];
     assert_eq!(epochs(&coalesce(moves)), ["transforms", "ack"]);
 }
@@ -474,4 +483,46 @@ fn a_pose_is_held_as_given_and_the_next_move_starts_a_new_edit_from_it() {
         other => panic!("expected failure, got {other:?}"),
     }
     assert!(live.is_idle());
+}
+
+/// A drag is one edit: a move after the solver settled mid-drag keeps the drag's
+/// gradient reference, so the stopping rule is not that of one small move (1e-3 of a
+/// tiny gradient). Outside a drag the same move is a new edit.
+#[test]
+fn a_drag_is_one_edit_for_the_stopping_rule() {
+    let nudge = RigidTransform {
+        translation: [0.1, 0.3, -0.04],
+        ..moved()
+    };
+    let first_relative_gradient = |drag: bool| {
+        let mut live = common::live_with_bar();
+        live.handle(Command::Setup(Box::new(bar_setup(1))));
+        run_to_idle(&mut live);
+        if drag {
+            live.handle(Command::Drag(true));
+            assert!(live.dragging());
+        }
+        live.handle(Command::Transforms(vec![moved()]));
+        let big = run_to_idle(&mut live);
+        assert!(big.last().expect("progress").converged);
+        // Settled between two mouse moves; the next one is small.
+        live.handle(Command::Transforms(vec![nudge]));
+        if drag {
+            live.handle(Command::Drag(false));
+            assert!(!live.dragging());
+        }
+        let small = run_to_idle_in_slices_of(&mut live, 0.0);
+        assert!(small.last().expect("progress").converged);
+        assert!(small[0].episode_started);
+        (small[0].relative_gradient, small.len())
+    };
+    let (alone, alone_iterations) = first_relative_gradient(false);
+    let (in_drag, drag_iterations) = first_relative_gradient(true);
+    // The small move's own reference: its first iteration already cuts the gradient.
+    assert!(alone > 0.05 && alone < 1.0, "{alone}");
+    assert!(in_drag < alone / 10.0, "{in_drag} against {alone}");
+    assert!(
+        drag_iterations < alone_iterations,
+        "{drag_iterations} against {alone_iterations}"
+    );
 }

@@ -77,6 +77,8 @@ fn commands() -> Vec<Command> {
             tolerance: odd(11),
         },
         Command::Smoothness(odd(13)),
+        Command::Drag(true),
+        Command::Drag(false),
         Command::Clear,
         Command::Ack,
     ]
