@@ -972,6 +972,55 @@ mod tests {
         assert!(!session.status.failed, "{:?}", session.status.message);
     }
 
+    /// A drag goes to the solver as one edit: its start before its first pose, its end
+    /// after the release's pose (which the solver must still count as the drag's).
+    #[test]
+    fn a_drag_is_bracketed_by_its_start_and_an_end_after_the_release_pose() {
+        let demo = cactus_mesh::demo::build("bar").expect("bar");
+        let mut doc = Document::new("bar", demo.mesh, Vec::new());
+        let sent = Rc::new(RefCell::new(Vec::new()));
+        let mut session = Session::default();
+        session.set_engine(Box::new(Recording {
+            inner: InlineEngine::default(),
+            sent: sent.clone(),
+        }));
+        session.constraints = ConstraintSet {
+            static_vertices: demo.static_vertices,
+            handles: vec![Handle {
+                vertices: demo.handle_vertices,
+                transform: RigidTransform::IDENTITY,
+            }],
+        };
+        for _ in 0..5 {
+            session.tick(&mut doc);
+        }
+        sent.borrow_mut().clear();
+        for (k, dragging) in [true, true, true, false, false].into_iter().enumerate() {
+            session.set_dragging(dragging);
+            session.constraints.handles[0].transform.translation = [0.05 * k as f64, 0.0, 0.0];
+            session.tick(&mut doc);
+        }
+        let sent = sent.borrow();
+        let kinds: Vec<&str> = sent
+            .iter()
+            .map(|s| s.as_str())
+            .filter(|s| s.starts_with("Drag") || s.starts_with("Transforms"))
+            .collect();
+        assert_eq!(
+            kinds,
+            [
+                "Drag(true)",
+                // The first pose equals the last one sent (k = 0): nothing to send.
+                "Transforms([",
+                "Transforms([",
+                "Transforms([",
+                "Drag(false)",
+                "Transforms([",
+            ],
+            "{sent:?}"
+        );
+    }
+
     /// A worker one frame behind: what it computes in one poll arrives with the next,
     /// after the UI may have sent more commands.
     #[derive(Default)]
