@@ -3,7 +3,8 @@
 //! coalesced, at the start of the next slice; a slice then iterates for [`SLICE_MS`]
 //! (while a drag lasts or commands keep coming) or [`SETTLE_SLICE_MS`] (settling);
 //! events leave through an [`Outbox`] (one merged progress per acknowledgement), and the
-//! solver runs at most [`MAX_SLICES_AHEAD`] slices past the last acknowledged one.
+//! solver runs at most [`MAX_SLICES_AHEAD`] slices past the last acknowledged one while
+//! the user acts, [`SETTLE_SLICES_AHEAD`] while the shape settles.
 //!
 //! The shells only move messages: the native thread blocks on its channel while
 //! [`Driver::has_work`] is false, the Web Worker schedules a task per slice.
