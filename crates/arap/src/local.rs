@@ -160,12 +160,18 @@ pub fn spokes(
 /// error sum. `cov` and `sq` have length n; vertex i's go to entry `slot[i]` (`slot`: a
 /// permutation of `0..n`). The same arithmetic, block by block, as [`spokes`] (its
 /// scalar path; the AVX-512 path gives the same bits).
+///
+/// With `cache`, a [`FixedBlocks`] and whether it is valid: its fixed blocks keep their
+/// entries of `cov` and `sq` and their edge-length error from the last pass when it is
+/// valid (that pass must have seen the constrained vertices where they are now), and
+/// store their error when it is not. Without, every block is computed.
 pub fn spokes_covariances(
     input: SpokesInput<'_>,
     cur_pos: &[[f64; 3]],
     slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
+    cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
     let n = cov.len();
     assert!(sq.len() == n && slot.len() == n && slot.iter().all(|&s| (s as usize) < n));
@@ -180,9 +186,9 @@ pub fn spokes_covariances(
     #[cfg(target_arch = "x86_64")]
     if crate::lanes::use_avx2() {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { covariances_avx2(&cells, rest, slot, cov, sq) };
+        return unsafe { covariances_avx2(&cells, rest, slot, cov, sq, cache) };
     }
-    covariances(&cells, rest, slot, cov, sq)
+    covariances(&cells, rest, slot, cov, sq, cache)
 }
 
 /// [`covariances`] compiled for AVX2 (the same IEEE operations without FMA, so the same
@@ -198,8 +204,9 @@ unsafe fn covariances_avx2(
     slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
+    cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
-    covariances(cells, rest, slot, cov, sq)
+    covariances(cells, rest, slot, cov, sq, cache)
 }
 
 /// The body of [`spokes_covariances`].
@@ -210,6 +217,7 @@ fn covariances(
     slot: &[u32],
     cov: &mut [[f64; 9]],
     sq: &mut [f64],
+    mut cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
     let mut m: Block = [[0.0; LANES]; 9];
     let mut q = [0.0; LANES];
@@ -217,7 +225,21 @@ fn covariances(
     for (b, slot_block) in slot.chunks(LANES).enumerate() {
         let start = b * LANES;
         let count = slot_block.len();
-        edge_error_sum += cells.block::<false>(start, count, &mut m, &mut q);
+        let fixed = match &mut cache {
+            Some((blocks, valid)) if blocks.fixed[b] => {
+                if *valid {
+                    edge_error_sum += blocks.sums[b].edge_error_sum;
+                    continue;
+                }
+                Some(&mut blocks.sums[b])
+            }
+            _ => None,
+        };
+        let block_error = cells.block::<false>(start, count, &mut m, &mut q);
+        if let Some(sums) = fixed {
+            sums.edge_error_sum = block_error;
+        }
+        edge_error_sum += block_error;
         for (lane, &s) in slot_block.iter().enumerate() {
             let s = s as usize;
             cov[s] = std::array::from_fn(|k| m[k][lane]);

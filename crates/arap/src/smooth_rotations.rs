@@ -36,7 +36,10 @@
 //! wasm32 results are bitwise equal.
 //!
 //! The rotations are state: each local step starts from the last one's (the identity at
-//! a fresh start), as CGAL's does.
+//! a fresh start), as CGAL's does. The covariances of cells whose vertices are all
+//! constrained are kept between local steps while the targets stay (the solver's
+//! [`FixedBlocks`]); their rotations are fitted in every sweep, being coupled to the free
+//! ones.
 //!
 //! # Against CGAL
 //! CGAL 5.5's `SRE_ARAP` adds `α·A·R_jᵀ / d_i` to vertex i's covariance (in its
@@ -51,6 +54,7 @@
 //!
 //! [`EnergyKind::SmoothRotations`]: crate::EnergyKind::SmoothRotations
 
+use crate::fixed_blocks::FixedBlocks;
 use crate::local::{self, LocalSums, SpokesInput};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
@@ -144,13 +148,28 @@ impl SmoothRotations {
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep (in
     /// sweep order) updating `rot` (n entries, vertex order) in place from its current value.
     /// Returns the energy `E(cur_pos, rot)` and the edge-length error sum.
+    ///
+    /// With `use_cache`, the cells of `fixed`'s blocks keep their covariances from the
+    /// last local step (which must have seen the constrained vertices at the current
+    /// targets); without, they are computed and their edge-length errors stored in
+    /// `fixed`. Their rotations are fitted in the sweep either way: they are coupled to
+    /// their neighbours'.
     pub fn local(
         &mut self,
         input: SpokesInput<'_>,
         cur_pos: &[[f64; 3]],
         rot: &mut [[f64; 9]],
+        fixed: &mut FixedBlocks,
+        use_cache: bool,
     ) -> LocalSums {
-        let edge_error_sum = self.covariances(input, cur_pos);
+        let edge_error_sum = local::spokes_covariances(
+            input,
+            cur_pos,
+            &self.slot,
+            &mut self.cov,
+            &mut self.sq,
+            Some((fixed, use_cache)),
+        );
         LocalSums {
             energy: self.sweep(rot),
             edge_error_sum,
@@ -159,14 +178,23 @@ impl SmoothRotations {
 
     /// The energy of `cur_pos` with rotations fitted to it: from every cell's own best
     /// rotation, Gauss–Seidel sweeps until the energy stops falling (relative change
-    /// ≤ 1e-12, at most [`QUERY_SWEEPS`]). `rot` is work space (n entries).
+    /// ≤ 1e-12, at most [`QUERY_SWEEPS`]). `rot` is work space (n entries). Every
+    /// covariance is recomputed: a cache of fixed blocks kept for the local step is stale
+    /// afterwards.
     pub fn settled_energy(
         &mut self,
         input: SpokesInput<'_>,
         cur_pos: &[[f64; 3]],
         rot: &mut [[f64; 9]],
     ) -> f64 {
-        self.covariances(input, cur_pos);
+        local::spokes_covariances(
+            input,
+            cur_pos,
+            &self.slot,
+            &mut self.cov,
+            &mut self.sq,
+            None,
+        );
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         for (cov, order) in self.cov.chunks(LANES).zip(self.order.chunks(LANES)) {
@@ -191,12 +219,6 @@ impl SmoothRotations {
             }
         }
         energy
-    }
-
-    /// The spokes cells at `cur_pos` into `cov` and `sq` (sweep order); returns the
-    /// edge-length error sum.
-    fn covariances(&mut self, input: SpokesInput<'_>, cur_pos: &[[f64; 3]]) -> f64 {
-        local::spokes_covariances(input, cur_pos, &self.slot, &mut self.cov, &mut self.sq)
     }
 
     /// One Gauss–Seidel sweep in sweep order, each vertex's rotation the closest to
@@ -229,7 +251,9 @@ impl SmoothRotations {
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         let mut cells = 0.0;
-        let mut bending = 0.0;
+        // The bending energy entry by entry (`Σ 2 b (R_i − R_j)²` per matrix entry, summed
+        // over the entries at the end): no sum across a matrix per edge.
+        let mut bending = [0.0; 9];
         for seg in self.segment_start.windows(2) {
             let (lo, hi) = (seg[0], seg[1]);
             let mut first = lo;
@@ -263,12 +287,8 @@ impl SmoothRotations {
                     let p = first + lane;
                     let ri: [f64; 9] = std::array::from_fn(|e| r[e][lane]);
                     rot[self.order[p] as usize] = ri;
-                    let mut tr = 0.0;
-                    for e in 0..9 {
-                        tr += ri[e] * self.cov[p][e];
-                    }
                     // A sum of squares: rounding below 0 is clamped, a NaN kept.
-                    let cell = self.sq[p] - 2.0 * tr;
+                    let cell = self.sq[p] - 2.0 * dot9(&ri, &self.cov[p]);
                     cells += if cell < 0.0 { 0.0 } else { cell };
                     let start = self.nbr_start[p];
                     let entries = start..start + self.early[p] as usize;
@@ -276,41 +296,45 @@ impl SmoothRotations {
                         .iter()
                         .zip(&self.nbr_bend[entries])
                     {
-                        let d2 = dist2(&ri, &rot[j as usize]);
+                        let rj = &rot[j as usize];
                         // Both ordered pairs (i, j) and (j, i).
-                        bending += 2.0 * b * d2;
+                        let b2 = 2.0 * b;
+                        for e in 0..9 {
+                            let d = ri[e] - rj[e];
+                            bending[e] += b2 * d * d;
+                        }
                     }
                 }
                 first += count;
             }
         }
-        cells + bending
+        cells + sum9(&bending)
     }
 
     /// `E(x, rot)` from the covariances of the last local step: each cell's
     /// `sq_i − 2⟨R_i, M_i⟩` (a sum of squares: rounding below 0 is clamped, a NaN kept)
-    /// plus the bending term, summed in sweep order.
+    /// plus the bending term, summed in sweep order (the bending term entry by entry).
     fn energy(&self, rot: &[[f64; 9]]) -> f64 {
         let mut cells = 0.0;
-        let mut bending = 0.0;
+        // Entry by entry, as in the sweep.
+        let mut bending = [0.0; 9];
         for (p, (m, &sq)) in self.cov.iter().zip(&self.sq).enumerate() {
             let ri = &rot[self.order[p] as usize];
-            let mut tr = 0.0;
-            for e in 0..9 {
-                tr += ri[e] * m[e];
-            }
-            let cell = sq - 2.0 * tr;
+            let cell = sq - 2.0 * dot9(ri, m);
             cells += if cell < 0.0 { 0.0 } else { cell };
             let entries = self.nbr_start[p]..self.nbr_start[p + 1];
             for (&j, &b) in self.nbr[entries.clone()]
                 .iter()
                 .zip(&self.nbr_bend[entries])
             {
-                let d2 = dist2(ri, &rot[j as usize]);
-                bending += b * d2;
+                let rj = &rot[j as usize];
+                for e in 0..9 {
+                    let d = ri[e] - rj[e];
+                    bending[e] += b * d * d;
+                }
             }
         }
-        cells + bending
+        cells + sum9(&bending)
     }
 }
 
@@ -380,15 +404,18 @@ fn sweep_order(colour: &[u32], count: usize, chunk: usize) -> (Vec<u32>, Vec<usi
     (order, segment_start)
 }
 
-/// `‖a − b‖²_F` of two row-major 3x3 matrices, summed in entry order.
+/// `⟨a, b⟩` of two row-major 3x3 matrices, summed as a tree (a short dependency chain).
 #[inline(always)]
-fn dist2(a: &[f64; 9], b: &[f64; 9]) -> f64 {
-    let mut d2 = 0.0;
-    for e in 0..9 {
-        let d = a[e] - b[e];
-        d2 += d * d;
-    }
-    d2
+fn dot9(a: &[f64; 9], b: &[f64; 9]) -> f64 {
+    let p: [f64; 9] = std::array::from_fn(|e| a[e] * b[e]);
+    sum9(&p)
+}
+
+/// The sum of nine numbers, as a tree: `((p0 + p1) + (p2 + p3)) + ((p4 + p5) + (p6 + p7))`,
+/// then `+ p8`.
+#[inline(always)]
+fn sum9(p: &[f64; 9]) -> f64 {
+    (((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]))) + p[8]
 }
 
 #[cfg(test)]

@@ -562,7 +562,10 @@ impl ArapSolver {
                 rest,
                 edges: &self.edges,
             };
-            return Ok(smooth.settled_energy(input, &other, &mut rot));
+            let energy = smooth.settled_energy(input, &other, &mut rot);
+            // The cached fixed covariances now hold this shape's.
+            self.valid.fixed_blocks = false;
+            return Ok(energy);
         }
         let kept = std::mem::replace(&mut self.cur_int, other);
         // The constrained vertices may be anywhere: compute every cell, and forget the

@@ -469,3 +469,40 @@ fn multilevel_runs_as_anderson_with_the_bending_term_and_gets_its_levels_back_wi
     let (_, b, _) = run(&mesh, &cons, &options(Method::Anderson, 0.5), &rule);
     assert!(a == b, "multilevel with the bending term is anderson");
 }
+
+#[test]
+fn an_energy_query_between_iterations_changes_nothing() {
+    // The local step keeps the covariances of cells whose vertices are all constrained
+    // while the targets stay; a query at another shape (constrained vertices elsewhere)
+    // recomputes every covariance, so the run must not reuse the kept ones afterwards.
+    let mesh = tube(24, 40);
+    let cons = bbox_constraints(&mesh.0, None, 90.0, 0.5);
+    let bits = |p: &[[f64; 3]]| p.iter().map(|q| q.map(f64::to_bits)).collect::<Vec<_>>();
+    for method in [Method::LocalGlobal, Method::Anderson] {
+        let opts = options(method, 0.5);
+        let run_with = |query: bool| {
+            let mut s = ArapSolver::new(&mesh.0, &mesh.1, &cons, &opts).expect("setup");
+            s.init_positions(Init::Rest);
+            let mut energies = Vec::new();
+            for k in 0..12 {
+                if query && k == 5 {
+                    // Every vertex moved, the constrained ones too.
+                    let other: Vec<[f64; 3]> = mesh
+                        .0
+                        .iter()
+                        .map(|p| [1.3 * p[0], p[1] - 0.2, 0.7 * p[2]])
+                        .collect();
+                    let e = s.energy(&other).expect("energy query");
+                    assert!(e.is_finite() && e > 0.0, "{method:?}: {e}");
+                }
+                let stats = s.iterate().expect("iterate");
+                energies.push(stats.energy.to_bits());
+            }
+            (bits(&s.positions()), energies)
+        };
+        let (plain_pos, plain_energy) = run_with(false);
+        let (query_pos, query_energy) = run_with(true);
+        assert_eq!(plain_energy, query_energy, "{method:?}");
+        assert_eq!(plain_pos, query_pos, "{method:?}");
+    }
+}

@@ -47,7 +47,7 @@ impl ArapSolver {
                 rest,
                 edges: &self.edges,
             };
-            return smooth.local(input, cur_pos, &mut self.rot);
+            return smooth.local(input, cur_pos, &mut self.rot, &mut self.fixed, use_cache);
         }
         // Serially, each block's rotations go straight into the right-hand side while its
         // rows are in cache, instead of a separate pass in `global` (which rewrites every
@@ -110,8 +110,7 @@ impl ArapSolver {
     /// fixed blocks' cache when valid, and leaves it valid.
     pub(super) fn local_at_targets(&mut self) -> LocalSums {
         let sums = self.local(self.valid.fixed_blocks);
-        // The smooth-rotations pass neither reads nor fills the fixed blocks' cache.
-        self.valid.fixed_blocks = self.smooth.is_none();
+        self.valid.fixed_blocks = true;
         sums
     }
 
