@@ -153,42 +153,51 @@ pub fn spokes(
     )
 }
 
+/// What [`spokes_covariances`] writes, per vertex i: `cov[slot[i]] = M_i =
+/// Σ_j w_ij e'_ij e_ijᵀ` (row-major), `sq[slot[i]] = Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` (the
+/// cell's energy with rotation R is `sq − 2⟨R, M_i⟩`), and, when given, `lap_cur[i] =
+/// (L x)_i = Σ_j w_ij e'_ij` (the graph Laplacian of the current shape; for the gradient,
+/// see [`crate::rhs::Residual`]). Each has length n; `slot` is a permutation of `0..n`.
+pub struct CovarianceOut<'a> {
+    /// The spokes covariances, row-major, at `slot[i]`.
+    pub cov: &'a mut [[f64; 9]],
+    /// The cells' sums of squares, at `slot[i]`.
+    pub sq: &'a mut [f64],
+    /// Where vertex i's entries of `cov` and `sq` go.
+    pub slot: &'a [u32],
+    /// `(L x)_i` in vertex order (model units), when asked for.
+    pub lap_cur: Option<&'a mut [[f64; 3]]>,
+}
+
 /// The spokes cells without their rotations (the first half of the smooth-rotations
-/// local step, [`crate::smooth_rotations`]): for every vertex i, `cov[i] = M_i =
-/// Σ_j w_ij e'_ij e_ijᵀ` (row-major) and `sq[i] = Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)`, so that
-/// the cell's energy with rotation R is `sq[i] − 2⟨R, M_i⟩`. Returns the edge-length
-/// error sum. `cov` and `sq` have length n; vertex i's go to entry `slot[i]` (`slot`: a
-/// permutation of `0..n`). The same arithmetic, block by block, as [`spokes`] (its
-/// scalar path; the AVX-512 path gives the same bits).
+/// local step, [`crate::smooth_rotations`]) into `out` (see [`CovarianceOut`]). Returns
+/// the edge-length error sum. Each covariance and sum of squares has the bits of
+/// [`spokes`]'s (its scalar path; the AVX-512 path gives the same bits), and `L x` those of
+/// [`crate::rhs::Rhs::gather_spokes`]'s residual at `cur_pos`.
 ///
 /// With `cache`, a [`FixedBlocks`] and whether it is valid: its fixed blocks keep their
-/// entries of `cov` and `sq` and their edge-length error from the last pass when it is
-/// valid (that pass must have seen the constrained vertices where they are now), and
-/// store their error when it is not. Without, every block is computed.
+/// entries of `out` and their edge-length error from the last pass when it is valid (that
+/// pass must have seen the constrained vertices where they are now), and store their
+/// error when it is not. Without, every block is computed.
 pub fn spokes_covariances(
     input: SpokesInput<'_>,
     cur_pos: &[[f64; 3]],
-    slot: &[u32],
-    cov: &mut [[f64; 9]],
-    sq: &mut [f64],
+    out: CovarianceOut<'_>,
     cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
-    let n = cov.len();
-    assert!(sq.len() == n && slot.len() == n && slot.iter().all(|&s| (s as usize) < n));
-    let rest = input.rest;
-    let cells = SpokesCells {
-        rest_pos: input.rest_pos,
-        cur_pos,
-        adj: input.adj,
-        w: input.w,
-        edges: input.edges,
-    };
+    let n = out.cov.len();
+    assert!(
+        out.sq.len() == n
+            && out.slot.len() == n
+            && out.slot.iter().all(|&s| (s as usize) < n)
+            && out.lap_cur.as_ref().is_none_or(|l| l.len() == n)
+    );
     #[cfg(target_arch = "x86_64")]
     if crate::lanes::use_avx2() {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { covariances_avx2(&cells, rest, slot, cov, sq, cache) };
+        return unsafe { covariances_avx2(input, cur_pos, out, cache) };
     }
-    covariances(&cells, rest, slot, cov, sq, cache)
+    covariances(input, cur_pos, out, cache)
 }
 
 /// [`covariances`] compiled for AVX2 (the same IEEE operations without FMA, so the same
@@ -199,32 +208,39 @@ pub fn spokes_covariances(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn covariances_avx2(
-    cells: &SpokesCells<'_>,
-    rest: &SpokesRest,
-    slot: &[u32],
-    cov: &mut [[f64; 9]],
-    sq: &mut [f64],
+    input: SpokesInput<'_>,
+    cur_pos: &[[f64; 3]],
+    out: CovarianceOut<'_>,
     cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
-    covariances(cells, rest, slot, cov, sq, cache)
+    covariances(input, cur_pos, out, cache)
 }
 
-/// The body of [`spokes_covariances`].
+/// The body of [`spokes_covariances`]: block by block of [`LANES`] vertices (the fixed
+/// blocks' granularity), the edge-length errors summed per block, then over blocks.
 #[inline(always)]
 fn covariances(
-    cells: &SpokesCells<'_>,
-    rest: &SpokesRest,
-    slot: &[u32],
-    cov: &mut [[f64; 9]],
-    sq: &mut [f64],
+    input: SpokesInput<'_>,
+    cur_pos: &[[f64; 3]],
+    out: CovarianceOut<'_>,
     mut cache: Option<(&mut FixedBlocks, bool)>,
 ) -> f64 {
-    let mut m: Block = [[0.0; LANES]; 9];
-    let mut q = [0.0; LANES];
+    let SpokesInput {
+        rest_pos,
+        adj,
+        w,
+        rest,
+        edges,
+    } = input;
+    let CovarianceOut {
+        cov,
+        sq,
+        slot,
+        mut lap_cur,
+    } = out;
+    let n = cov.len();
     let mut edge_error_sum = 0.0;
-    for (b, slot_block) in slot.chunks(LANES).enumerate() {
-        let start = b * LANES;
-        let count = slot_block.len();
+    for (b, start) in (0..n).step_by(LANES).enumerate() {
         let fixed = match &mut cache {
             Some((blocks, valid)) if blocks.fixed[b] => {
                 if *valid {
@@ -235,16 +251,32 @@ fn covariances(
             }
             _ => None,
         };
-        let block_error = cells.block::<false>(start, count, &mut m, &mut q);
+        let mut block_error = 0.0;
+        for i in start..(start + LANES).min(n) {
+            let (pi, ci) = (rest_pos[i], cur_pos[i]);
+            let mut acc = [0.0; 9];
+            let mut cur_sq = 0.0;
+            let mut lap = [0.0; 3];
+            let r = adj.range(i);
+            for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
+                let cj = cur_pos[j as usize];
+                accumulate_edge(&mut acc, &mut cur_sq, wk, pi, rest_pos[j as usize], ci, cj);
+                for d in 0..3 {
+                    lap[d] += wk * (ci[d] - cj[d]);
+                }
+            }
+            block_error += edges.vertex_sum(cur_pos, adj, i);
+            let s = slot[i] as usize;
+            cov[s] = acc;
+            sq[s] = cur_sq + rest.rest_sq[i];
+            if let Some(l) = lap_cur.as_deref_mut() {
+                l[i] = lap;
+            }
+        }
         if let Some(sums) = fixed {
             sums.edge_error_sum = block_error;
         }
         edge_error_sum += block_error;
-        for (lane, &s) in slot_block.iter().enumerate() {
-            let s = s as usize;
-            cov[s] = std::array::from_fn(|k| m[k][lane]);
-            sq[s] = q[lane] + rest.rest_sq[start + lane];
-        }
     }
     edge_error_sum
 }

@@ -48,6 +48,22 @@ impl Sent<'_> {
     }
 }
 
+/// What [`Rhs::gather_spokes`] sums the residual `‖L x − b‖²` from.
+#[derive(Clone, Copy, Debug)]
+pub enum Residual<'a> {
+    /// No residual (0 is returned).
+    None,
+    /// At this shape (n × 3): `L x` summed through each row's neighbours.
+    At(&'a [[f64; 3]]),
+    /// From `L x` itself (n × 3, as [`crate::local::spokes_covariances`] gives it).
+    Laplacian(&'a [[f64; 3]]),
+}
+
+/// [`Rhs::gather_spokes_impl`]'s modes, one per [`Residual`] variant.
+const NONE: u8 = 0;
+const AT: u8 = 1;
+const LAPLACIAN: u8 = 2;
+
 /// Rest data of the right-hand side besides [`Sent`].
 #[derive(Clone, Debug, Default)]
 pub struct Rhs {
@@ -93,10 +109,10 @@ impl Rhs {
     /// vertex), gathering over each vertex's neighbours in fixed chunks (parallel with the
     /// `parallel` feature, same bits either way).
     ///
-    /// With `residual_at` (a shape, n × 3) it also returns `Σ_i ‖(L x)_i − b_i‖²` over the
-    /// free rows at that shape (`(L x)_i = Σ_j w_ij (x_i − x_j)`; the gradient of the
-    /// energy is a multiple of it), summed on the way through the same neighbours;
-    /// without it, 0.
+    /// With a [`Residual`] other than `None` it also returns `Σ_i ‖(L x)_i − b_i‖²` over
+    /// the free rows at that shape (`(L x)_i = Σ_j w_ij (x_i − x_j)`; the gradient of the
+    /// energy is a multiple of it), summed on the way (`At`: through the same neighbours);
+    /// with `None`, 0. Both forms give the same bits.
     ///
     /// The terms are added in the order in which [`Rhs::scatter_block`] adds them
     /// (neighbours in increasing index, the vertex's own term where its index falls), so
@@ -109,29 +125,32 @@ impl Rhs {
         w: &[f64],
         rot: &[[f64; 9]],
         free: &[bool],
-        residual_at: Option<&[[f64; 3]]>,
+        residual: Residual<'_>,
         b: &mut [[f64; 3]],
     ) -> f64 {
-        match residual_at {
-            Some(cur_pos) => {
-                self.gather_spokes_impl::<true>(rest_pos, adj, w, rot, free, cur_pos, b)
+        match residual {
+            Residual::At(cur_pos) => {
+                self.gather_spokes_impl::<AT>(rest_pos, adj, w, rot, free, cur_pos, b)
             }
-            None => self.gather_spokes_impl::<false>(rest_pos, adj, w, rot, free, &[], b),
+            Residual::Laplacian(lap_cur) => {
+                self.gather_spokes_impl::<LAPLACIAN>(rest_pos, adj, w, rot, free, lap_cur, b)
+            }
+            Residual::None => self.gather_spokes_impl::<NONE>(rest_pos, adj, w, rot, free, &[], b),
         }
     }
 
-    /// [`Rhs::gather_spokes`], with the residual when `RESIDUAL` (`cur_pos`: n × 3, else
-    /// unused).
+    /// [`Rhs::gather_spokes`]; `MODE` is [`NONE`], [`AT`] (`x`: the shape, n × 3) or
+    /// [`LAPLACIAN`] (`x`: `L x`, n × 3); `x` is unused with `NONE`.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn gather_spokes_impl<const RESIDUAL: bool>(
+    fn gather_spokes_impl<const MODE: u8>(
         &self,
         rest_pos: &[[f64; 3]],
         adj: &Csr,
         w: &[f64],
         rot: &[[f64; 9]],
         free: &[bool],
-        cur_pos: &[[f64; 3]],
+        x: &[[f64; 3]],
         b: &mut [[f64; 3]],
     ) -> f64 {
         for_chunks_sum(b, |c, chunk| {
@@ -147,12 +166,12 @@ impl Rhs {
                 let row = &adj.items[r.clone()];
                 let wr = &w[r];
                 let split = row.partition_point(|&j| (j as usize) < i);
-                let xi = if RESIDUAL { cur_pos[i] } else { [0.0; 3] };
+                let xi = if MODE == AT { x[i] } else { [0.0; 3] };
                 // `L x` of row i, when asked for.
-                let mut lx = [0.0; 3];
+                let mut lx = if MODE == LAPLACIAN { x[i] } else { [0.0; 3] };
                 let mut term = |j: u32, wk: f64| {
-                    if RESIDUAL {
-                        let xj = cur_pos[j as usize];
+                    if MODE == AT {
+                        let xj = x[j as usize];
                         for d in 0..3 {
                             lx[d] += wk * (xi[d] - xj[d]);
                         }
@@ -168,7 +187,7 @@ impl Rhs {
                     acc = add3(acc, term(j, wk));
                 }
                 *bi = acc;
-                if RESIDUAL {
+                if MODE != NONE {
                     let res = [lx[0] - acc[0], lx[1] - acc[1], lx[2] - acc[2]];
                     residual_sq += res[0] * res[0] + res[1] * res[1] + res[2] * res[2];
                 }
@@ -319,7 +338,7 @@ mod tests {
         let w = weights::build(&rest, &tris, &adj, EnergyKind::Spokes, WeightKind::Cotan).adjacency;
         let rhs = Rhs::spokes(&rest, &adj, &w);
         let mut gathered = vec![[0.0; 3]; rest.len()];
-        rhs.gather_spokes(&rest, &adj, &w, &rot, &free, None, &mut gathered);
+        rhs.gather_spokes(&rest, &adj, &w, &rot, &free, Residual::None, &mut gathered);
         // Blocks of LANES, as the local pass hands them on (the last one shorter).
         let mut scattered = vec![[0.0; 3]; rest.len()];
         let sent = Sent::Spokes {
@@ -365,11 +384,11 @@ mod tests {
             .collect();
         let mut plain = vec![[0.0; 3]; n];
         assert_eq!(
-            rhs.gather_spokes(&rest, &adj, &w, &rot, &free, None, &mut plain),
+            rhs.gather_spokes(&rest, &adj, &w, &rot, &free, Residual::None, &mut plain),
             0.0
         );
         let mut with = vec![[0.0; 3]; n];
-        let got = rhs.gather_spokes(&rest, &adj, &w, &rot, &free, Some(&cur), &mut with);
+        let got = rhs.gather_spokes(&rest, &adj, &w, &rot, &free, Residual::At(&cur), &mut with);
         assert_eq!(plain, with);
         // Dense L: L_ii = Σ_j w_ij, L_ij = −w_ij.
         let mut lap = vec![vec![0.0; n]; n];

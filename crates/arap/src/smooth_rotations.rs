@@ -55,7 +55,7 @@
 //! [`EnergyKind::SmoothRotations`]: crate::EnergyKind::SmoothRotations
 
 use crate::fixed_blocks::FixedBlocks;
-use crate::local::{self, LocalSums, SpokesInput};
+use crate::local::{self, CovarianceOut, LocalSums, SpokesInput};
 use crate::svd3::{self, Block, LANES};
 use crate::topology::Csr;
 
@@ -95,6 +95,10 @@ pub(crate) struct SmoothRotations {
     cov: Vec<[f64; 9]>,
     /// Per sweep position, `Σ_j w_ij (‖e'_ij‖² + ‖e_ij‖²)` at the last local step.
     sq: Vec<f64>,
+    /// Per vertex (vertex order), `(L x)_i = Σ_j w_ij e'_ij` at the last local step's
+    /// shape (model units; rows of the cached fixed blocks are left as they were: those
+    /// vertices are constrained), for the gradient norm ([`SmoothRotations::lap_cur`]).
+    lap_cur: Vec<[f64; 3]>,
 }
 
 impl SmoothRotations {
@@ -142,7 +146,14 @@ impl SmoothRotations {
             nbr_bend,
             cov: vec![[0.0; 9]; n],
             sq: vec![0.0; n],
+            lap_cur: vec![[0.0; 3]; n],
         }
+    }
+
+    /// `L x` of the last local step's shape, per vertex (n × 3, vertex order; see the
+    /// field). Its free rows are those of the graph Laplacian (weights `w`) at that shape.
+    pub fn lap_cur(&self) -> &[[f64; 3]] {
+        &self.lap_cur
     }
 
     /// One local step at `cur_pos`: the covariances, then one Gauss–Seidel sweep (in
@@ -162,14 +173,14 @@ impl SmoothRotations {
         fixed: &mut FixedBlocks,
         use_cache: bool,
     ) -> LocalSums {
-        let edge_error_sum = local::spokes_covariances(
-            input,
-            cur_pos,
-            &self.slot,
-            &mut self.cov,
-            &mut self.sq,
-            Some((fixed, use_cache)),
-        );
+        let out = CovarianceOut {
+            cov: &mut self.cov,
+            sq: &mut self.sq,
+            slot: &self.slot,
+            lap_cur: Some(&mut self.lap_cur),
+        };
+        let edge_error_sum =
+            local::spokes_covariances(input, cur_pos, out, Some((fixed, use_cache)));
         LocalSums {
             energy: self.sweep(rot),
             edge_error_sum,
@@ -187,14 +198,13 @@ impl SmoothRotations {
         cur_pos: &[[f64; 3]],
         rot: &mut [[f64; 9]],
     ) -> f64 {
-        local::spokes_covariances(
-            input,
-            cur_pos,
-            &self.slot,
-            &mut self.cov,
-            &mut self.sq,
-            None,
-        );
+        let out = CovarianceOut {
+            cov: &mut self.cov,
+            sq: &mut self.sq,
+            slot: &self.slot,
+            lap_cur: None,
+        };
+        local::spokes_covariances(input, cur_pos, out, None);
         let mut m: Block = [[0.0; LANES]; 9];
         let mut r: Block = [[0.0; LANES]; 9];
         for (cov, order) in self.cov.chunks(LANES).zip(self.order.chunks(LANES)) {

@@ -139,6 +139,7 @@ impl ArapSolver {
         let mixed = a.mix();
         if mixed {
             scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
+            self.valid.shape_moved();
         }
         self.anderson = Some(a);
         Ok(mixed)
@@ -176,6 +177,7 @@ impl ArapSolver {
         if mixed {
             self.rot_saved.clone_from(&self.rot);
             scatter_free(&self.fac_vertex, &a.out[..nf3], &mut self.cur_int);
+            self.valid.shape_moved();
             self.valid.rhs.mark_outdated();
             let inv = 1.0 / scale;
             for (r, o) in self.rot.iter_mut().zip(a.out[nf3..].as_chunks::<9>().0) {
@@ -258,6 +260,7 @@ impl ArapSolver {
         let current = loop {
             over_relaxed(&a.x, &a.g, omega, &mut a.out);
             scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
+            self.valid.shape_moved();
             let sums = self.local_at_targets();
             if sums.energy < best.1.energy {
                 best = (omega, sums);
@@ -277,9 +280,11 @@ impl ArapSolver {
         if current != best_omega {
             if best_omega == 1.0 {
                 scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
+                self.valid.shape_moved();
             } else {
                 over_relaxed(&a.x, &a.g, best_omega, &mut a.out);
                 scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
+                self.valid.shape_moved();
             }
             self.restore_local_results(&a.best);
         }
@@ -315,6 +320,7 @@ impl ArapSolver {
     pub(super) fn take_plain_step(&mut self) {
         if let Some(a) = self.anderson.as_ref() {
             scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
+            self.valid.shape_moved();
         }
     }
 }

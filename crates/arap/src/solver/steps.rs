@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::local::{PassOutput, RimsInput, SpokesInput};
+use crate::rhs::Residual;
 
 /// Feeds the right-hand side from the local pass's blocks.
 struct RhsSink<'a> {
@@ -47,6 +48,7 @@ impl ArapSolver {
                 rest,
                 edges: &self.edges,
             };
+            self.valid.lap_cur = true;
             return smooth.local(input, cur_pos, &mut self.rot, &mut self.fixed, use_cache);
         }
         // Serially, each block's rotations go straight into the right-hand side while its
@@ -119,6 +121,7 @@ impl ArapSolver {
     /// targets).
     pub(super) fn global(&mut self) -> Result<(), ArapError> {
         self.assemble_rhs();
+        self.valid.shape_moved();
         let cur_pos = &mut self.cur_int;
         let rows = self
             .x
@@ -162,7 +165,7 @@ impl ArapSolver {
                     &self.w,
                     &self.rot,
                     &self.classes.free_mask,
-                    None,
+                    Residual::None,
                     &mut self.b,
                 );
             }
@@ -187,15 +190,35 @@ impl ArapSolver {
         if let (EnergyData::Spokes { rhs, .. }, false) =
             (&self.energy, self.valid.rhs == RhsState::Fresh)
         {
+            // `L x` from the smooth-rotations local step when it saw this shape: the
+            // residual then reads no position (the same bits).
+            let residual = match &self.smooth {
+                Some(smooth) if self.valid.lap_cur => Residual::Laplacian(smooth.lap_cur()),
+                _ => Residual::At(&self.cur_int),
+            };
             let residual_sq = rhs.gather_spokes(
                 &self.rest_int,
                 &self.adj,
                 &self.w,
                 &self.rot,
                 &self.classes.free_mask,
-                Some(&self.cur_int),
+                residual,
                 &mut self.b,
             );
+            #[cfg(debug_assertions)]
+            if let Residual::Laplacian(_) = residual {
+                let mut b = self.b.clone();
+                let at = rhs.gather_spokes(
+                    &self.rest_int,
+                    &self.adj,
+                    &self.w,
+                    &self.rot,
+                    &self.classes.free_mask,
+                    Residual::At(&self.cur_int),
+                    &mut b,
+                );
+                assert_eq!(at.to_bits(), residual_sq.to_bits(), "stale L x");
+            }
             self.valid.rhs = RhsState::Fresh;
             return residual_sq.sqrt();
         }

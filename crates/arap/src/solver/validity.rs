@@ -9,6 +9,7 @@
 //! | the fixed blocks' cached rotations and energies (`fixed_blocks`) | the last full local pass saw the current targets | [`Validity::targets_moved`], [`Validity::forget_fits`] |
 //! | `coupling_rhs` (`coupling`) | the targets did not move | [`Validity::targets_moved`] |
 //! | `b`'s free rows (`rhs`) | see [`RhsState`] | [`Validity::rotations_replaced`] and the steps themselves |
+//! | the smooth-rotations `L x` (`lap_cur`) | the shape did not change since the local step | [`Validity::shape_moved`] (the global step, a mix, the plain step taken back), and every transition above |
 //! | the coarse start (`new_edit`) | consumed by the next iteration | [`Validity::targets_moved`], [`Validity::shape_replaced`] |
 
 /// What the free rows of the right-hand side buffer `b` hold.
@@ -46,6 +47,9 @@ pub(super) struct Validity {
     pub(super) coupling: bool,
     /// What the free rows of `b` hold.
     pub(super) rhs: RhsState,
+    /// The smooth-rotations local step's `L x` is of the current shape: set by that
+    /// step, cleared by every change of the shape ([`Validity::shape_moved`]).
+    pub(super) lap_cur: bool,
     /// The next iteration starts a new edit (targets or shape replaced): the coarse
     /// level of `Method::Multilevel` may offer its start.
     pub(super) new_edit: bool,
@@ -59,12 +63,20 @@ impl Validity {
             fixed_blocks: false,
             coupling: false,
             rhs: RhsState::Zeroed,
+            lap_cur: false,
             new_edit: true,
         }
     }
 
+    /// The shape changed inside an iteration (a global step, a mix, the plain step
+    /// taken back): `L x` of the last local step is stale.
+    pub(super) fn shape_moved(&mut self) {
+        self.lap_cur = false;
+    }
+
     /// The handle targets moved: every fit to the old ones is stale, and an edit starts.
     pub(super) fn targets_moved(&mut self) {
+        self.shape_moved();
         self.fitted = false;
         self.fixed_blocks = false;
         self.coupling = false;
@@ -74,6 +86,7 @@ impl Validity {
     /// The current shape was replaced from outside an iteration: its fit is stale, and
     /// an edit starts (the fixed blocks see only the targets, so they stay valid).
     pub(super) fn shape_replaced(&mut self) {
+        self.shape_moved();
         self.fitted = false;
         self.new_edit = true;
     }
@@ -81,6 +94,7 @@ impl Validity {
     /// The fits must be redone on the next local pass (a pass on another shape
     /// overwrote the fixed blocks' cache, or the pass changes what it stores).
     pub(super) fn forget_fits(&mut self) {
+        self.shape_moved();
         self.fitted = false;
         self.fixed_blocks = false;
     }
