@@ -17,28 +17,35 @@ fn info(path: &str) -> std::process::Output {
         .expect("cactus runs")
 }
 
-#[test]
-fn prints_the_report_as_json() {
-    let Some(meshes) = corpus() else { return };
-    let path = format!("{}/real/camelhead_11381_boundary.off", meshes.display());
-    let out = info(&path);
+/// `cactus info PATH` succeeds with the JSON report of an uncompressed OFF file of
+/// `vertices` and `faces` with one boundary loop, one component and nothing to repair or
+/// warn about.
+fn assert_clean_off_report(path: &str, vertices: u64, faces: u64) {
+    let out = info(path);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
-    assert_eq!(v["file"], path.as_str());
+    assert_eq!(v["file"], path);
     assert_eq!(v["format"], "off");
     assert_eq!(v["gzipped"], false);
     assert!(v["load_ms"].as_f64().is_some_and(|ms| ms >= 0.0));
-    assert_eq!(v["vertices"], 11381);
-    assert_eq!(v["faces"], 22704);
+    assert_eq!(v["vertices"], vertices);
+    assert_eq!(v["faces"], faces);
     assert_eq!(v["boundary_loops"], 1);
     assert_eq!(v["components"], 1);
     assert_eq!(v["nonmanifold_edges"], 0);
     assert_eq!(v["repairs"]["faces_flipped"], 0);
     assert!(v["warnings"].as_array().is_some_and(|w| w.is_empty()));
+}
+
+#[test]
+fn prints_the_report_as_json() {
+    let Some(meshes) = corpus() else { return };
+    let path = format!("{}/real/camelhead_11381_boundary.off", meshes.display());
+    assert_clean_off_report(&path, 11381, 22704);
 }
 
 /// The spiky-plane demo (one boundary loop, like camelhead) written as OFF.
@@ -48,24 +55,7 @@ fn prints_the_report_of_a_generated_mesh_as_json() {
     let path = dir.join("spiky_plane.off");
     write_mesh(&path, &demo("spiky-plane").mesh);
     let path = path.to_string_lossy().into_owned();
-    let out = info(&path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
-    assert_eq!(v["file"], path.as_str());
-    assert_eq!(v["format"], "off");
-    assert_eq!(v["gzipped"], false);
-    assert!(v["load_ms"].as_f64().is_some_and(|ms| ms >= 0.0));
-    assert_eq!(v["vertices"], 6561);
-    assert_eq!(v["faces"], 12800);
-    assert_eq!(v["boundary_loops"], 1);
-    assert_eq!(v["components"], 1);
-    assert_eq!(v["nonmanifold_edges"], 0);
-    assert_eq!(v["repairs"]["faces_flipped"], 0);
-    assert!(v["warnings"].as_array().is_some_and(|w| w.is_empty()));
+    assert_clean_off_report(&path, 6561, 12800);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

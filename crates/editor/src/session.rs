@@ -867,31 +867,64 @@ mod tests {
         sent.iter().filter(|s| s.starts_with("setup")).collect()
     }
 
-    #[test]
-    fn spokes_smooth_rotations_and_the_smoothness_share_one_factorization() {
-        let demo = cactus_mesh::demo::build("bar").expect("bar");
-        let mut doc = Document::new("bar", demo.mesh, Vec::new());
-        let sent = Rc::new(RefCell::new(Vec::new()));
-        let mut session = Session::default();
-        session.set_engine(Box::new(Recording {
+    /// A recording inline engine that writes into `sent`.
+    fn recording(sent: &Rc<RefCell<Vec<String>>>) -> Box<Recording> {
+        Box::new(Recording {
             inner: InlineEngine::default(),
             sent: sent.clone(),
-        }));
+        })
+    }
+
+    /// The bar demo in a session with a [`Recording`] engine: its anchors static and its
+    /// handle region one handle at `transform`.
+    struct RecordedBar {
+        doc: Document,
+        session: Session,
+        sent: Rc<RefCell<Vec<String>>>,
+        /// The demo's static vertices.
+        static_vertices: Vec<u32>,
+    }
+
+    fn recorded_bar(transform: RigidTransform) -> RecordedBar {
+        let demo = cactus_mesh::demo::build("bar").expect("bar");
+        let doc = Document::new("bar", demo.mesh, Vec::new());
+        let sent = Rc::new(RefCell::new(Vec::new()));
+        let mut session = Session::default();
+        session.set_engine(recording(&sent));
         session.constraints = ConstraintSet {
-            static_vertices: demo.static_vertices,
+            static_vertices: demo.static_vertices.clone(),
             handles: vec![Handle {
                 vertices: demo.handle_vertices,
-                transform: RigidTransform {
-                    translation: [0.3, 0.0, 0.0],
-                    ..RigidTransform::IDENTITY
-                },
+                transform,
             }],
         };
-        let settle = |session: &mut Session, doc: &mut Document| {
-            for _ in 0..200 {
-                session.tick(doc);
-            }
-        };
+        RecordedBar {
+            doc,
+            session,
+            sent,
+            static_vertices: demo.static_vertices,
+        }
+    }
+
+    /// `frames` ticks of `session` on `doc`.
+    fn settle(session: &mut Session, doc: &mut Document, frames: usize) {
+        for _ in 0..frames {
+            session.tick(doc);
+        }
+    }
+
+    #[test]
+    fn spokes_smooth_rotations_and_the_smoothness_share_one_factorization() {
+        let RecordedBar {
+            mut doc,
+            mut session,
+            sent,
+            ..
+        } = recorded_bar(RigidTransform {
+            translation: [0.3, 0.0, 0.0],
+            ..RigidTransform::IDENTITY
+        });
+        let settle = |session: &mut Session, doc: &mut Document| settle(session, doc, 200);
         settle(&mut session, &mut doc);
         // Plain spokes runs as smooth-rotations at α = 0 (bitwise spokes).
         assert_eq!(setups(&sent.borrow()), ["setup SmoothRotations 0"]);
@@ -923,29 +956,13 @@ mod tests {
     /// rest, a new engine and a new mesh send it again.
     #[test]
     fn the_mesh_is_sent_once_per_rest_shape() {
-        let demo = cactus_mesh::demo::build("bar").expect("bar");
-        let mut doc = Document::new("bar", demo.mesh, Vec::new());
-        let sent = Rc::new(RefCell::new(Vec::new()));
-        let recording = |sent: &Rc<RefCell<Vec<String>>>| {
-            Box::new(Recording {
-                inner: InlineEngine::default(),
-                sent: sent.clone(),
-            })
-        };
-        let mut session = Session::default();
-        session.set_engine(recording(&sent));
-        session.constraints = ConstraintSet {
-            static_vertices: demo.static_vertices.clone(),
-            handles: vec![Handle {
-                vertices: demo.handle_vertices,
-                transform: RigidTransform::IDENTITY,
-            }],
-        };
-        let settle = |session: &mut Session, doc: &mut Document| {
-            for _ in 0..50 {
-                session.tick(doc);
-            }
-        };
+        let RecordedBar {
+            mut doc,
+            mut session,
+            sent,
+            static_vertices,
+        } = recorded_bar(RigidTransform::IDENTITY);
+        let settle = |session: &mut Session, doc: &mut Document| settle(session, doc, 50);
         let meshes = |sent: &Rc<RefCell<Vec<String>>>| -> Vec<String> {
             sent.borrow()
                 .iter()
@@ -956,8 +973,7 @@ mod tests {
         settle(&mut session, &mut doc);
         for k in 0..3 {
             let (c, _) = session.constraints_mut();
-            c.static_vertices
-                .truncate(demo.static_vertices.len() - 1 - k);
+            c.static_vertices.truncate(static_vertices.len() - 1 - k);
             settle(&mut session, &mut doc);
         }
         assert_eq!(setups(&sent.borrow()).len(), 4, "{:?}", sent.borrow());
@@ -976,24 +992,13 @@ mod tests {
     /// after the release's pose (which the solver must still count as the drag's).
     #[test]
     fn a_drag_is_bracketed_by_its_start_and_an_end_after_the_release_pose() {
-        let demo = cactus_mesh::demo::build("bar").expect("bar");
-        let mut doc = Document::new("bar", demo.mesh, Vec::new());
-        let sent = Rc::new(RefCell::new(Vec::new()));
-        let mut session = Session::default();
-        session.set_engine(Box::new(Recording {
-            inner: InlineEngine::default(),
-            sent: sent.clone(),
-        }));
-        session.constraints = ConstraintSet {
-            static_vertices: demo.static_vertices,
-            handles: vec![Handle {
-                vertices: demo.handle_vertices,
-                transform: RigidTransform::IDENTITY,
-            }],
-        };
-        for _ in 0..5 {
-            session.tick(&mut doc);
-        }
+        let RecordedBar {
+            mut doc,
+            mut session,
+            sent,
+            ..
+        } = recorded_bar(RigidTransform::IDENTITY);
+        settle(&mut session, &mut doc, 5);
         sent.borrow_mut().clear();
         for (k, dragging) in [true, true, true, false, false].into_iter().enumerate() {
             session.set_dragging(dragging);
