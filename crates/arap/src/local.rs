@@ -253,18 +253,21 @@ fn covariances(
         };
         let mut block_error = 0.0;
         for i in start..(start + LANES).min(n) {
-            let (pi, ci) = (rest_pos[i], cur_pos[i]);
             let mut acc = [0.0; 9];
             let mut cur_sq = 0.0;
             let mut lap = [0.0; 3];
-            let r = adj.range(i);
-            for (&j, &wk) in adj.items[r.clone()].iter().zip(&w[r]) {
-                let cj = cur_pos[j as usize];
-                accumulate_edge(&mut acc, &mut cur_sq, wk, pi, rest_pos[j as usize], ci, cj);
-                for d in 0..3 {
-                    lap[d] += wk * (ci[d] - cj[d]);
-                }
-            }
+            // `L x` is summed even when not asked for (energy queries, which are rare): a
+            // second instance of the cell loop for them made the local step 2.5 % slower.
+            spokes_cell::<true>(
+                rest_pos,
+                cur_pos,
+                adj,
+                w,
+                i,
+                &mut acc,
+                &mut cur_sq,
+                &mut lap,
+            );
             block_error += edges.vertex_sum(cur_pos, adj, i);
             let s = slot[i] as usize;
             cov[s] = acc;
@@ -382,7 +385,7 @@ impl Cells for SpokesCells<'_> {
         let mut acc = [0.0; 9];
         let mut cur_sq = 0.0;
         let (cur_pos, adj) = (self.cur_pos, self.adj);
-        spokes_cell(
+        spokes_cell::<false>(
             self.rest_pos,
             cur_pos,
             adj,
@@ -390,6 +393,7 @@ impl Cells for SpokesCells<'_> {
             i,
             &mut acc,
             &mut cur_sq,
+            &mut [0.0; 3],
         );
         (acc, cur_sq, self.edges.vertex_sum(cur_pos, adj, i))
     }
@@ -638,9 +642,10 @@ impl<C: Cells> Pass<'_, C> {
 }
 
 /// Adds vertex i's spokes `Σ_j w_ij e'_ij e_ijᵀ` to `acc` and `Σ_j w_ij ‖e'_ij‖²` to
-/// `cur_sq`.
+/// `cur_sq`, and with `LAP` `(L x)_i = Σ_j w_ij e'_ij` to `lap` (untouched otherwise).
 #[inline(always)]
-fn spokes_cell(
+#[allow(clippy::too_many_arguments)]
+fn spokes_cell<const LAP: bool>(
     rest_pos: &[[f64; 3]],
     cur_pos: &[[f64; 3]],
     adj: &Csr,
@@ -648,6 +653,7 @@ fn spokes_cell(
     i: usize,
     acc: &mut [f64; 9],
     cur_sq: &mut f64,
+    lap: &mut [f64; 3],
 ) {
     let pi = rest_pos[i];
     let ci = cur_pos[i];
@@ -656,6 +662,11 @@ fn spokes_cell(
         let pj = rest_pos[j as usize];
         let cj = cur_pos[j as usize];
         accumulate_edge(acc, cur_sq, wk, pi, pj, ci, cj);
+        if LAP {
+            for d in 0..3 {
+                lap[d] += wk * (ci[d] - cj[d]);
+            }
+        }
     }
 }
 

@@ -114,14 +114,17 @@ fn over_relaxed(x: &[f64], g: &[f64], omega: f64, out: &mut [f64]) {
     }
 }
 
-/// Writes `from` (3 values per free row, factor order) into the free rows of `cur_pos`.
-fn scatter_free(fac_vertex: &[u32], from: &[f64], cur_pos: &mut [[f64; 3]]) {
-    for (o, &v) in from.as_chunks::<3>().0.iter().zip(fac_vertex) {
-        cur_pos[v as usize] = *o;
-    }
-}
-
 impl ArapSolver {
+    /// Writes `from` (3 values per free row, factor order) into the free rows of the
+    /// current shape, which makes what was derived from the old shape stale
+    /// ([`Validity::shape_moved`]).
+    fn set_free_rows(&mut self, from: &[f64]) {
+        for (o, &v) in from.as_chunks::<3>().0.iter().zip(&self.fac_vertex) {
+            self.cur_int[v as usize] = *o;
+        }
+        self.valid.shape_moved();
+    }
+
     /// The global step of [`Method::Anderson`]: the plain step `g = G(x)` from the
     /// current shape `x`, then the mixed point written into the shape. Returns whether
     /// the shape is mixed (`false`: it is `g`).
@@ -138,8 +141,7 @@ impl ArapSolver {
         gather_solution(&self.x, &mut a.g);
         let mixed = a.mix();
         if mixed {
-            scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
-            self.valid.shape_moved();
+            self.set_free_rows(&a.out);
         }
         self.anderson = Some(a);
         Ok(mixed)
@@ -176,8 +178,7 @@ impl ArapSolver {
         let mixed = a.mix();
         if mixed {
             self.rot_saved.clone_from(&self.rot);
-            scatter_free(&self.fac_vertex, &a.out[..nf3], &mut self.cur_int);
-            self.valid.shape_moved();
+            self.set_free_rows(&a.out[..nf3]);
             self.valid.rhs.mark_outdated();
             let inv = 1.0 / scale;
             for (r, o) in self.rot.iter_mut().zip(a.out[nf3..].as_chunks::<9>().0) {
@@ -259,8 +260,7 @@ impl ArapSolver {
         // The ω of the shape the solver holds.
         let current = loop {
             over_relaxed(&a.x, &a.g, omega, &mut a.out);
-            scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
-            self.valid.shape_moved();
+            self.set_free_rows(&a.out);
             let sums = self.local_at_targets();
             if sums.energy < best.1.energy {
                 best = (omega, sums);
@@ -279,12 +279,10 @@ impl ArapSolver {
         let (best_omega, sums) = best;
         if current != best_omega {
             if best_omega == 1.0 {
-                scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
-                self.valid.shape_moved();
+                self.set_free_rows(&a.g);
             } else {
                 over_relaxed(&a.x, &a.g, best_omega, &mut a.out);
-                scatter_free(&self.fac_vertex, &a.out, &mut self.cur_int);
-                self.valid.shape_moved();
+                self.set_free_rows(&a.out);
             }
             self.restore_local_results(&a.best);
         }
@@ -318,9 +316,9 @@ impl ArapSolver {
 
     /// Replaces a rejected mixed shape with the plain step of the same iteration.
     pub(super) fn take_plain_step(&mut self) {
-        if let Some(a) = self.anderson.as_ref() {
-            scatter_free(&self.fac_vertex, &a.g, &mut self.cur_int);
-            self.valid.shape_moved();
+        if let Some(a) = self.anderson.take() {
+            self.set_free_rows(&a.g);
+            self.anderson = Some(a);
         }
     }
 }
